@@ -1,0 +1,13 @@
+//! sillywalk: 3D articulated human motion from monocular grayscale video.
+//!
+//! A Bayesian particle-filter tracker after Sidenbladh & Black ("The
+//! Science of Silly Walks"), with the 2D→3D lifting of Lao, Han & de With.
+//! `DESIGN.md` in the repository is the map of the modules below.
+
+pub mod body;
+pub mod camera;
+pub mod error;
+pub mod gpu;
+pub mod mocap;
+
+pub use error::{Error, Result};

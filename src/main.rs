@@ -1,0 +1,218 @@
+//! The `sillywalk` command: argument handling, progress and printing only.
+
+use anyhow::Context as _;
+use clap::{Args, Parser, Subcommand};
+use sillywalk::body::{self, BodyShape, Pose};
+use sillywalk::gpu::{forward_kinematics::GpuForwardKinematics, GpuContext};
+use sillywalk::mocap::{self, bvh, retarget};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "sillywalk", version, about = "3D human motion from monocular grayscale video")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// The embedded default run on bundled data (today: the foundation stages that exist)
+    Demo {
+        /// Output folder
+        #[arg(long, default_value = "demo-out")]
+        out: PathBuf,
+        /// Poses for the GPU/CPU forward-kinematics comparison
+        #[arg(long, default_value_t = 4096)]
+        particles: usize,
+        /// Use the CPU path only
+        #[arg(long)]
+        cpu: bool,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Inspect and convert motion files
+    Mocap {
+        #[command(subcommand)]
+        cmd: MocapCmd,
+    },
+}
+
+#[derive(Args)]
+struct SourceArgs {
+    /// Motion file: BVH, Acclaim AMC (its ASF beside it) or DeepMimic JSON
+    file: PathBuf,
+    /// JSON object mapping sillywalk joint names to the file's joint names
+    #[arg(long)]
+    joint_map: Option<PathBuf>,
+    /// ASF skeleton of an AMC file (default: found beside it)
+    #[arg(long)]
+    asf: Option<PathBuf>,
+    /// Metres per length unit of a BVH file (default: inferred from its size)
+    #[arg(long)]
+    unit_m: Option<f32>,
+    /// Frame rate of an AMC file (default 120, CMU's)
+    #[arg(long)]
+    fps: Option<f32>,
+}
+
+#[derive(Subcommand)]
+enum MocapCmd {
+    /// Frames, fps, joints, duration and how well the clip retargets onto sillywalk's body
+    Info {
+        #[command(flatten)]
+        src: SourceArgs,
+    },
+    /// Retarget a clip onto sillywalk's skeleton and write it as BVH
+    Convert {
+        #[command(flatten)]
+        src: SourceArgs,
+        /// Output BVH file
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        // One line: the error and its causes.
+        let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+        eprintln!("error: {}", msg.join(": "));
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.cmd {
+        Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src),
+        Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
+        Cmd::Demo { out, particles, cpu, seed } => demo(&out, particles, cpu, seed),
+    }
+}
+
+fn load(src: &SourceArgs) -> anyhow::Result<(mocap::Clip, retarget::Retargeted)> {
+    let opts = mocap::LoadOptions { unit_m: src.unit_m, fps: src.fps, asf: src.asf.clone() };
+    let clip = mocap::load(&src.file, &opts)?;
+    let map = src.joint_map.as_deref().map(retarget::read_joint_map).transpose()?;
+    let rt = retarget::retarget(&clip, map.as_ref())?;
+    Ok((clip, rt))
+}
+
+fn mocap_info(src: &SourceArgs) -> anyhow::Result<()> {
+    let (clip, rt) = load(src)?;
+    let outside = rt.poses.iter().filter(|p| !body::is_valid(p)).count();
+    println!("file: {} ({})", clip.path.display(), clip.format);
+    println!("rig: {}  unit: {} m", rt.rig, clip.unit_m);
+    println!("fitted stature: {:.3} m; frames outside the joint limits: {outside}", rt.shape.stature());
+    println!(
+        "mocap: frames={} fps={} joints={} duration_s={:.3} retarget_mean_mm={:.2} retarget_max_mm={:.2}",
+        clip.frames.len(),
+        fps_rounded(clip.fps),
+        clip.joint_names.len(),
+        clip.duration_s(),
+        rt.mean_error * 1000.0,
+        rt.max_error * 1000.0
+    );
+    Ok(())
+}
+
+/// Frame rates as people write them: 1/0.033332 s is "30", 1/0.0416667 s is "24".
+fn fps_rounded(v: f32) -> f32 {
+    (v * 100.0).round() / 100.0
+}
+
+fn mocap_convert(src: &SourceArgs, out: &Path) -> anyhow::Result<()> {
+    let (clip, rt) = load(src)?;
+    bvh::write(out, &rt.shape, &rt.poses, clip.fps)?;
+    println!(
+        "convert: frames={} fps={} out={} retarget_mean_mm={:.2}",
+        rt.poses.len(),
+        fps_rounded(clip.fps),
+        out.display(),
+        rt.mean_error * 1000.0
+    );
+    Ok(())
+}
+
+/// Where the bundled data lives: `SILLYWALK_ASSETS`, or the crate's `assets/`.
+fn assets_dir() -> PathBuf {
+    std::env::var_os("SILLYWALK_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
+}
+
+fn demo(out: &Path, particles: usize, cpu: bool, seed: u64) -> anyhow::Result<()> {
+    use rand::{RngExt, SeedableRng};
+    eprintln!("demo: the tracker is not built yet. When it is, this command renders a walking sequence");
+    eprintln!("      from bundled capture, tracks it from the first frame's 2D joints and reports the error.");
+    eprintln!("      Today it runs what exists: motion import and retargeting, forward kinematics on GPU and CPU.");
+    let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
+    let clip = mocap::load(&walk, &Default::default())?;
+    let rt = retarget::retarget(&clip, None)?;
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let bvh_path = out.join("walk.bvh");
+    bvh::write(&bvh_path, &rt.shape, &rt.poses, clip.fps)?;
+    eprintln!(
+        "      retargeted {} ({} frames) onto the body: mean joint error {:.2} mm; wrote {}",
+        walk.display(),
+        clip.frames.len(),
+        rt.mean_error * 1000.0,
+        bvh_path.display()
+    );
+
+    // A batch of random valid poses around the walk, as a particle cloud would be.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let poses: Vec<Pose> = (0..particles.max(1))
+        .map(|i| {
+            let base = rt.poses[i % rt.poses.len()];
+            let mut p = base;
+            for (k, d) in body::POSE_TABLE.iter().enumerate() {
+                let v = p[k] + (rng.random::<f32>() - 0.5) * 0.2;
+                p[k] = v.clamp(d.lower, d.upper);
+            }
+            p
+        })
+        .collect();
+    let shape: &BodyShape = &rt.shape;
+    let t = Instant::now();
+    let cpu_out: Vec<_> = poses.iter().map(|p| body::forward_kinematics(shape, p)).collect();
+    let cpu_s = t.elapsed().as_secs_f64();
+    let (backend, adapter, gpu_err_mm, gpu_s) = if cpu {
+        ("cpu", "none".to_string(), f32::NAN, f64::NAN)
+    } else {
+        match GpuContext::new() {
+            Err(e) => {
+                eprintln!("      no GPU ({e}); falling back to the CPU path");
+                ("cpu", "none".to_string(), f32::NAN, f64::NAN)
+            }
+            Ok(ctx) => {
+                let mut fk = GpuForwardKinematics::new(&ctx)?;
+                fk.run(&ctx, shape, &poses[..poses.len().min(64)])?; // warm-up
+                let t = Instant::now();
+                let gpu_out = fk.run(&ctx, shape, &poses)?;
+                let gpu_s = t.elapsed().as_secs_f64();
+                let mut worst = 0.0f32;
+                for (g, c) in gpu_out.iter().zip(&cpu_out) {
+                    for (gj, cj) in g.joints.iter().zip(c.joints.iter()) {
+                        worst = worst.max((glam::Vec3::new(gj[0], gj[1], gj[2]) - *cj).length());
+                    }
+                }
+                ("gpu", ctx.adapter_name().to_string(), worst * 1000.0, gpu_s)
+            }
+        }
+    };
+    println!(
+        "demo: stage=foundation frames={} retarget_mean_mm={:.2} poses={} backend={} adapter=\"{}\" fk_gpu_cpu_max_diff_mm={:.5} cpu_fk_poses_per_s={:.0} gpu_fk_poses_per_s={:.0} out={}",
+        clip.frames.len(),
+        rt.mean_error * 1000.0,
+        poses.len(),
+        backend,
+        adapter,
+        gpu_err_mm,
+        poses.len() as f64 / cpu_s,
+        poses.len() as f64 / gpu_s,
+        out.display()
+    );
+    Ok(())
+}
