@@ -11,6 +11,9 @@ use std::time::Instant;
 #[derive(Parser)]
 #[command(name = "sillywalk", version, about = "3D human motion from monocular grayscale video")]
 struct Cli {
+    /// Print only the summary line (and errors)
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     cmd: Cmd,
 }
@@ -85,9 +88,9 @@ fn main() {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.cmd {
-        Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src),
+        Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
-        Cmd::Demo { out, particles, cpu, seed } => demo(&out, particles, cpu, seed),
+        Cmd::Demo { out, particles, cpu, seed } => demo(&out, particles, cpu, seed, cli.quiet),
     }
 }
 
@@ -99,12 +102,14 @@ fn load(src: &SourceArgs) -> anyhow::Result<(mocap::Clip, retarget::Retargeted)>
     Ok((clip, rt))
 }
 
-fn mocap_info(src: &SourceArgs) -> anyhow::Result<()> {
+fn mocap_info(src: &SourceArgs, quiet: bool) -> anyhow::Result<()> {
     let (clip, rt) = load(src)?;
     let outside = rt.poses.iter().filter(|p| !body::is_valid(p)).count();
-    println!("file: {} ({})", clip.path.display(), clip.format);
-    println!("rig: {}  unit: {} m", rt.rig, clip.unit_m);
-    println!("fitted stature: {:.3} m; frames outside the joint limits: {outside}", rt.shape.stature());
+    if !quiet {
+        println!("file: {} ({})", clip.path.display(), clip.format);
+        println!("rig: {}  unit: {} m", rt.rig, clip.unit_m);
+        println!("fitted stature: {:.3} m; frames outside the joint limits: {outside}", rt.shape.stature());
+    }
     println!(
         "mocap: frames={} fps={} joints={} duration_s={:.3} retarget_mean_mm={:.2} retarget_max_mm={:.2}",
         clip.frames.len(),
@@ -142,24 +147,29 @@ fn assets_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
 }
 
-fn demo(out: &Path, particles: usize, cpu: bool, seed: u64) -> anyhow::Result<()> {
+fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyhow::Result<()> {
     use rand::{RngExt, SeedableRng};
-    eprintln!("demo: the tracker is not built yet. When it is, this command renders a walking sequence");
-    eprintln!("      from bundled capture, tracks it from the first frame's 2D joints and reports the error.");
-    eprintln!("      Today it runs what exists: motion import and retargeting, forward kinematics on GPU and CPU.");
+    let say = |s: String| {
+        if !quiet {
+            eprintln!("{s}")
+        }
+    };
+    say("demo: the tracker is not built yet. When it is, this command renders a walking sequence".into());
+    say("      from bundled capture, tracks it from the first frame's 2D joints and reports the error.".into());
+    say("      Today it runs what exists: motion import and retargeting, forward kinematics on GPU and CPU.".into());
     let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
     let clip = mocap::load(&walk, &Default::default())?;
     let rt = retarget::retarget(&clip, None)?;
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
     let bvh_path = out.join("walk.bvh");
     bvh::write(&bvh_path, &rt.shape, &rt.poses, clip.fps)?;
-    eprintln!(
+    say(format!(
         "      retargeted {} ({} frames) onto the body: mean joint error {:.2} mm; wrote {}",
         walk.display(),
         clip.frames.len(),
         rt.mean_error * 1000.0,
         bvh_path.display()
-    );
+    ));
 
     // A batch of random valid poses around the walk, as a particle cloud would be.
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
@@ -183,7 +193,7 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64) -> anyhow::Result<()
     } else {
         match GpuContext::new() {
             Err(e) => {
-                eprintln!("      no GPU ({e}); falling back to the CPU path");
+                eprintln!("demo: no GPU ({e}); falling back to the CPU path");
                 ("cpu", "none".to_string(), f32::NAN, f64::NAN)
             }
             Ok(ctx) => {

@@ -157,3 +157,20 @@ fn retargeting_recovers_a_known_pose() {
         assert!(a.distance(*b) < 1e-4, "{a} vs {b}");
     }
 }
+
+#[test]
+fn lafan1_walk_from_the_cache() {
+    // Fetched by assets/fetch-lafan1.sh (CC BY-NC-ND: never committed).
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("cache/lafan1/walk.bvh");
+    if !p.exists() {
+        eprintln!("skipped: {} is absent (run bash assets/fetch-lafan1.sh)", p.display());
+        return;
+    }
+    let clip = mocap::load(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(clip.frames.len(), 3945);
+    assert!((clip.fps - 30.0).abs() < 0.01);
+    assert_eq!(clip.unit_m, 0.01, "LaFAN1 is in centimetres");
+    let rt = retarget::retarget(&clip, None).unwrap();
+    assert!(rt.rig.starts_with("bvh"), "{}", rt.rig);
+    assert!(rt.mean_error < 0.015, "mean retarget error {} m", rt.mean_error);
+}
