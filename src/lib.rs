@@ -6,6 +6,7 @@
 
 pub mod body;
 pub mod camera;
+pub mod cues;
 pub mod error;
 pub mod gpu;
 pub mod mocap;

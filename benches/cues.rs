@@ -1,0 +1,30 @@
+//! The whole filter bank for one 640×480 frame at four scales (σ = 1, 2, 4,
+//! 8 px; exact separable kernels; contrast normalisation on), all cores.
+//! The frame is a real photograph (assets/images/coffee.png) resized.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use sillywalk::cues::{CueParams, FrameCues, GrayImage};
+use std::path::Path;
+
+fn frame() -> GrayImage {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/images/coffee.png");
+    let img = image::open(p).expect("bundled photo").to_luma8();
+    let img = image::imageops::resize(&img, 640, 480, image::imageops::FilterType::Triangle);
+    GrayImage::from_luma8(&img)
+}
+
+fn bench(c: &mut Criterion) {
+    let img = frame();
+    let params = CueParams::default();
+    eprintln!("threads: {}", rayon::current_num_threads());
+    c.bench_function("cues/640x480/4-scales", |b| b.iter(|| FrameCues::compute(&img, &params).data.len()));
+    let raw = CueParams::unnormalised(params.scales.clone());
+    c.bench_function("cues/640x480/4-scales-no-contrast-norm", |b| b.iter(|| FrameCues::compute(&img, &raw).data.len()));
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(4));
+    targets = bench
+}
+criterion_main!(benches);
