@@ -10,5 +10,6 @@ pub mod cues;
 pub mod error;
 pub mod gpu;
 pub mod mocap;
+pub mod synth;
 
 pub use error::{Error, Result};

@@ -34,11 +34,67 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Render a motion file into frames and truth.json
+    Synth(SynthArgs),
     /// Inspect and convert motion files
     Mocap {
         #[command(subcommand)]
         cmd: MocapCmd,
     },
+}
+
+#[derive(Args)]
+struct SynthArgs {
+    /// Motion file (BVH, AMC or DeepMimic)
+    #[arg(long)]
+    motion: PathBuf,
+    /// Output folder: DIR/frames/000000.png … and DIR/truth.json
+    #[arg(long)]
+    out: PathBuf,
+    /// First source frame
+    #[arg(long, default_value_t = 0)]
+    start: usize,
+    /// Frames to render (default: to the clip's end, one cycle of a looped clip)
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Output frame rate (default: the clip's)
+    #[arg(long)]
+    fps: Option<f32>,
+    /// Camera angle around the person: 0 front, 90 their left side, 180 back
+    #[arg(long, default_value_t = 45.0)]
+    view_deg: f32,
+    /// Camera distance from the person, metres
+    #[arg(long, default_value_t = 4.0)]
+    distance: f32,
+    /// Camera height above the ground, metres
+    #[arg(long, default_value_t = 1.3)]
+    camera_height: f32,
+    /// Downward camera tilt in degrees (default: look at the person)
+    #[arg(long)]
+    tilt_deg: Option<f32>,
+    /// Background: a bundled photo (motorcycle_left, coffee, rocket, chelsea, astronaut, brick, grass, gravel) or an image file
+    #[arg(long, default_value = "motorcycle_left")]
+    background: String,
+    /// A bundled background chosen by the seed
+    #[arg(long)]
+    random_background: bool,
+    /// Sensor noise σ in grey levels
+    #[arg(long, default_value_t = 4.0)]
+    noise: f32,
+    /// Motion blur (4 sub-frame renders averaged)
+    #[arg(long)]
+    blur: bool,
+    /// Pan to follow the person and dolly in and out
+    #[arg(long)]
+    moving_camera: bool,
+    /// Frame width, pixels
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    /// Frame height, pixels
+    #[arg(long, default_value_t = 480)]
+    height: u32,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -90,6 +146,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.cmd {
         Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
+        Cmd::Synth(a) => synth(&a, cli.quiet),
         Cmd::Demo { out, particles, cpu, seed } => demo(&out, particles, cpu, seed, cli.quiet),
     }
 }
@@ -140,6 +197,57 @@ fn mocap_convert(src: &SourceArgs, out: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn progress_bar(n: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    // Draws only when stderr is a terminal.
+    let pb = indicatif::ProgressBar::new(n);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(&format!("{what} {{bar:40}} {{pos}}/{{len}} {{per_sec}} eta {{eta}}"))
+            .expect("valid template"),
+    );
+    pb
+}
+
+fn synth(a: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
+    let params = sillywalk::synth::SynthParams {
+        width: a.width,
+        height: a.height,
+        start: a.start,
+        frames: a.frames,
+        fps: a.fps,
+        view_deg: a.view_deg,
+        distance: a.distance,
+        camera_height: a.camera_height,
+        tilt_deg: a.tilt_deg,
+        focal_px: None,
+        background: a.background.clone(),
+        random_background: a.random_background,
+        noise: a.noise,
+        blur_samples: if a.blur { 4 } else { 1 },
+        moving_camera: a.moving_camera,
+        seed: a.seed,
+    };
+    let pb = progress_bar(0, quiet, "synth");
+    let t = Instant::now();
+    let truth = sillywalk::synth::synthesize(&a.motion, &a.out, &params, &mut |k, n| {
+        pb.set_length(n as u64);
+        pb.set_position(k as u64);
+    })?;
+    pb.finish_and_clear();
+    println!(
+        "synth: frames={} width={} height={} fps={} seconds={:.2} out={}",
+        truth.frames.len(),
+        truth.width,
+        truth.height,
+        fps_rounded(truth.fps),
+        t.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    Ok(())
+}
+
 /// Where the bundled data lives: `SILLYWALK_ASSETS`, or the crate's `assets/`.
 fn assets_dir() -> PathBuf {
     std::env::var_os("SILLYWALK_ASSETS")
@@ -156,7 +264,8 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
     };
     say("demo: the tracker is not built yet. When it is, this command renders a walking sequence".into());
     say("      from bundled capture, tracks it from the first frame's 2D joints and reports the error.".into());
-    say("      Today it runs what exists: motion import and retargeting, forward kinematics on GPU and CPU.".into());
+    say("      Today it runs what exists: import and retargeting, the synthetic world, the filter bank,".into());
+    say("      and forward kinematics on GPU and CPU.".into());
     let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
     let clip = mocap::load(&walk, &Default::default())?;
     let rt = retarget::retarget(&clip, None)?;
@@ -170,6 +279,27 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
         rt.mean_error * 1000.0,
         bvh_path.display()
     ));
+
+    // The demo's video: 60 frames of the looped walk, three-quarter view,
+    // a cluttered real background, sensor noise.
+    let params = sillywalk::synth::SynthParams { frames: Some(60), view_deg: 45.0, seed, ..Default::default() };
+    let pb = progress_bar(60, quiet, "synth");
+    let t = Instant::now();
+    let truth = sillywalk::synth::synthesize(&walk, out, &params, &mut |k, _| pb.set_position(k as u64))?;
+    pb.finish_and_clear();
+    let synth_s = t.elapsed().as_secs_f64();
+    say(format!("      rendered {} frames with truth into {} in {:.2} s", truth.frames.len(), out.display(), synth_s));
+
+    // The filter bank on every frame.
+    let frames = sillywalk::cues::read_frame_dir(&out.join("frames"))?;
+    let cue_params = sillywalk::cues::CueParams::default();
+    let t = Instant::now();
+    for f in &frames {
+        let img = sillywalk::cues::load_gray(f)?;
+        std::hint::black_box(sillywalk::cues::FrameCues::compute(&img, &cue_params));
+    }
+    let cues_ms = t.elapsed().as_secs_f64() * 1000.0 / frames.len() as f64;
+    say(format!("      filter bank ({} scales) on {} frames: {:.1} ms a frame, decoding included", cue_params.scales.len(), frames.len(), cues_ms));
 
     // A batch of random valid poses around the walk, as a particle cloud would be.
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
@@ -213,8 +343,10 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
         }
     };
     println!(
-        "demo: stage=foundation frames={} retarget_mean_mm={:.2} poses={} backend={} adapter=\"{}\" fk_gpu_cpu_max_diff_mm={:.5} cpu_fk_poses_per_s={:.0} gpu_fk_poses_per_s={:.0} out={}",
-        clip.frames.len(),
+        "demo: stage=foundation frames={} synth_s={:.2} cues_ms_per_frame={:.1} retarget_mean_mm={:.2} poses={} backend={} adapter=\"{}\" fk_gpu_cpu_max_diff_mm={:.5} cpu_fk_poses_per_s={:.0} gpu_fk_poses_per_s={:.0} out={}",
+        truth.frames.len(),
+        synth_s,
+        cues_ms,
         rt.mean_error * 1000.0,
         poses.len(),
         backend,

@@ -285,6 +285,7 @@ pub fn read(asf: &Path, amc: &Path, fps: f32) -> Result<Clip> {
         joint_names: sk.bones.iter().map(|b| b.name.clone()).collect(),
         frames,
         unit_m: sk.m_per_unit,
+        looped: false,
     })
 }
 

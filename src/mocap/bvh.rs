@@ -83,6 +83,7 @@ pub fn read(path: &Path, unit_m: Option<f32>) -> Result<Clip> {
         joint_names: joints.into_iter().map(|j| j.name).collect(),
         frames,
         unit_m: unit,
+        looped: false,
     })
 }
 

@@ -129,5 +129,6 @@ pub fn read(path: &Path) -> Result<Clip> {
         joint_names: JOINTS.iter().map(|s| s.to_string()).collect(),
         frames: out,
         unit_m: 1.0,
+        looped: json.get("Loop").and_then(|l| l.as_str()) == Some("wrap"),
     })
 }

@@ -30,6 +30,9 @@ pub struct Clip {
     pub frames: Vec<Vec<Vec3>>,
     /// Metres per file length unit that was applied.
     pub unit_m: f32,
+    /// The clip is one cycle that repeats (DeepMimic `"Loop": "wrap"`): its
+    /// last frame is its first one again, moved on by a cycle's travel.
+    pub looped: bool,
 }
 
 impl Clip {

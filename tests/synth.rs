@@ -1,0 +1,144 @@
+//! The synthetic world: truth that agrees with the camera, occlusion,
+//! determinism, and a person who is really there in the pixels.
+
+use sillywalk::body::{joint as J, LIMB_JOINTS};
+use sillywalk::synth::{self, SynthParams, Truth};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn walk() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap/deepmimic/humanoid3d_walk.txt")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sillywalk-synth-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn small(view: f32, seed: u64) -> SynthParams {
+    SynthParams { width: 320, height: 240, focal_px: Some(400.0), view_deg: view, frames: Some(20), seed, ..Default::default() }
+}
+
+fn render(p: &SynthParams, name: &str) -> (PathBuf, Truth) {
+    let out = tmp(name);
+    let t = synth::synthesize(&walk(), &out, p, &mut |_, _| {}).unwrap();
+    (out, t)
+}
+
+#[test]
+fn truth_projections_are_the_cameras() {
+    let p = SynthParams { moving_camera: true, ..small(30.0, 2) };
+    let (out, t) = render(&p, "proj");
+    let back = Truth::read(&out.join("truth.json")).unwrap();
+    assert_eq!(back.frames.len(), 20);
+    assert_eq!(back.joint_names.len(), 15);
+    let mut worst = 0.0f32;
+    for f in &back.frames {
+        for (j3, j2) in f.joints3d_mm.iter().zip(&f.joints2d_px) {
+            let p = f.camera.project(glam::Vec3::from_array(*j3) / 1000.0).unwrap();
+            worst = worst.max((p.x - j2[0]).abs()).max((p.y - j2[1]).abs());
+        }
+    }
+    assert!(worst < 0.01, "worst {worst} px");
+    // The camera moves with --moving-camera.
+    assert_ne!(t.frames[0].camera.center, t.frames[10].camera.center);
+    assert_eq!(std::fs::read_dir(out.join("frames")).unwrap().count(), 20);
+}
+
+#[test]
+fn the_far_arm_of_a_side_view_is_hidden() {
+    // From the person's left (view 90°) the right shoulder is behind the torso.
+    let (_, t) = render(&small(90.0, 3), "side");
+    let n = t.frames.len() as f32;
+    let frac = |j: usize| t.frames.iter().filter(|f| f.visible[j]).count() as f32 / n;
+    assert!(frac(J::R_SHOULDER) < 0.2, "far shoulder visible in {}", frac(J::R_SHOULDER));
+    assert!(frac(J::L_SHOULDER) > 0.8, "near shoulder visible in {}", frac(J::L_SHOULDER));
+    assert!(frac(J::L_KNEE) > 0.8);
+    // From the front, both shoulders are seen.
+    let (_, f) = render(&small(0.0, 3), "front");
+    assert!(f.frames.iter().all(|f| f.visible[J::R_SHOULDER] && f.visible[J::L_SHOULDER]));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes() {
+    let p = SynthParams { frames: Some(4), blur_samples: 2, ..small(45.0, 9) };
+    let (a, _) = render(&p, "seed-a");
+    let (b, _) = render(&p, "seed-b");
+    for k in 0..4 {
+        let name = format!("frames/{k:06}.png");
+        assert_eq!(std::fs::read(a.join(&name)).unwrap(), std::fs::read(b.join(&name)).unwrap(), "{name}");
+    }
+    let (c, _) = render(&SynthParams { seed: 10, ..p.clone() }, "seed-c");
+    assert_ne!(std::fs::read(a.join("frames/000000.png")).unwrap(), std::fs::read(c.join("frames/000000.png")).unwrap());
+}
+
+#[test]
+fn limbs_stand_out_from_the_background() {
+    let p = SynthParams { noise: 0.0, ..small(45.0, 4) };
+    let (out, t) = render(&p, "limbs");
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(p.seed);
+    let setup = synth::Setup::new(&p, &mut rng).unwrap();
+    let (mut differ, mut total) = (0, 0);
+    for f in &t.frames {
+        let img = image::open(out.join(format!("frames/{:06}.png", f.index))).unwrap().to_luma8();
+        for (a, b) in LIMB_JOINTS {
+            let (pa, pb) = (f.joints2d_px[a], f.joints2d_px[b]);
+            let (u, v) = (0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1]));
+            let (x, y) = (u as u32, v as u32);
+            let px = img.get_pixel(x, y).0[0] as f32;
+            let bg = (setup.background.at(x, y) * 255.0).round();
+            total += 1;
+            if (px - bg).abs() > 2.0 {
+                differ += 1;
+            }
+        }
+    }
+    assert!(differ as f32 >= 0.9 * total as f32, "{differ} of {total} limb axis pixels differ from the background");
+}
+
+fn sillywalk(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(args).output().unwrap()
+}
+
+fn one_line_error(o: &std::process::Output, needle: &str) {
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains(needle), "'{needle}' not in: {e}");
+    assert!(!e.contains("panicked"));
+}
+
+#[test]
+fn bad_input_leaves_nothing_behind() {
+    let out = tmp("bad");
+    let o = out.to_str().unwrap();
+    let w = walk();
+    let wp = w.to_str().unwrap();
+    let nothing_written = || {
+        assert!(!out.join("truth.json").exists() && !out.join("frames").exists(), "output was written");
+    };
+    let junk = std::env::temp_dir().join(format!("sillywalk-junk-{}.png", std::process::id()));
+    std::fs::write(&junk, b"not an image").unwrap();
+    one_line_error(&sillywalk(&["synth", "--motion", wp, "--out", o, "--background", junk.to_str().unwrap()]), "not a readable image");
+    nothing_written();
+    let bad_motion = std::env::temp_dir().join(format!("sillywalk-bad-{}.bvh", std::process::id()));
+    std::fs::write(&bad_motion, "HIERARCHY\nROOT x\n{\n OFFSET 0 0\n").unwrap();
+    one_line_error(&sillywalk(&["synth", "--motion", bad_motion.to_str().unwrap(), "--out", o]), "sillywalk-bad-");
+    nothing_written();
+    let cmu = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap/cmu/01_01.amc");
+    one_line_error(&sillywalk(&["synth", "--motion", cmu.to_str().unwrap(), "--out", o, "--frames", "5000"]), "runs past the clip's end");
+    nothing_written();
+    let blocked = junk.join("sub");
+    one_line_error(&sillywalk(&["synth", "--motion", wp, "--out", blocked.to_str().unwrap(), "--frames", "2"]), "cannot create the output folder");
+}
+
+#[test]
+fn the_synth_command_prints_its_summary() {
+    let out = tmp("cmd");
+    let o = sillywalk(&["synth", "--motion", walk().to_str().unwrap(), "--out", out.to_str().unwrap(), "--frames", "3", "--width", "160", "--height", "120"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.lines().any(|l| l.starts_with("synth: frames=3 width=160 height=120")), "{s}");
+    assert!(out.join("frames/000002.png").exists() && out.join("truth.json").exists());
+}
