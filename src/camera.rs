@@ -117,10 +117,19 @@ impl PinholeCamera {
 /// direction term `w` and offset `r0`: the azimuths where
 /// `e·w + r0 − k·(axis·w) = 0` (see [`PinholeCamera::project_cone`]).
 fn cone_silhouette_generators(cone: &Cone, w: Vec3, r0: f32) -> Option<[(Vec3, Vec3); 2]> {
+    let (gens, _) = silhouette(cone, w, r0);
+    gens
+}
+
+/// The silhouette generators of a cone and the cosine `c = (k·(axis·w) − r0)/ρ`
+/// that places them (`φ = β ± acos c`). `|c| → 1` as the cone turns end-on,
+/// where the two lines merge and then vanish; `√(1 − c²)` is a continuous
+/// measure of how much outline there is.
+pub fn silhouette(cone: &Cone, w: Vec3, r0: f32) -> (Option<[(Vec3, Vec3); 2]>, f32) {
     let axis_v = cone.b - cone.a;
     let len = axis_v.length();
     if len < 1e-9 {
-        return None;
+        return (None, 1.0);
     }
     let axis = axis_v / len;
     let k = (cone.rb - cone.ra) / len;
@@ -129,11 +138,11 @@ fn cone_silhouette_generators(cone: &Cone, w: Vec3, r0: f32) -> Option<[(Vec3, V
     let (w1, w2) = (w.dot(e1), w.dot(e2));
     let rho = (w1 * w1 + w2 * w2).sqrt();
     if rho < 1e-9 {
-        return None;
+        return (None, 1.0);
     }
     let c = (k * axis.dot(w) - r0) / rho;
     if c.abs() >= 1.0 {
-        return None;
+        return (None, c.clamp(-1.0, 1.0));
     }
     let beta = w2.atan2(w1);
     let delta = c.acos();
@@ -141,7 +150,7 @@ fn cone_silhouette_generators(cone: &Cone, w: Vec3, r0: f32) -> Option<[(Vec3, V
         let e = e1 * phi.cos() + e2 * phi.sin();
         (cone.a + e * cone.ra, cone.b + e * cone.rb)
     };
-    Some([gen(beta + delta), gen(beta - delta)])
+    (Some([gen(beta + delta), gen(beta - delta)]), c)
 }
 
 /// The scaled orthographic camera of Lao et al. eq. 1: `(u, v) = s·(X, Y) +

@@ -9,6 +9,7 @@ pub mod camera;
 pub mod cues;
 pub mod error;
 pub mod gpu;
+pub mod likelihood;
 pub mod mocap;
 pub mod synth;
 

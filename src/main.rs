@@ -36,6 +36,31 @@ enum Cmd {
     },
     /// Render a motion file into frames and truth.json
     Synth(SynthArgs),
+    /// Fit the learned models
+    Learn {
+        #[command(subcommand)]
+        cmd: LearnCmd,
+    },
+    /// Score poses around the truth: does the likelihood prefer it, and where does it peak?
+    Probe {
+        /// Folder of frames (a synth output's frames/)
+        #[arg(long)]
+        frames: PathBuf,
+        /// The sequence's truth.json
+        #[arg(long)]
+        truth: PathBuf,
+        /// Likelihood model (default: assets/models/likelihood.json)
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Cues to use: edge,ridge,motion (any subset) or all
+        #[arg(long, default_value = "all")]
+        cues: String,
+        /// Frames to probe, spread over the sequence
+        #[arg(long, default_value_t = 6)]
+        probe_frames: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Inspect and convert motion files
     Mocap {
         #[command(subcommand)]
@@ -116,6 +141,24 @@ struct SourceArgs {
 }
 
 #[derive(Subcommand)]
+enum LearnCmd {
+    /// Learn p_on/p_off tables of the filter responses from rendered sequences
+    Likelihood {
+        /// synth output folders to learn from (not those you evaluate on)
+        #[arg(long, num_args = 1.., required = true)]
+        train: Vec<PathBuf>,
+        /// Model file to write
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames used per sequence
+        #[arg(long, default_value_t = 10)]
+        frames_per_seq: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+#[derive(Subcommand)]
 enum MocapCmd {
     /// Frames, fps, joints, duration and how well the clip retargets onto sillywalk's body
     Info {
@@ -147,6 +190,38 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
+        Cmd::Learn { cmd: LearnCmd::Likelihood { train, out, frames_per_seq, seed } } => {
+            let opts = sillywalk::likelihood::train::TrainOptions { frames_per_seq, seed, ..Default::default() };
+            let quiet = cli.quiet;
+            let t = Instant::now();
+            let model = sillywalk::likelihood::train::train(&train, &opts, &mut |l| {
+                if !quiet {
+                    eprintln!("learn: {l}")
+                }
+            })?;
+            model.write(&out)?;
+            println!("learn: model=likelihood sequences={} seconds={:.1} out={}", train.len(), t.elapsed().as_secs_f64(), out.display());
+            Ok(())
+        }
+        Cmd::Probe { frames, truth, model, cues, probe_frames, seed } => {
+            let model = match model {
+                Some(m) => sillywalk::likelihood::LikelihoodModel::read(&m)?,
+                None => sillywalk::likelihood::LikelihoodModel::bundled()?,
+            };
+            let truth = sillywalk::synth::Truth::read(&truth)?;
+            let cueset = sillywalk::likelihood::CueSet::parse(&cues)?;
+            let r = sillywalk::likelihood::probe::probe(&model, &frames, &truth, cueset, probe_frames, seed)?;
+            if !cli.quiet {
+                for (name, m) in &r.per_dof {
+                    println!("peak |offset| {name}: {m:.0} deg");
+                }
+            }
+            println!(
+                "probe: cues={} pairs={} true_wins={:.3} true_wins_all_at_once={:.3} true_wins_per_joint={:.3} peak_offset_deg_median={:.1} evals_per_s={:.0}",
+                cues, r.pairs, r.true_wins, r.true_wins_all_at_once, r.true_wins_per_joint, r.peak_offset_deg_median, r.evals_per_s
+            );
+            Ok(())
+        }
         Cmd::Demo { out, particles, cpu, seed } => demo(&out, particles, cpu, seed, cli.quiet),
     }
 }

@@ -1,0 +1,187 @@
+//! The probe: does the likelihood prefer the truth, and where does it peak?
+//!
+//! Around the true pose of each probed frame: pairs of (truth, perturbed)
+//! poses — every joint at once (root moved 5 cm, every angle 10°) and one
+//! joint at a time (its angles 10°) — and, per angle of the pose, a scan
+//! of offsets ±30° to find where the likelihood peaks.
+
+use super::{evaluate, CueSet, FrameObs, LikelihoodModel};
+use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
+use crate::cues::{self, FrameCues};
+use crate::synth::Truth;
+use crate::error::Result;
+use rand::{Rng, RngExt, SeedableRng};
+use std::path::PathBuf;
+
+/// A standard normal draw (Box–Muller).
+pub fn normal(rng: &mut impl Rng) -> f32 {
+    let u1: f32 = rng.random::<f32>().max(1e-12);
+    let u2: f32 = rng.random::<f32>();
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}
+
+/// Joint groups of the pose vector: (name, first index, count).
+pub const GROUPS: [(&str, usize, usize); 11] = [
+    ("root_rotation", 3, 3),
+    ("torso", 6, 3),
+    ("neck", 9, 3),
+    ("l_shoulder", 12, 3),
+    ("l_elbow", 15, 1),
+    ("r_shoulder", 16, 3),
+    ("r_elbow", 19, 1),
+    ("l_hip", 20, 3),
+    ("l_knee", 23, 1),
+    ("r_hip", 24, 3),
+    ("r_knee", 27, 1),
+];
+
+/// What the probe measured.
+#[derive(Debug, Clone)]
+pub struct ProbeReport {
+    pub pairs: usize,
+    /// Fraction of pairs where the truth scored higher.
+    pub true_wins: f32,
+    pub true_wins_all_at_once: f32,
+    pub true_wins_per_joint: f32,
+    /// Median over angles (and frames) of |offset of the peak| in degrees.
+    pub peak_offset_deg_median: f32,
+    /// Median |peak offset| per angle name.
+    pub per_dof: Vec<(String, f32)>,
+    pub evals: usize,
+    pub evals_per_s: f64,
+}
+
+fn clamp_pose(p: &mut Pose) {
+    for (v, d) in p.iter_mut().zip(POSE_TABLE) {
+        *v = v.clamp(d.lower, d.upper);
+    }
+}
+
+/// Probes a rendered sequence.
+pub fn probe(
+    model: &LikelihoodModel,
+    frames_dir: &std::path::Path,
+    truth: &Truth,
+    cueset: CueSet,
+    n_frames: usize,
+    seed: u64,
+) -> Result<ProbeReport> {
+    let frames: Vec<PathBuf> = cues::read_frame_dir(frames_dir)?;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let n = frames.len().min(truth.frames.len());
+    let step = ((n - 1) / n_frames.max(1)).max(1);
+    let shape: &BodyShape = &truth.shape;
+    let (mut wins_all, mut pairs_all, mut wins_one, mut pairs_one) = (0usize, 0usize, 0usize, 0usize);
+    let mut offsets: Vec<Vec<f32>> = vec![Vec::new(); POSE_DIM];
+    let mut evals = 0usize;
+    let t0 = std::time::Instant::now();
+    let mut k = 1.min(n - 1);
+    while k < n {
+        let now = FrameCues::compute(&cues::load_gray(&frames[k])?, &model.cues);
+        let prev = if k > 0 { Some(FrameCues::compute(&cues::load_gray(&frames[k - 1])?, &model.cues)) } else { None };
+        let tf = &truth.frames[k];
+        let obs = FrameObs {
+            cues: &now,
+            prev: prev.as_ref(),
+            camera: tf.camera,
+            prev_camera: if k > 0 { truth.frames[k - 1].camera } else { tf.camera },
+        };
+        let mut pose = [0.0; POSE_DIM];
+        pose.copy_from_slice(&tf.pose);
+        let mut before = pose;
+        if k > 0 {
+            before.copy_from_slice(&truth.frames[k - 1].pose);
+        }
+        let score = |p: &Pose| evaluate(model, &obs, shape, p, &before, cueset).total();
+        let truth_score = score(&pose);
+        evals += 1;
+        let ten = 10f32.to_radians();
+        for _ in 0..20 {
+            // Every joint at once: the root 5 cm in a random horizontal direction, every angle ±10°.
+            let mut q = pose;
+            let a = std::f32::consts::TAU * rng.random::<f32>();
+            q[0] += 0.05 * a.cos();
+            q[2] += 0.05 * a.sin();
+            for v in q.iter_mut().skip(3) {
+                *v += if rng.random::<bool>() { ten } else { -ten };
+            }
+            clamp_pose(&mut q);
+            wins_all += (truth_score > score(&q)) as usize;
+            pairs_all += 1;
+            evals += 1;
+        }
+        for &(_, first, count) in &GROUPS {
+            for _ in 0..3 {
+                // One joint: its angles moved 10° in a random direction.
+                let mut q = pose;
+                let dir: Vec<f32> = (0..count).map(|_| normal(&mut rng)).collect();
+                let norm = dir.iter().map(|d| d * d).sum::<f32>().sqrt().max(1e-6);
+                for (i, d) in dir.iter().enumerate() {
+                    q[first + i] += ten * d / norm;
+                }
+                clamp_pose(&mut q);
+                if q == pose {
+                    continue;
+                }
+                wins_one += (truth_score > score(&q)) as usize;
+                pairs_one += 1;
+                evals += 1;
+            }
+        }
+        // Peak of each angle, the others at the truth.
+        for dof in 3..POSE_DIM {
+            let mut best = (f32::MIN, 0.0f32);
+            let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+            for step_deg in (-30..=30).step_by(2) {
+                let mut q = pose;
+                q[dof] += (step_deg as f32).to_radians();
+                let spec = &POSE_TABLE[dof];
+                if q[dof] < spec.lower || q[dof] > spec.upper {
+                    continue;
+                }
+                let s = score(&q);
+                evals += 1;
+                lo = lo.min(s);
+                hi = hi.max(s);
+                if s > best.0 {
+                    best = (s, step_deg as f32);
+                }
+            }
+            // A flat response (an angle the image cannot see, such as the
+            // twist of a straight limb) has no peak to report.
+            if hi - lo > 1e-3 {
+                offsets[dof].push(best.1.abs());
+            }
+        }
+        k += step;
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    let median = |v: &mut Vec<f32>| {
+        if v.is_empty() {
+            return f32::NAN;
+        }
+        v.sort_by(f32::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut per_dof = Vec::new();
+    let mut medians = Vec::new();
+    for (dof, v) in offsets.iter_mut().enumerate() {
+        if v.is_empty() {
+            continue;
+        }
+        let m = median(v);
+        medians.push(m);
+        per_dof.push((POSE_TABLE[dof].name.to_string(), m));
+    }
+    let pairs = pairs_all + pairs_one;
+    Ok(ProbeReport {
+        pairs,
+        true_wins: (wins_all + wins_one) as f32 / pairs.max(1) as f32,
+        true_wins_all_at_once: wins_all as f32 / pairs_all.max(1) as f32,
+        true_wins_per_joint: wins_one as f32 / pairs_one.max(1) as f32,
+        peak_offset_deg_median: median(&mut medians),
+        per_dof,
+        evals,
+        evals_per_s: evals as f64 / secs,
+    })
+}

@@ -1,0 +1,355 @@
+//! Learning the likelihood from rendered sequences whose truth is known.
+//!
+//! p_on: steered edge responses on the true limb boundaries, ridge
+//! responses on the true axes at the scale matched to the limb's width, and
+//! brightness differences of true limb points between frames. p_off: the
+//! same measurements at random places and orientations and under wrongly
+//! placed limbs. Histograms, smoothed, with a floor; the contrast
+//! normalisation is chosen from a grid by the Bhattacharyya distance of
+//! p_on and p_off, as the seed talk does.
+
+use super::{limb_views, line_samples, occlusion, ridge_scales, border_fade, LikelihoodModel, Table, FORMAT_VERSION};
+use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_TABLE};
+use crate::cues::{self, steer_edge, steer_ridge, Channel, ContrastNorm, CueParams, FrameCues};
+use crate::error::{Error, Result};
+use crate::synth::Truth;
+use glam::Vec2;
+use rand::{Rng, RngExt, SeedableRng};
+use std::path::{Path, PathBuf};
+
+/// A training sequence: a `synth` output folder.
+pub struct TrainSeq {
+    pub dir: PathBuf,
+    pub truth: Truth,
+    pub frames: Vec<PathBuf>,
+}
+
+impl TrainSeq {
+    /// Reads `DIR/truth.json` and `DIR/frames/`.
+    pub fn open(dir: &Path) -> Result<TrainSeq> {
+        let truth = Truth::read(&dir.join("truth.json"))?;
+        let frames = cues::read_frame_dir(&dir.join("frames"))?;
+        if frames.len() != truth.frames.len() {
+            return Err(Error::file(dir, format!("{} frames but truth.json has {}", frames.len(), truth.frames.len())));
+        }
+        Ok(TrainSeq { dir: dir.to_path_buf(), truth, frames })
+    }
+}
+
+/// Samples of one cue, per scale.
+#[derive(Default, Clone)]
+struct Samples {
+    edge_on: Vec<Vec<f32>>,
+    edge_off: Vec<Vec<f32>>,
+    ridge_on: Vec<Vec<f32>>,
+    ridge_off: Vec<Vec<f32>>,
+    motion_on: Vec<f32>,
+    motion_off: Vec<f32>,
+}
+
+impl Samples {
+    fn new(n: usize) -> Self {
+        Samples { edge_on: vec![vec![]; n], edge_off: vec![vec![]; n], ridge_on: vec![vec![]; n], ridge_off: vec![vec![]; n], ..Default::default() }
+    }
+}
+
+/// A pose moved off the truth: the root by 10–30 cm, every angle by N(0, 0.25 rad).
+fn wrong_pose(p: &Pose, rng: &mut impl Rng) -> Pose {
+    let mut q = *p;
+    let a = std::f32::consts::TAU * rng.random::<f32>();
+    let d = 0.1 + 0.2 * rng.random::<f32>();
+    q[0] += a.cos() * d;
+    q[2] += a.sin() * d;
+    for (k, spec) in POSE_TABLE.iter().enumerate().skip(3) {
+        let n = super::probe::normal(rng);
+        q[k] = (q[k] + 0.25 * n).clamp(spec.lower, spec.upper);
+    }
+    q
+}
+
+struct FrameData<'a> {
+    cues: FrameCues,
+    prev: Option<FrameCues>,
+    truth: &'a crate::synth::TruthFrame,
+    prev_truth: Option<&'a crate::synth::TruthFrame>,
+    shape: &'a BodyShape,
+}
+
+fn pose_of(f: &crate::synth::TruthFrame) -> Pose {
+    let mut p = [0.0; crate::body::POSE_DIM];
+    p.copy_from_slice(&f.pose);
+    p
+}
+
+/// Edge and ridge samples along a pose's limbs (on: visible points of the
+/// truth; off: any point of a wrong pose).
+fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &mut Samples) {
+    let cam = &fd.truth.camera;
+    let views = limb_views(fd.shape, pose, cam);
+    let (w, h) = (fd.cues.width, fd.cues.height);
+    let mut pts = Vec::new();
+    for l in 0..NUM_LIMBS {
+        let v = &views[l];
+        if !v.valid || (on && v.side < 0.5) {
+            continue;
+        }
+        for (p0, p1) in v.lines {
+            let d = p1 - p0;
+            line_samples(d.length(), 6.0, 64, &mut pts);
+            let theta = d.y.atan2(d.x);
+            for &(t, _) in &pts {
+                let p = p0 + d * t;
+                let z = v.a.z + t * (v.b.z - v.a.z);
+                if border_fade(p.x, p.y, w, h) < 1.0 || (on && occlusion(&views, l, p, z, cam) > 0.2) {
+                    continue;
+                }
+                for &k in edge_scales {
+                    let b = fd.cues.basis(k as usize, p.x, p.y).expect("inside");
+                    let f = steer_edge(&b, theta).abs();
+                    if on { s.edge_on[k as usize].push(f) } else { s.edge_off[k as usize].push(f) }
+                }
+            }
+        }
+        let d = v.pb - v.pa;
+        line_samples(d.length(), 6.0, 64, &mut pts);
+        let theta = d.y.atan2(d.x);
+        let w_px = (v.ra + v.rb) * cam.fx / (0.5 * (v.a.z + v.b.z));
+        let (s0, s1, bw) = ridge_scales(&fd.cues.scales, w_px);
+        let k = if bw < 0.5 { s0 } else { s1 };
+        for &(t, _) in &pts {
+            let p = v.pa + d * t;
+            let z = v.a.z + t * (v.b.z - v.a.z);
+            if border_fade(p.x, p.y, w, h) < 1.0 || (on && occlusion(&views, l, p, z, cam) > 0.2) {
+                continue;
+            }
+            let f = steer_ridge(&fd.cues.basis(k, p.x, p.y).expect("inside"), theta);
+            if on { s.ridge_on[k].push(f) } else { s.ridge_off[k].push(f) }
+        }
+    }
+}
+
+/// Motion samples: the brightness difference of a limb's axis points
+/// between the previous frame (pose `then`) and this one (pose `now`).
+fn motion_samples(fd: &FrameData, now: &Pose, then: &Pose, scale: usize, on: bool, s: &mut Samples) {
+    let (Some(prev), Some(pt)) = (&fd.prev, fd.prev_truth) else { return };
+    let cam = &fd.truth.camera;
+    let pcam = &pt.camera;
+    let views = limb_views(fd.shape, now, cam);
+    let pviews = limb_views(fd.shape, then, pcam);
+    let (w, h) = (fd.cues.width, fd.cues.height);
+    let mut pts = Vec::new();
+    for l in 0..NUM_LIMBS {
+        let (v, pv) = (&views[l], &pviews[l]);
+        if !v.valid || !pv.valid {
+            continue;
+        }
+        line_samples((v.pb - v.pa).length(), 6.0, 64, &mut pts);
+        for &(t, _) in &pts {
+            let xc = v.a.lerp(v.b, t);
+            let xp = pv.a.lerp(pv.b, t);
+            let pc = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
+            let pp = Vec2::new(pcam.fx * xp.x / xp.z + pcam.cx, pcam.fy * xp.y / xp.z + pcam.cy);
+            if border_fade(pc.x, pc.y, w, h) < 1.0 || border_fade(pp.x, pp.y, w, h) < 1.0 {
+                continue;
+            }
+            if on && occlusion(&views, l, pc, xc.z, cam) > 0.2 {
+                continue;
+            }
+            let a = fd.cues.sample(Channel::Smooth, scale, pc.x, pc.y).expect("inside");
+            let b = prev.sample(Channel::Smooth, scale, pp.x, pp.y).expect("inside");
+            if on { s.motion_on.push(a - b) } else { s.motion_off.push(a - b) }
+        }
+    }
+}
+
+/// Background samples at random places and orientations.
+fn background_samples(fd: &FrameData, n: usize, edge_scales: &[u32], motion_scale: usize, rng: &mut impl Rng, s: &mut Samples) {
+    let (w, h) = (fd.cues.width as f32, fd.cues.height as f32);
+    for _ in 0..n {
+        let u = 2.5 + (w - 5.0) * rng.random::<f32>();
+        let v = 2.5 + (h - 5.0) * rng.random::<f32>();
+        let theta = std::f32::consts::PI * rng.random::<f32>();
+        for &k in edge_scales {
+            let b = fd.cues.basis(k as usize, u, v).expect("inside");
+            s.edge_off[k as usize].push(steer_edge(&b, theta).abs());
+        }
+        let k = rng.random_range(0..fd.cues.scales.len());
+        s.ridge_off[k].push(steer_ridge(&fd.cues.basis(k, u, v).expect("inside"), theta));
+        if let Some(prev) = &fd.prev {
+            let (du, dv) = (10.0 * (rng.random::<f32>() - 0.5), 10.0 * (rng.random::<f32>() - 0.5));
+            if let (Some(a), Some(b)) =
+                (fd.cues.sample(Channel::Smooth, motion_scale, u, v), prev.sample(Channel::Smooth, motion_scale, u + du, v + dv))
+            {
+                s.motion_off.push(a - b);
+            }
+        }
+    }
+}
+
+/// Histograms of p_on and p_off on a common range (the 0.5–99.5% quantiles
+/// of both), Laplace-floored and smoothed; the table of their log-ratio and
+/// their Bhattacharyya distance.
+fn fit_table(on: &[f32], off: &[f32], bins: usize) -> (Table, f32) {
+    let mut all: Vec<f32> = on.iter().chain(off.iter()).copied().filter(|v| v.is_finite()).collect();
+    if on.len() < 20 || off.len() < 20 || all.is_empty() {
+        return (Table { lo: -1.0, hi: 1.0, log_ratio: vec![0.0; bins] }, 0.0);
+    }
+    all.sort_by(f32::total_cmp);
+    let q = |f: f32| all[((all.len() - 1) as f32 * f) as usize];
+    let (lo, mut hi) = (q(0.005), q(0.995));
+    if hi <= lo {
+        hi = lo + 1e-3;
+    }
+    let hist = |xs: &[f32]| {
+        let mut c = vec![1.0f64; bins]; // Laplace floor
+        for &x in xs {
+            let i = (((x - lo) / (hi - lo)) * bins as f32).floor().clamp(0.0, (bins - 1) as f32) as usize;
+            c[i] += 1.0;
+        }
+        // Smooth with [1 2 1]/4, twice.
+        for _ in 0..2 {
+            let src = c.clone();
+            for i in 0..bins {
+                let a = src[i.saturating_sub(1)];
+                let b = src[(i + 1).min(bins - 1)];
+                c[i] = 0.25 * a + 0.5 * src[i] + 0.25 * b;
+            }
+        }
+        let total: f64 = c.iter().sum();
+        c.iter().map(|v| v / total).collect::<Vec<f64>>()
+    };
+    let (pon, poff) = (hist(on), hist(off));
+    let bc: f64 = pon.iter().zip(&poff).map(|(a, b)| (a * b).sqrt()).sum();
+    let log_ratio = pon.iter().zip(&poff).map(|(a, b)| ((a.ln() - b.ln()) as f32).clamp(-4.0, 4.0)).collect();
+    (Table { lo, hi, log_ratio }, (-bc.ln()) as f32)
+}
+
+/// Options of training.
+pub struct TrainOptions {
+    /// Frames used per sequence (evenly spread).
+    pub frames_per_seq: usize,
+    pub seed: u64,
+    /// Contrast normalisation candidates (slope, offset) to choose from.
+    pub norm_grid: Vec<(f32, f32)>,
+}
+
+impl Default for TrainOptions {
+    fn default() -> Self {
+        let mut grid = Vec::new();
+        for s in [10.0, 25.0, 60.0] {
+            for o in [0.5, 1.5, 3.0] {
+                grid.push((s, o));
+            }
+        }
+        TrainOptions { frames_per_seq: 10, seed: 1, norm_grid: grid }
+    }
+}
+
+fn collect(seqs: &[TrainSeq], params: &CueParams, opts: &TrainOptions, with_motion: bool, edge_scales: &[u32], motion_scale: usize) -> Result<Samples> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
+    let mut s = Samples::new(params.scales.len());
+    for seq in seqs {
+        let n = seq.frames.len();
+        let step = ((n - 1) / opts.frames_per_seq.max(1)).max(1);
+        let mut k = 1.min(n - 1);
+        while k < n {
+            let img = cues::load_gray(&seq.frames[k])?;
+            let cues_now = FrameCues::compute(&img, params);
+            let prev = if with_motion && k > 0 {
+                Some(FrameCues::compute(&cues::load_gray(&seq.frames[k - 1])?, params))
+            } else {
+                None
+            };
+            let fd = FrameData {
+                cues: cues_now,
+                prev,
+                truth: &seq.truth.frames[k],
+                prev_truth: if k > 0 { Some(&seq.truth.frames[k - 1]) } else { None },
+                shape: &seq.truth.shape,
+            };
+            let truth = pose_of(fd.truth);
+            limb_samples(&fd, &truth, true, edge_scales, &mut s);
+            for _ in 0..3 {
+                let wrong = wrong_pose(&truth, &mut rng);
+                limb_samples(&fd, &wrong, false, edge_scales, &mut s);
+            }
+            background_samples(&fd, 3000, edge_scales, motion_scale, &mut rng, &mut s);
+            if let Some(pt) = fd.prev_truth {
+                let then = pose_of(pt);
+                motion_samples(&fd, &truth, &then, motion_scale, true, &mut s);
+                for _ in 0..3 {
+                    let (a, b) = (wrong_pose(&truth, &mut rng), wrong_pose(&then, &mut rng));
+                    motion_samples(&fd, &a, &b, motion_scale, false, &mut s);
+                }
+            }
+            k += step;
+        }
+    }
+    Ok(s)
+}
+
+fn tables(s: &Samples, bins: usize) -> (Vec<Table>, Vec<Table>, Table, Vec<f32>, Vec<f32>, f32) {
+    let (edge, eb): (Vec<Table>, Vec<f32>) = s.edge_on.iter().zip(&s.edge_off).map(|(a, b)| fit_table(a, b, bins)).unzip();
+    let (ridge, rb): (Vec<Table>, Vec<f32>) = s.ridge_on.iter().zip(&s.ridge_off).map(|(a, b)| fit_table(a, b, bins)).unzip();
+    let (motion, mb) = fit_table(&s.motion_on, &s.motion_off, bins);
+    (edge, ridge, motion, eb, rb, mb)
+}
+
+/// Trains a model on rendered sequences. `log` receives progress lines.
+pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String)) -> Result<LikelihoodModel> {
+    if dirs.is_empty() {
+        return Err(Error::Invalid("learn likelihood needs at least one --train folder".into()));
+    }
+    let seqs = dirs.iter().map(|d| TrainSeq::open(d)).collect::<Result<Vec<_>>>()?;
+    let base = CueParams::default();
+    let edge_scales: Vec<u32> = vec![1, 2];
+    let motion_scale = 1usize;
+    let bins = 48;
+    // Choose the contrast normalisation on a few frames per sequence, by the
+    // mean Bhattacharyya distance of the edge and ridge tables.
+    let fit_opts = TrainOptions { frames_per_seq: 3, seed: opts.seed, norm_grid: vec![] };
+    let mut best = (f32::MIN, base.norm.unwrap_or_default());
+    for &(slope, offset) in &opts.norm_grid {
+        let params = CueParams { norm: Some(ContrastNorm { slope, offset, ..ContrastNorm::default() }), ..base.clone() };
+        let s = collect(&seqs, &params, &fit_opts, false, &edge_scales, motion_scale)?;
+        let (_, _, _, eb, rb, _) = tables(&s, bins);
+        let score = edge_scales.iter().map(|&k| eb[k as usize]).sum::<f32>() / edge_scales.len() as f32
+            + rb.iter().sum::<f32>() / rb.len() as f32;
+        log(format!("contrast normalisation slope={slope} offset={offset}: Bhattacharyya edge+ridge {score:.4}"));
+        if score > best.0 {
+            best = (score, params.norm.unwrap());
+        }
+    }
+    let params = CueParams { norm: Some(best.1), ..base };
+    log(format!("chose slope={} offset={}", best.1.slope, best.1.offset));
+    let s = collect(&seqs, &params, opts, true, &edge_scales, motion_scale)?;
+    let (edge, ridge, motion, eb, rb, mb) = tables(&s, bins);
+    let counts = serde_json::json!({
+        "edge_on": s.edge_on.iter().map(|v| v.len()).collect::<Vec<_>>(),
+        "edge_off": s.edge_off.iter().map(|v| v.len()).collect::<Vec<_>>(),
+        "ridge_on": s.ridge_on.iter().map(|v| v.len()).collect::<Vec<_>>(),
+        "ridge_off": s.ridge_off.iter().map(|v| v.len()).collect::<Vec<_>>(),
+        "motion_on": s.motion_on.len(), "motion_off": s.motion_off.len(),
+    });
+    log(format!("bhattacharyya edge {eb:?} ridge {rb:?} motion {mb:.4}"));
+    let notes = serde_json::json!({
+        "trained_on": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+        "samples": counts,
+        "bhattacharyya": {"edge": eb, "ridge": rb, "motion": mb},
+        "seed": opts.seed,
+    });
+    Ok(LikelihoodModel {
+        format_version: FORMAT_VERSION,
+        cues: params,
+        spacing_px: 8.0,
+        max_points: 24,
+        q_visible: 0.9,
+        q_occluded: 0.05,
+        edge_scales,
+        motion_scale: motion_scale as u32,
+        edge,
+        ridge,
+        motion,
+        notes,
+    })
+}

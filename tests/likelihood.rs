@@ -1,0 +1,146 @@
+//! The likelihood on images a reader can picture.
+
+use glam::Vec3;
+use sillywalk::body::{self, limb, BodyShape, Dof, Pose, POSE_DIM, POSE_TABLE};
+use sillywalk::camera::PinholeCamera;
+use sillywalk::cues::{FrameCues, GrayImage};
+use sillywalk::likelihood::{evaluate, limb_views, CpuLikelihood, CueSet, FrameObs, Likelihood, LikelihoodModel};
+use std::path::Path;
+
+fn model() -> LikelihoodModel {
+    LikelihoodModel::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/likelihood.json")).unwrap()
+}
+
+fn camera() -> PinholeCamera {
+    PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 800.0, 640, 480)
+}
+
+/// A standing pose, its left thigh swung sideways so it stands clear of the body.
+fn pose() -> Pose {
+    let mut p = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    p[Dof::LHipSwingZ as usize] = 0.6;
+    p
+}
+
+/// The image of one limb, filled bright over a grey blank: the quadrilateral
+/// between its two outline lines.
+fn draw_limb(shape: &BodyShape, p: &Pose, cam: &PinholeCamera, l: usize) -> GrayImage {
+    let v = limb_views(shape, p, cam)[l];
+    let mut img = GrayImage::filled(cam.width, cam.height, 0.4);
+    let quad = [v.lines[0].0, v.lines[0].1, v.lines[1].1, v.lines[1].0];
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let q = glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            // Inside a convex quadrilateral: the same side of all four edges.
+            let sides: Vec<f32> = (0..4).map(|i| (quad[(i + 1) % 4] - quad[i]).perp_dot(q - quad[i])).collect();
+            if sides.iter().all(|s| *s > 0.0) || sides.iter().all(|s| *s < 0.0) {
+                img.data[(y * cam.width + x) as usize] = 0.8;
+            }
+        }
+    }
+    img
+}
+
+#[test]
+fn a_drawn_limb_scores_best_in_its_place() {
+    let m = model();
+    let shape = BodyShape::default();
+    let cam = camera();
+    let p = pose();
+    let img = draw_limb(&shape, &p, &cam, limb::L_THIGH);
+    let cues = FrameCues::compute(&img, &m.cues);
+    let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
+    for cueset in [CueSet::EDGE, CueSet::RIDGE, CueSet { edge: true, ridge: true, motion: false }] {
+        let here = evaluate(&m, &obs, &shape, &p, &p, cueset).limb(limb::L_THIGH);
+        // Moved sideways by the limb's own width (two mean radii).
+        let width = shape.radii[limb::L_THIGH][0] + shape.radii[limb::L_THIGH][1];
+        for dir in [-1.0f32, 1.0] {
+            let mut q = p;
+            q[Dof::RootTx as usize] += dir * width;
+            let there = evaluate(&m, &obs, &shape, &q, &q, cueset).limb(limb::L_THIGH);
+            assert!(here > there + 1.0, "{cueset:?}: in place {here}, moved {dir}×width {there}");
+        }
+    }
+}
+
+#[test]
+fn finite_for_any_valid_pose() {
+    let m = model();
+    let shape = BodyShape::default();
+    let cam = camera();
+    let img = draw_limb(&shape, &pose(), &cam, limb::L_THIGH);
+    let cues = FrameCues::compute(&img, &m.cues);
+    let obs = FrameObs { cues: &cues, prev: Some(&cues), camera: cam, prev_camera: cam };
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
+    use rand::RngExt;
+    for i in 0..400 {
+        let mut p = [0.0f32; POSE_DIM];
+        for (k, d) in POSE_TABLE.iter().enumerate() {
+            p[k] = (d.lower + rng.random::<f32>() * (d.upper - d.lower)).clamp(d.lower, d.upper);
+        }
+        // Some near, some far, some out of view or behind the camera.
+        if i % 4 == 0 {
+            p[2] = 3.9 + rng.random::<f32>() * 0.3;
+        } else if i % 4 == 1 {
+            p[0] = 0.0;
+            p[2] = 0.0;
+        }
+        let b = evaluate(&m, &obs, &shape, &p, &p, CueSet::ALL);
+        assert!(b.total().is_finite(), "pose {i}: {:?}", b);
+    }
+}
+
+#[test]
+fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
+    let m = model();
+    let shape = BodyShape::default();
+    let cam = camera();
+    let p = pose();
+    let img = draw_limb(&shape, &p, &cam, limb::L_THIGH);
+    let cues = FrameCues::compute(&img, &m.cues);
+    let obs = FrameObs { cues: &cues, prev: Some(&cues), camera: cam, prev_camera: cam };
+    let poses: Vec<Pose> = (0..64)
+        .map(|i| {
+            let mut q = p;
+            q[Dof::LHipSwingZ as usize] += i as f32 * 2e-4;
+            q
+        })
+        .collect();
+    let mut a = vec![0.0; 64];
+    let mut b = vec![0.0; 64];
+    let mut cpu = CpuLikelihood { model: m.clone(), cues: CueSet::ALL };
+    cpu.log_likelihood(&obs, &shape, &poses, &poses, &mut a).unwrap();
+    cpu.log_likelihood(&obs, &shape, &poses, &poses, &mut b).unwrap();
+    assert_eq!(a, b);
+    for (i, q) in poses.iter().enumerate() {
+        assert_eq!(a[i], evaluate(&m, &obs, &shape, q, q, CueSet::ALL).total(), "parallel = sequential");
+    }
+    // Steps of 2e-4 rad (a twentieth of a pixel at the ankle) move the
+    // score a little, never by a jump such as a sample point appearing
+    // whole or a table read snapping to a bin would make.
+    for w in a.windows(2) {
+        assert!((w[1] - w[0]).abs() < 0.15, "jump {} → {}", w[0], w[1]);
+    }
+}
+
+#[test]
+fn a_bad_model_file_is_one_line() {
+    let d = std::env::temp_dir().join(format!("sillywalk-model-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let e = LikelihoodModel::read(&d.join("missing.json")).unwrap_err().to_string();
+    assert!(e.contains("missing.json") && e.contains("no such file"), "{e}");
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/likelihood.json")).unwrap();
+    let old = d.join("old.json");
+    std::fs::write(&old, text.replacen("\"format_version\": 1", "\"format_version\": 99", 1)).unwrap();
+    let e = LikelihoodModel::read(&old).unwrap_err().to_string();
+    assert!(e.contains("old.json") && e.contains("format_version 99"), "{e}");
+    assert_eq!(e.lines().count(), 1);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+        .args(["probe", "--frames", d.to_str().unwrap(), "--truth", "x.json", "--model", old.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("format_version 99"), "{err}");
+}
