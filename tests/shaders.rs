@@ -3,6 +3,7 @@
 //! WGSL twins. None of this needs a GPU.
 
 use sillywalk::gpu::forward_kinematics::{FkParams, FkPose, GpuBody};
+use sillywalk::gpu::likelihood::LkParams;
 use sillywalk::gpu::shaders;
 use std::mem::{offset_of, size_of};
 use std::path::Path;
@@ -106,4 +107,20 @@ fn host_structs_match_naga_layouts() {
     assert_eq!(span as usize, size_of::<FkParams>());
     assert_eq!(members[0], ("count".to_string(), offset_of!(FkParams, count) as u32));
     assert_eq!(members[1].1 as usize, offset_of!(FkParams, _pad));
+}
+
+#[test]
+fn likelihood_params_match_naga_layout() {
+    macro_rules! fields {
+        ($t:ty; $($f:ident),*) => { vec![$((stringify!($f), offset_of!($t, $f))),*] };
+    }
+    let f = fields!(LkParams; count, flags, n_scales, max_points, width, height, motion_scale, n_edge_scales, edge_scales,
+        spacing, q_visible, q_occluded, _pad0, scales, cam_k, cam_r, cam_c, prev_k, prev_r, prev_c, table_range, table_at, planes);
+    check("likelihood.wgsl", "LkParams", size_of::<LkParams>(), &f);
+    check("likelihood.wgsl", "Body", size_of::<GpuBody>(), &[
+        ("lengths", offset_of!(GpuBody, lengths)),
+        ("hip_offset", offset_of!(GpuBody, hip_offset)),
+        ("shoulder_offset", offset_of!(GpuBody, shoulder_offset)),
+        ("radii", offset_of!(GpuBody, radii)),
+    ]);
 }

@@ -119,6 +119,8 @@ pub struct PlaneIndex {
 /// what the GPU samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameCues {
+    /// Unique per computed frame (so a GPU upload can be reused while the frame stays).
+    pub id: u64,
     pub width: u32,
     pub height: u32,
     pub scales: Vec<f32>,
@@ -141,7 +143,7 @@ impl FrameCues {
         data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
             scale_planes(img, sigma, params, out);
         });
-        FrameCues { width: img.width, height: img.height, scales: params.scales.clone(), index, data }
+        FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
     }
 
     /// The image of one channel at one scale (by scale index).
@@ -178,6 +180,12 @@ impl FrameCues {
         }
         best
     }
+}
+
+/// A fresh frame id (never 0).
+pub fn next_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// Bilinear interpolation with explicit borders: inside the square of the

@@ -5,6 +5,7 @@
 //! and writes the same bytes.
 
 pub mod forward_kinematics;
+pub mod likelihood;
 pub mod mirror;
 pub mod shaders;
 
@@ -64,15 +65,20 @@ impl GpuContext {
     /// Runs `f` inside validation and out-of-memory error scopes and turns
     /// any error they catch into the library's error.
     pub fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
-        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let out = f();
-        let v = pollster::block_on(validation.pop());
-        let o = pollster::block_on(oom.pop());
-        match v.or(o) {
-            Some(e) => Err(Error::Gpu(format!("{what}: {e}"))),
-            None => Ok(out),
-        }
+        scoped_on(&self.device, what, f)
+    }
+}
+
+/// [`GpuContext::scoped`] on a device handle.
+pub fn scoped_on<T>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> T) -> Result<T> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let out = f();
+    let v = pollster::block_on(validation.pop());
+    let o = pollster::block_on(oom.pop());
+    match v.or(o) {
+        Some(e) => Err(Error::Gpu(format!("{what}: {e}"))),
+        None => Ok(out),
     }
 }
 

@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 /// Every file under `shaders/`, by path relative to it.
 pub const FILES: &[(&str, &str)] = &[
     ("forward_kinematics.wgsl", include_str!("../../shaders/forward_kinematics.wgsl")),
+    ("likelihood.wgsl", include_str!("../../shaders/likelihood.wgsl")),
     ("shared/body.wgsl", include_str!("../../shaders/shared/body.wgsl")),
     ("shared/pose.wgsl", include_str!("../../shaders/shared/pose.wgsl")),
 ];

@@ -3,3 +3,4 @@
 //! compared with the CPU's pose by pose.
 
 pub mod forward_kinematics;
+pub mod likelihood;

@@ -1,0 +1,485 @@
+// likelihood.wgsl — the per-particle log-likelihood of steered filter
+// responses. CPU mirror: src/gpu/mirror/likelihood.rs, which is the
+// reference `likelihood::evaluate`; every function below has its twin
+// there (named in its comment) and must mean the same.
+//
+// Work decomposition: one invocation per particle. Measured on lavapipe
+// against one invocation per (particle, limb) with a workgroup reduction:
+// the per-particle form needs no shared memory or barriers and keeps the
+// occlusion tests (every point against every other limb's view) in one
+// invocation's registers, where the split form recomputes forward
+// kinematics and all ten limb views per invocation. See README, "GPU".
+
+// @include shared/pose.wgsl
+// @include shared/body.wgsl
+
+const NUM_LIMBS: u32 = 10u;
+const NEAR_M: f32 = 0.05;
+const CUE_EDGE: u32 = 1u;
+const CUE_RIDGE: u32 = 2u;
+const CUE_MOTION: u32 = 4u;
+const HAS_PREV: u32 = 8u;
+const PER_LIMB: u32 = 16u;
+const CH_FX: u32 = 0u;
+const CH_FY: u32 = 1u;
+const CH_FXX: u32 = 2u;
+const CH_FXY: u32 = 3u;
+const CH_FYY: u32 = 4u;
+const CH_SMOOTH: u32 = 5u;
+const NUM_CHANNELS: u32 = 6u;
+
+// Host twin: `LkParams` in src/gpu/likelihood.rs.
+struct LkParams {
+    count: u32,
+    flags: u32,
+    n_scales: u32,
+    max_points: u32,
+    width: u32,
+    height: u32,
+    motion_scale: u32,
+    n_edge_scales: u32,
+    edge_scales: vec4<u32>,
+    spacing: f32,
+    q_visible: f32,
+    q_occluded: f32,
+    _pad0: f32,
+    scales: array<vec4<f32>, 2>,
+    // Cameras: (fx, fy, cx, cy), the rotation's rows, the centre.
+    cam_k: vec4<f32>,
+    cam_r: array<vec4<f32>, 3>,
+    cam_c: vec4<f32>,
+    prev_k: vec4<f32>,
+    prev_r: array<vec4<f32>, 3>,
+    prev_c: vec4<f32>,
+    // Tables: edge per scale (0..7), ridge per scale (8..15), motion (16):
+    // (lo, hi) and (bins, offset into `tables`).
+    table_range: array<vec4<f32>, 17>,
+    table_at: array<vec4<u32>, 17>,
+    // Planes of the cue buffers: (offset, width, height, 0) per scale × channel.
+    planes: array<vec4<u32>, 48>,
+}
+
+@group(0) @binding(0) var<uniform> params: LkParams;
+@group(0) @binding(1) var<storage, read> body: Body;
+@group(0) @binding(2) var<storage, read> tables: array<f32>;
+@group(0) @binding(3) var<storage, read> cues_now: array<f32>;
+@group(0) @binding(4) var<storage, read> cues_prev: array<f32>;
+// Poses then previous poses, POSE_DIM floats each.
+@group(0) @binding(5) var<storage, read> poses: array<f32>;
+@group(0) @binding(6) var<storage, read_write> out_total: array<f32>;
+@group(0) @binding(7) var<storage, read_write> out_limb: array<f32>;
+
+// likelihood::Table::lookup
+fn table_lookup(t: u32, f: f32) -> f32 {
+    let lo = params.table_range[t].x;
+    let hi = params.table_range[t].y;
+    let n = params.table_at[t].x;
+    let base = params.table_at[t].y;
+    let x = clamp((f - lo) / (hi - lo) * f32(n) - 0.5, 0.0, f32(n - 1u));
+    let i0 = min(u32(floor(x)), n - 2u);
+    let w = x - f32(i0);
+    let a = tables[base + i0];
+    let b = tables[base + min(i0 + 1u, n - 1u)];
+    return a + w * (b - a);
+}
+
+fn cue_at(which: u32, i: u32) -> f32 {
+    if (which == 0u) {
+        return cues_now[i];
+    }
+    return cues_prev[i];
+}
+
+// cues::bilinear (callers only sample where border_fade > 0, i.e. inside).
+fn sample(which: u32, scale: u32, channel: u32, u: f32, v: f32) -> f32 {
+    let pl = params.planes[scale * NUM_CHANNELS + channel];
+    let w = pl.y;
+    let h = pl.z;
+    let x = u - 0.5;
+    let y = v - 0.5;
+    if (!(x >= 0.0 && y >= 0.0 && x <= f32(w - 1u) && y <= f32(h - 1u))) {
+        return 0.0;
+    }
+    let x0 = min(u32(floor(x)), w - 2u);
+    let y0 = min(u32(floor(y)), h - 2u);
+    let fx = x - f32(x0);
+    let fy = y - f32(y0);
+    let x1 = min(x0 + 1u, w - 1u);
+    let y1 = min(y0 + 1u, h - 1u);
+    let a = cue_at(which, pl.x + y0 * w + x0);
+    let b = cue_at(which, pl.x + y0 * w + x1);
+    let c = cue_at(which, pl.x + y1 * w + x0);
+    let d = cue_at(which, pl.x + y1 * w + x1);
+    let top = a + fx * (b - a);
+    let bot = c + fx * (d - c);
+    return top + fy * (bot - top);
+}
+
+// cues::steer_edge, as |f_e|
+fn edge_response(scale: u32, u: f32, v: f32, theta: f32) -> f32 {
+    let fx = sample(0u, scale, CH_FX, u, v);
+    let fy = sample(0u, scale, CH_FY, u, v);
+    return abs(sin(theta) * fx - cos(theta) * fy);
+}
+
+// cues::steer_ridge
+fn ridge_response(scale: u32, u: f32, v: f32, theta: f32) -> f32 {
+    let fxx = sample(0u, scale, CH_FXX, u, v);
+    let fxy = sample(0u, scale, CH_FXY, u, v);
+    let fyy = sample(0u, scale, CH_FYY, u, v);
+    let s = sin(theta);
+    let c = cos(theta);
+    let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
+    let along = c * c * fxx + s * s * fyy + 2.0 * s * c * fxy;
+    return abs(across) - abs(along);
+}
+
+struct Camera {
+    k: vec4<f32>,
+    r0: vec3<f32>,
+    r1: vec3<f32>,
+    r2: vec3<f32>,
+    c: vec3<f32>,
+}
+
+fn cam_now() -> Camera {
+    return Camera(params.cam_k, params.cam_r[0].xyz, params.cam_r[1].xyz, params.cam_r[2].xyz, params.cam_c.xyz);
+}
+
+fn cam_prev() -> Camera {
+    return Camera(params.prev_k, params.prev_r[0].xyz, params.prev_r[1].xyz, params.prev_r[2].xyz, params.prev_c.xyz);
+}
+
+// PinholeCamera::to_camera
+fn to_camera(cam: Camera, p: vec3<f32>) -> vec3<f32> {
+    let d = p - cam.c;
+    return vec3<f32>(dot(cam.r0, d), dot(cam.r1, d), dot(cam.r2, d));
+}
+
+fn project(cam: Camera, p: vec3<f32>) -> vec2<f32> {
+    return vec2<f32>(cam.k.x * p.x / p.z + cam.k.z, cam.k.y * p.y / p.z + cam.k.w);
+}
+
+// glam's Vec3::any_orthonormal_vector (Duff et al., "Building an
+// orthonormal basis, revisited"), which camera::silhouette uses.
+fn any_orthonormal(v: vec3<f32>) -> vec3<f32> {
+    let sgn = select(-1.0, 1.0, v.z >= 0.0);
+    let a = -1.0 / (sgn + v.z);
+    let b = v.x * v.y * a;
+    return vec3<f32>(b, sgn + v.y * v.y * a, -v.y);
+}
+
+// likelihood::LimbView
+struct LimbView {
+    a: vec3<f32>,
+    b: vec3<f32>,
+    pa: vec2<f32>,
+    pb: vec2<f32>,
+    ra: f32,
+    rb: f32,
+    l0a: vec2<f32>,
+    l0b: vec2<f32>,
+    l1a: vec2<f32>,
+    l1b: vec2<f32>,
+    side: f32,
+    valid: bool,
+}
+
+fn limb_joint_a(l: u32) -> u32 {
+    // body::LIMB_JOINTS, proximal ends.
+    var a = array<u32, 10>(0u, 1u, 3u, 4u, 6u, 7u, 9u, 10u, 12u, 13u);
+    return a[l];
+}
+
+fn limb_joint_b(l: u32) -> u32 {
+    var b = array<u32, 10>(1u, 2u, 4u, 5u, 7u, 8u, 10u, 11u, 13u, 14u);
+    return b[l];
+}
+
+fn limb_radius(l: u32, end: u32) -> f32 {
+    let i = 2u * l + end;
+    return body.radii[i / 4u][i % 4u];
+}
+
+// likelihood::limb_views for one limb (with camera::silhouette, w = a, r0 = ra).
+fn limb_view(sk: Skeleton, cam: Camera, l: u32) -> LimbView {
+    var v: LimbView;
+    v.a = to_camera(cam, sk.joints[limb_joint_a(l)]);
+    v.b = to_camera(cam, sk.joints[limb_joint_b(l)]);
+    v.ra = limb_radius(l, 0u);
+    v.rb = limb_radius(l, 1u);
+    v.valid = v.a.z > NEAR_M && v.b.z > NEAR_M;
+    v.side = 0.0;
+    v.l0a = vec2<f32>(0.0);
+    v.l0b = vec2<f32>(0.0);
+    v.l1a = vec2<f32>(0.0);
+    v.l1b = vec2<f32>(0.0);
+    if (!v.valid) {
+        v.pa = vec2<f32>(0.0);
+        v.pb = vec2<f32>(0.0);
+        return v;
+    }
+    v.pa = project(cam, v.a);
+    v.pb = project(cam, v.b);
+    let axis_v = v.b - v.a;
+    let len = length(axis_v);
+    var c = 1.0;
+    if (len >= 1e-9) {
+        let axis = axis_v / len;
+        let k = (v.rb - v.ra) / len;
+        let e1 = any_orthonormal(axis);
+        let e2 = cross(axis, e1);
+        let w1 = dot(v.a, e1);
+        let w2 = dot(v.a, e2);
+        let rho = sqrt(w1 * w1 + w2 * w2);
+        if (rho >= 1e-9) {
+            c = (k * dot(axis, v.a) - v.ra) / rho;
+            if (abs(c) < 1.0) {
+                let beta = atan2(w2, w1);
+                let delta = acos(c);
+                let ep = e1 * cos(beta + delta) + e2 * sin(beta + delta);
+                let em = e1 * cos(beta - delta) + e2 * sin(beta - delta);
+                let g0a = v.a + ep * v.ra;
+                let g0b = v.b + ep * v.rb;
+                let g1a = v.a + em * v.ra;
+                let g1b = v.b + em * v.rb;
+                if (g0a.z > NEAR_M && g0b.z > NEAR_M && g1a.z > NEAR_M && g1b.z > NEAR_M) {
+                    v.l0a = project(cam, g0a);
+                    v.l0b = project(cam, g0b);
+                    v.l1a = project(cam, g1a);
+                    v.l1b = project(cam, g1b);
+                }
+            } else {
+                c = clamp(c, -1.0, 1.0);
+            }
+        }
+    }
+    v.side = sqrt(max(1.0 - c * c, 0.0));
+    return v;
+}
+
+// likelihood::line_samples: how many points, their spacing, and the
+// fractional weight of the last.
+struct Samples {
+    full: u32,
+    frac: f32,
+    s: f32,
+}
+
+fn line_samples(len: f32) -> Samples {
+    var r: Samples;
+    r.full = 0u;
+    r.frac = 0.0;
+    r.s = 1.0;
+    if (!(len > 1e-6)) {
+        return r;
+    }
+    let mp = params.max_points;
+    r.s = max(params.spacing, len / f32(mp));
+    let n = len / r.s;
+    r.full = min(u32(floor(n)), mp);
+    r.frac = max(n - f32(r.full), 0.0);
+    if (r.full >= mp) {
+        r.frac = 0.0;
+    }
+    return r;
+}
+
+// Point i of a line: (fraction along it, weight).
+fn sample_point(sm: Samples, len: f32, i: u32) -> vec2<f32> {
+    if (i < sm.full) {
+        return vec2<f32>((f32(i) + 0.5) * sm.s / len, 1.0);
+    }
+    return vec2<f32>((f32(sm.full) + 0.5 * sm.frac) * sm.s / len, sm.frac);
+}
+
+fn point_count(sm: Samples) -> u32 {
+    return sm.full + select(0u, 1u, sm.frac > 0.0);
+}
+
+// likelihood::border_fade
+fn border_fade(u: f32, v: f32) -> f32 {
+    let m = min(min(u - 0.5, v - 0.5), min(f32(params.width) - 0.5 - u, f32(params.height) - 0.5 - v));
+    return clamp(m * 0.5, 0.0, 1.0);
+}
+
+// likelihood::occlusion
+fn occlusion(views: ptr<function, array<LimbView, 10>>, l: u32, p: vec2<f32>, z: f32, fx: f32) -> f32 {
+    let la = limb_joint_a(l);
+    let lb = limb_joint_b(l);
+    var occ = 0.0;
+    for (var m = 0u; m < NUM_LIMBS; m++) {
+        let v = (*views)[m];
+        let ma = limb_joint_a(m);
+        let mb = limb_joint_b(m);
+        if (m == l || !v.valid || ma == la || ma == lb || mb == la || mb == lb) {
+            continue;
+        }
+        let d = v.pb - v.pa;
+        let dd = dot(d, d);
+        var t = 0.0;
+        if (dd > 1e-9) {
+            t = clamp(dot(p - v.pa, d) / dd, 0.0, 1.0);
+        }
+        let q = v.pa + d * t;
+        let dist = distance(p, q);
+        let zm = v.a.z + t * (v.b.z - v.a.z);
+        let r_px = (v.ra + t * (v.rb - v.ra)) * fx / zm;
+        let inside = clamp(r_px - dist + 0.5, 0.0, 1.0);
+        let front = clamp((z - zm) / 0.03, 0.0, 1.0);
+        occ = max(occ, inside * front);
+    }
+    return occ;
+}
+
+// likelihood::mix_term
+fn mix_term(lr: f32, hidden: f32) -> f32 {
+    let q = params.q_visible + (params.q_occluded - params.q_visible) * hidden;
+    return log(q * exp(lr) + 1.0 - q);
+}
+
+fn scale_sigma(k: u32) -> f32 {
+    return params.scales[k / 4u][k % 4u];
+}
+
+// likelihood::ridge_scales: (s0, s1) and the blend weight.
+struct RidgeScales {
+    s0: u32,
+    s1: u32,
+    w: f32,
+}
+
+fn ridge_scales(w_px: f32) -> RidgeScales {
+    let goal = log(max(w_px / sqrt(6.0), 1e-3));
+    let n = params.n_scales;
+    if (n == 1u || goal <= log(scale_sigma(0u))) {
+        return RidgeScales(0u, 0u, 0.0);
+    }
+    for (var k = 0u; k < n - 1u; k++) {
+        let a = log(scale_sigma(k));
+        let b = log(scale_sigma(k + 1u));
+        if (goal <= b) {
+            return RidgeScales(k, k + 1u, (goal - a) / (b - a));
+        }
+    }
+    return RidgeScales(n - 1u, n - 1u, 0.0);
+}
+
+fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p1: vec2<f32>, fx: f32) -> f32 {
+    let v = (*views)[l];
+    let d = p1 - p0;
+    let len = length(d);
+    let sm = line_samples(len);
+    let n = point_count(sm);
+    let theta = atan2(d.y, d.x);
+    var acc = 0.0;
+    for (var i = 0u; i < n; i++) {
+        let tw = sample_point(sm, len, i);
+        let p = p0 + d * tw.x;
+        let fade = border_fade(p.x, p.y);
+        if (fade <= 0.0) {
+            continue;
+        }
+        let z = v.a.z + tw.x * (v.b.z - v.a.z);
+        let hidden = 1.0 - (1.0 - occlusion(views, l, p, z, fx)) * v.side;
+        for (var e = 0u; e < params.n_edge_scales; e++) {
+            let s = params.edge_scales[e];
+            let lr = table_lookup(s, edge_response(s, p.x, p.y, theta));
+            acc += tw.y * fade * mix_term(lr, hidden);
+        }
+    }
+    return acc;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.count) {
+        return;
+    }
+    var p: array<f32, POSE_DIM>;
+    var q: array<f32, POSE_DIM>;
+    for (var k = 0u; k < POSE_DIM; k++) {
+        p[k] = poses[i * POSE_DIM + k];
+        q[k] = poses[(params.count + i) * POSE_DIM + k];
+    }
+    let cam = cam_now();
+    let fx = cam.k.x;
+    let sk = forward_kinematics(body, p);
+    var views: array<LimbView, 10>;
+    for (var l = 0u; l < NUM_LIMBS; l++) {
+        views[l] = limb_view(sk, cam, l);
+    }
+    let use_motion = (params.flags & CUE_MOTION) != 0u && (params.flags & HAS_PREV) != 0u;
+    var pviews: array<LimbView, 10>;
+    if (use_motion) {
+        let pcam = cam_prev();
+        let psk = forward_kinematics(body, q);
+        for (var l = 0u; l < NUM_LIMBS; l++) {
+            pviews[l] = limb_view(psk, pcam, l);
+        }
+    }
+    var total = 0.0;
+    for (var l = 0u; l < NUM_LIMBS; l++) {
+        let v = views[l];
+        var limb_sum = 0.0;
+        if (v.valid) {
+            if ((params.flags & CUE_EDGE) != 0u && v.side > 0.0) {
+                limb_sum += edge_line(&views, l, v.l0a, v.l0b, fx);
+                limb_sum += edge_line(&views, l, v.l1a, v.l1b, fx);
+            }
+            let use_ridge = (params.flags & CUE_RIDGE) != 0u;
+            if (use_ridge || use_motion) {
+                let d = v.pb - v.pa;
+                let len = length(d);
+                let sm = line_samples(len);
+                let n = point_count(sm);
+                let theta = atan2(d.y, d.x);
+                let zmid = 0.5 * (v.a.z + v.b.z);
+                let w_px = (v.ra + v.rb) * fx / zmid;
+                let rs = ridge_scales(w_px);
+                var racc = 0.0;
+                var macc = 0.0;
+                for (var k = 0u; k < n; k++) {
+                    let tw = sample_point(sm, len, k);
+                    let pt = v.pa + d * tw.x;
+                    let fade = border_fade(pt.x, pt.y);
+                    if (fade <= 0.0) {
+                        continue;
+                    }
+                    let z = v.a.z + tw.x * (v.b.z - v.a.z);
+                    let hidden = occlusion(&views, l, pt, z, fx);
+                    if (use_ridge) {
+                        let lr0 = table_lookup(8u + rs.s0, ridge_response(rs.s0, pt.x, pt.y, theta));
+                        let lr1 = table_lookup(8u + rs.s1, ridge_response(rs.s1, pt.x, pt.y, theta));
+                        racc += tw.y * fade * mix_term(lr0 + rs.w * (lr1 - lr0), hidden);
+                    }
+                    if (use_motion) {
+                        let pvl = pviews[l];
+                        if (!pvl.valid) {
+                            continue;
+                        }
+                        let xc = mix(v.a, v.b, tw.x);
+                        let xp = mix(pvl.a, pvl.b, tw.x);
+                        let pc = project(cam, xc);
+                        let pp = project(cam_prev(), xp);
+                        let fade2 = min(fade, min(border_fade(pc.x, pc.y), border_fade(pp.x, pp.y)));
+                        if (fade2 <= 0.0) {
+                            continue;
+                        }
+                        let ms = params.motion_scale;
+                        let now = sample(0u, ms, CH_SMOOTH, pc.x, pc.y);
+                        let then = sample(1u, ms, CH_SMOOTH, pp.x, pp.y);
+                        macc += tw.y * fade2 * mix_term(table_lookup(16u, now - then), hidden);
+                    }
+                }
+                limb_sum += racc + macc;
+            }
+        }
+        if ((params.flags & PER_LIMB) != 0u) {
+            out_limb[i * NUM_LIMBS + l] = limb_sum;
+        }
+        total += limb_sum;
+    }
+    out_total[i] = total;
+}

@@ -1,0 +1,348 @@
+//! Host side of `shaders/likelihood.wgsl`: its parameter block, the
+//! flattened tables, the pipeline and buffers, and [`GpuLikelihood`], the
+//! GPU implementation of [`Likelihood`]. CPU mirror: [`super::mirror::likelihood`].
+//!
+//! Per frame the cue planes are uploaded once (a frame's cues carry an id,
+//! so annealing layers on the same frame reuse them); per call, one upload
+//! of the particles and one readback of their log-weights.
+
+use super::forward_kinematics::GpuBody;
+use super::{read_buffer, shaders, GpuContext};
+use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_DIM};
+use crate::camera::PinholeCamera;
+use crate::error::{Error, Result};
+use crate::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
+use bytemuck::{Pod, Zeroable};
+
+/// Most scales the parameter block holds.
+pub const MAX_SCALES: usize = 8;
+
+/// The kernel's parameters. WGSL twin: `LkParams` in `shaders/likelihood.wgsl`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct LkParams {
+    pub count: u32,
+    /// Bits: 1 edge, 2 ridge, 4 motion, 8 a previous frame is bound, 16 write per-limb sums.
+    pub flags: u32,
+    pub n_scales: u32,
+    pub max_points: u32,
+    pub width: u32,
+    pub height: u32,
+    pub motion_scale: u32,
+    pub n_edge_scales: u32,
+    pub edge_scales: [u32; 4],
+    pub spacing: f32,
+    pub q_visible: f32,
+    pub q_occluded: f32,
+    pub _pad0: f32,
+    pub scales: [[f32; 4]; 2],
+    pub cam_k: [f32; 4],
+    pub cam_r: [[f32; 4]; 3],
+    pub cam_c: [f32; 4],
+    pub prev_k: [f32; 4],
+    pub prev_r: [[f32; 4]; 3],
+    pub prev_c: [f32; 4],
+    pub table_range: [[f32; 4]; 17],
+    pub table_at: [[u32; 4]; 17],
+    pub planes: [[u32; 4]; 48],
+}
+
+pub const FLAG_EDGE: u32 = 1;
+pub const FLAG_RIDGE: u32 = 2;
+pub const FLAG_MOTION: u32 = 4;
+pub const FLAG_HAS_PREV: u32 = 8;
+pub const FLAG_PER_LIMB: u32 = 16;
+
+fn cam_words(c: &PinholeCamera) -> ([f32; 4], [[f32; 4]; 3], [f32; 4]) {
+    let r = |i: usize| [c.rotation[i][0], c.rotation[i][1], c.rotation[i][2], 0.0];
+    ([c.fx, c.fy, c.cx, c.cy], [r(0), r(1), r(2)], [c.center[0], c.center[1], c.center[2], 0.0])
+}
+
+/// The model's tables, flattened: edge per scale (0..8), ridge per scale (8..16), motion (16).
+pub fn flatten_tables(model: &LikelihoodModel) -> (Vec<f32>, [[f32; 4]; 17], [[u32; 4]; 17]) {
+    let mut data = Vec::new();
+    let mut range = [[0.0f32; 4]; 17];
+    let mut at = [[0u32; 4]; 17];
+    let mut put = |slot: usize, t: &crate::likelihood::Table, data: &mut Vec<f32>| {
+        range[slot] = [t.lo, t.hi, 0.0, 0.0];
+        at[slot] = [t.log_ratio.len() as u32, data.len() as u32, 0, 0];
+        data.extend_from_slice(&t.log_ratio);
+    };
+    for (k, t) in model.edge.iter().enumerate() {
+        put(k, t, &mut data);
+    }
+    for (k, t) in model.ridge.iter().enumerate() {
+        put(8 + k, t, &mut data);
+    }
+    put(16, &model.motion, &mut data);
+    (data, range, at)
+}
+
+/// The parameter block for one call.
+pub fn params_for(model: &LikelihoodModel, cues: CueSet, frame: &FrameObs, count: usize, per_limb: bool) -> Result<LkParams> {
+    let scales = &frame.cues.scales;
+    if scales.len() > MAX_SCALES || model.edge_scales.len() > 4 {
+        return Err(Error::Invalid(format!("the GPU likelihood holds at most {MAX_SCALES} scales and 4 edge scales")));
+    }
+    if scales != &model.cues.scales {
+        return Err(Error::Invalid("the frame's cues were computed at other scales than the model's".into()));
+    }
+    let mut p = LkParams::zeroed();
+    p.count = count as u32;
+    p.flags = (cues.edge as u32) * FLAG_EDGE
+        | (cues.ridge as u32) * FLAG_RIDGE
+        | (cues.motion as u32) * FLAG_MOTION
+        | (frame.prev.is_some() as u32) * FLAG_HAS_PREV
+        | (per_limb as u32) * FLAG_PER_LIMB;
+    p.n_scales = scales.len() as u32;
+    p.max_points = model.max_points;
+    p.width = frame.cues.width;
+    p.height = frame.cues.height;
+    p.motion_scale = model.motion_scale;
+    p.n_edge_scales = model.edge_scales.len() as u32;
+    for (k, s) in model.edge_scales.iter().enumerate() {
+        p.edge_scales[k] = *s;
+    }
+    p.spacing = model.spacing_px;
+    p.q_visible = model.q_visible;
+    p.q_occluded = model.q_occluded;
+    for (k, s) in scales.iter().enumerate() {
+        p.scales[k / 4][k % 4] = *s;
+    }
+    (p.cam_k, p.cam_r, p.cam_c) = cam_words(&frame.camera);
+    (p.prev_k, p.prev_r, p.prev_c) = cam_words(&frame.prev_camera);
+    let (_, range, at) = flatten_tables(model);
+    p.table_range = range;
+    p.table_at = at;
+    for (i, ix) in frame.cues.index.iter().enumerate() {
+        p.planes[i] = [ix.offset, ix.width, ix.height, 0];
+    }
+    if let Some(prev) = frame.prev {
+        if prev.index != frame.cues.index {
+            return Err(Error::Invalid("the previous frame's cues have another layout (frame sizes differ?)".into()));
+        }
+    }
+    Ok(p)
+}
+
+/// Particles a workgroup (`@workgroup_size` of the kernel).
+pub const WORKGROUP_SIZE: u32 = 64;
+
+struct Buffers {
+    capacity: usize,
+    poses: wgpu::Buffer,
+    total: wgpu::Buffer,
+    limb: wgpu::Buffer,
+    read_total: wgpu::Buffer,
+    read_limb: wgpu::Buffer,
+}
+
+/// The likelihood on the GPU.
+pub struct GpuLikelihood {
+    pub ctx: GpuContext,
+    pub model: LikelihoodModel,
+    pub cues: CueSet,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    body: wgpu::Buffer,
+    tables: wgpu::Buffer,
+    cue_bufs: Option<(wgpu::Buffer, wgpu::Buffer, usize)>,
+    frame_ids: (u64, u64),
+    buffers: Option<Buffers>,
+}
+
+fn storage(dev: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
+    dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(16),
+        usage: wgpu::BufferUsages::STORAGE | extra,
+        mapped_at_creation: false,
+    })
+}
+
+impl GpuLikelihood {
+    /// Builds the pipeline on a device and uploads the model's tables.
+    pub fn new(ctx: GpuContext, model: LikelihoodModel, cues: CueSet) -> Result<Self> {
+        let src = shaders::source("likelihood.wgsl")?;
+        let (tables_data, _, _) = flatten_tables(&model);
+        let built = ctx.scoped("building likelihood.wgsl", || {
+            let dev = &ctx.device;
+            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("likelihood.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            });
+            let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+                count: None,
+            };
+            let ro = wgpu::BufferBindingType::Storage { read_only: true };
+            let rw = wgpu::BufferBindingType::Storage { read_only: false };
+            let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("likelihood"),
+                entries: &[
+                    entry(0, wgpu::BufferBindingType::Uniform),
+                    entry(1, ro),
+                    entry(2, ro),
+                    entry(3, ro),
+                    entry(4, ro),
+                    entry(5, ro),
+                    entry(6, rw),
+                    entry(7, rw),
+                ],
+            });
+            let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("likelihood"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("likelihood"),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let params = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("lk params"),
+                size: std::mem::size_of::<LkParams>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let body = storage(dev, "lk body", std::mem::size_of::<GpuBody>() as u64, wgpu::BufferUsages::COPY_DST);
+            let tables = storage(dev, "lk tables", (tables_data.len() * 4) as u64, wgpu::BufferUsages::COPY_DST);
+            ctx.queue.write_buffer(&tables, 0, bytemuck::cast_slice(&tables_data));
+            (pipeline, layout, params, body, tables)
+        })?;
+        let (pipeline, layout, params, body, tables) = built;
+        Ok(GpuLikelihood { ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None })
+    }
+
+    fn upload_frame(&mut self, frame: &FrameObs) {
+        let dev = &self.ctx.device;
+        let n = frame.cues.data.len();
+        if self.cue_bufs.as_ref().is_none_or(|c| c.2 < n) {
+            let size = (n * 4) as u64;
+            self.cue_bufs = Some((
+                storage(dev, "cues now", size, wgpu::BufferUsages::COPY_DST),
+                storage(dev, "cues prev", size, wgpu::BufferUsages::COPY_DST),
+                n,
+            ));
+            self.frame_ids = (0, 0);
+        }
+        let (now, prev, _) = self.cue_bufs.as_ref().expect("made above");
+        let prev_id = frame.prev.map(|p| p.id).unwrap_or(0);
+        if self.frame_ids.0 != frame.cues.id {
+            self.ctx.queue.write_buffer(now, 0, bytemuck::cast_slice(&frame.cues.data));
+        }
+        if let Some(p) = frame.prev {
+            if self.frame_ids.1 != prev_id && p.data.len() <= n {
+                self.ctx.queue.write_buffer(prev, 0, bytemuck::cast_slice(&p.data));
+            }
+        }
+        self.frame_ids = (frame.cues.id, prev_id);
+    }
+
+    fn ensure(&mut self, n: usize) {
+        if self.buffers.as_ref().is_some_and(|b| b.capacity >= n) {
+            return;
+        }
+        let cap = n.next_power_of_two().max(WORKGROUP_SIZE as usize);
+        let dev = &self.ctx.device;
+        let cd = wgpu::BufferUsages::COPY_DST;
+        let cs = wgpu::BufferUsages::COPY_SRC;
+        let read = |label: &str, size: u64| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        self.buffers = Some(Buffers {
+            capacity: cap,
+            poses: storage(dev, "lk poses", (2 * cap * POSE_DIM * 4) as u64, cd),
+            total: storage(dev, "lk total", (cap * 4) as u64, cs),
+            limb: storage(dev, "lk limb", (cap * NUM_LIMBS * 4) as u64, cs),
+            read_total: read("lk read total", (cap * 4) as u64),
+            read_limb: read("lk read limb", (cap * NUM_LIMBS * 4) as u64),
+        });
+    }
+
+    /// Scores particles; with `per_limb`, also each limb's sum (for tests and diagnosis).
+    pub fn run(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], per_limb: bool) -> Result<(Vec<f32>, Vec<f32>)> {
+        let n = poses.len();
+        if prev.len() != n {
+            return Err(Error::Invalid("poses and previous poses differ in number".into()));
+        }
+        if n == 0 {
+            return Ok((vec![], vec![]));
+        }
+        let groups = (n as u32).div_ceil(WORKGROUP_SIZE);
+        if groups > self.ctx.device.limits().max_compute_workgroups_per_dimension {
+            return Err(Error::Gpu(format!("{n} particles are more than one dispatch holds")));
+        }
+        let params = params_for(&self.model, self.cues, frame, n, per_limb)?;
+        let device = self.ctx.device.clone();
+        let queue = self.ctx.queue.clone();
+        super::scoped_on(&device, "likelihood dispatch", || {
+            self.upload_frame(frame);
+            self.ensure(n);
+            let b = self.buffers.as_ref().expect("ensured");
+            let (now, prev_buf, _) = self.cue_bufs.as_ref().expect("uploaded");
+            let q = &queue;
+            q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+            q.write_buffer(&self.body, 0, bytemuck::bytes_of(&GpuBody::from_shape(shape)));
+            q.write_buffer(&b.poses, 0, bytemuck::cast_slice(poses));
+            q.write_buffer(&b.poses, (n * POSE_DIM * 4) as u64, bytemuck::cast_slice(prev));
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("likelihood"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: self.body.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: self.tables.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 3, resource: now.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 4, resource: prev_buf.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 5, resource: b.poses.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 6, resource: b.total.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 7, resource: b.limb.as_entire_binding() },
+                ],
+            });
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("likelihood") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("likelihood"), timestamp_writes: None });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.dispatch_workgroups(groups, 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&b.total, 0, &b.read_total, 0, (n * 4) as u64);
+            if per_limb {
+                enc.copy_buffer_to_buffer(&b.limb, 0, &b.read_limb, 0, (n * NUM_LIMBS * 4) as u64);
+            }
+            q.submit([enc.finish()]);
+        })?;
+        let b = self.buffers.as_ref().expect("ensured");
+        let total = read_buffer::<f32>(&self.ctx, &b.read_total, n)?;
+        let limb = if per_limb { read_buffer::<f32>(&self.ctx, &b.read_limb, n * NUM_LIMBS)? } else { vec![] };
+        Ok((total, limb))
+    }
+}
+
+impl Likelihood for GpuLikelihood {
+    fn log_likelihood(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], out: &mut [f32]) -> Result<()> {
+        if out.len() != poses.len() {
+            return Err(Error::Invalid("outputs and poses differ in number".into()));
+        }
+        let (total, _) = self.run(frame, shape, poses, prev, false)?;
+        out.copy_from_slice(&total);
+        Ok(())
+    }
+
+    fn backend(&self) -> String {
+        self.ctx.adapter_name().to_string()
+    }
+}

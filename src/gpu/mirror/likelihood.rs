@@ -1,0 +1,74 @@
+//! CPU mirror of `shaders/likelihood.wgsl`: the same bytes in (`LkParams`,
+//! `GpuBody`, the flattened tables, the two cue buffers, poses then
+//! previous poses), the same numbers out (each particle's total and its
+//! per-limb sums), through the one CPU reference, [`crate::likelihood::evaluate`].
+
+use crate::body::{Pose, NUM_LIMBS, POSE_DIM};
+use crate::camera::PinholeCamera;
+use crate::cues::{CueParams, FrameCues, PlaneIndex};
+use crate::gpu::forward_kinematics::GpuBody;
+use crate::gpu::likelihood::{LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_MOTION, FLAG_RIDGE};
+use crate::likelihood::{evaluate, CueSet, FrameObs, LikelihoodModel, Table, FORMAT_VERSION};
+use rayon::prelude::*;
+
+fn camera(k: [f32; 4], r: [[f32; 4]; 3], c: [f32; 4], w: u32, h: u32) -> PinholeCamera {
+    PinholeCamera {
+        fx: k[0],
+        fy: k[1],
+        cx: k[2],
+        cy: k[3],
+        rotation: [[r[0][0], r[0][1], r[0][2]], [r[1][0], r[1][1], r[1][2]], [r[2][0], r[2][1], r[2][2]]],
+        center: [c[0], c[1], c[2]],
+        width: w,
+        height: h,
+    }
+}
+
+/// The log-likelihoods the kernel computes: (totals, per-limb sums).
+pub fn likelihood(p: &LkParams, body: &GpuBody, tables: &[f32], cues_now: &[f32], cues_prev: &[f32], poses: &[f32]) -> (Vec<f32>, Vec<f32>) {
+    let n_scales = p.n_scales as usize;
+    let scales: Vec<f32> = (0..n_scales).map(|k| p.scales[k / 4][k % 4]).collect();
+    let table = |slot: usize| {
+        let (n, off) = (p.table_at[slot][0] as usize, p.table_at[slot][1] as usize);
+        Table { lo: p.table_range[slot][0], hi: p.table_range[slot][1], log_ratio: tables[off..off + n].to_vec() }
+    };
+    let model = LikelihoodModel {
+        format_version: FORMAT_VERSION,
+        cues: CueParams { scales: scales.clone(), ..Default::default() },
+        spacing_px: p.spacing,
+        max_points: p.max_points,
+        q_visible: p.q_visible,
+        q_occluded: p.q_occluded,
+        edge_scales: p.edge_scales[..p.n_edge_scales as usize].to_vec(),
+        motion_scale: p.motion_scale,
+        edge: (0..n_scales).map(table).collect(),
+        ridge: (0..n_scales).map(|k| table(8 + k)).collect(),
+        motion: table(16),
+        notes: serde_json::Value::Null,
+    };
+    let index: Vec<PlaneIndex> =
+        (0..n_scales * crate::cues::NUM_CHANNELS).map(|i| PlaneIndex { offset: p.planes[i][0], width: p.planes[i][1], height: p.planes[i][2] }).collect();
+    let frame = |data: &[f32]| FrameCues { id: 0, width: p.width, height: p.height, scales: scales.clone(), index: index.clone(), data: data.to_vec() };
+    let now = frame(cues_now);
+    let prev = if p.flags & FLAG_HAS_PREV != 0 { Some(frame(cues_prev)) } else { None };
+    let obs = FrameObs {
+        cues: &now,
+        prev: prev.as_ref(),
+        camera: camera(p.cam_k, p.cam_r, p.cam_c, p.width, p.height),
+        prev_camera: camera(p.prev_k, p.prev_r, p.prev_c, p.width, p.height),
+    };
+    let cues = CueSet { edge: p.flags & FLAG_EDGE != 0, ridge: p.flags & FLAG_RIDGE != 0, motion: p.flags & FLAG_MOTION != 0 };
+    let shape = body.to_shape();
+    let n = p.count as usize;
+    let per: Vec<[f32; NUM_LIMBS]> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let pose: Pose = poses[i * POSE_DIM..(i + 1) * POSE_DIM].try_into().expect("POSE_DIM values");
+            let before: Pose = poses[(n + i) * POSE_DIM..(n + i + 1) * POSE_DIM].try_into().expect("POSE_DIM values");
+            let b = evaluate(&model, &obs, &shape, &pose, &before, cues);
+            std::array::from_fn(|l| b.limb(l))
+        })
+        .collect();
+    let totals = per.iter().map(|l| l.iter().sum()).collect();
+    (totals, per.into_iter().flatten().collect())
+}

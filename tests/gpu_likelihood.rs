@@ -1,0 +1,89 @@
+//! The likelihood kernel on the GPU (lavapipe in CI) against its CPU
+//! mirror, particle by particle and limb by limb, on rendered frames.
+
+use rand::{RngExt, SeedableRng};
+use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS, POSE_DIM, POSE_TABLE};
+use sillywalk::cues::{self, FrameCues};
+use sillywalk::gpu::forward_kinematics::GpuBody;
+use sillywalk::gpu::likelihood::{flatten_tables, params_for, GpuLikelihood};
+use sillywalk::gpu::{gpu_required, mirror, GpuContext};
+use sillywalk::likelihood::{CueSet, FrameObs, LikelihoodModel};
+use sillywalk::synth::{self, SynthParams};
+use std::path::Path;
+
+fn gpu() -> Option<GpuContext> {
+    match GpuContext::new() {
+        Ok(c) => Some(c),
+        Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
+        Err(e) => {
+            eprintln!("skipped: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
+fn normal(rng: &mut impl rand::Rng) -> f32 {
+    sillywalk::likelihood::probe::normal(rng)
+}
+
+fn around(p: &[f32], rng: &mut impl rand::Rng) -> Pose {
+    let mut q = [0.0f32; POSE_DIM];
+    for (k, d) in POSE_TABLE.iter().enumerate() {
+        let s = if k < 3 { 0.05 } else { 0.15 };
+        q[k] = (p[k] + s * normal(rng)).clamp(d.lower, d.upper);
+    }
+    q
+}
+
+#[test]
+fn gpu_and_cpu_likelihoods_agree() {
+    let Some(ctx) = gpu() else { return };
+    let adapter = ctx.adapter_name().to_string();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
+    let out = std::env::temp_dir().join(format!("sillywalk-gpu-lk-{}", std::process::id()));
+    let params = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(6), seed: 21, ..Default::default() };
+    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {}).unwrap();
+    let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
+    let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let shape = &truth.shape;
+    let body = GpuBody::from_shape(shape);
+    let (tables, _, _) = flatten_tables(&model);
+    let mut worst = 0.0f32;
+    for k in [1usize, 3, 5] {
+        let now = FrameCues::compute(&cues::load_gray(&frames[k]).unwrap(), &model.cues);
+        let prev = FrameCues::compute(&cues::load_gray(&frames[k - 1]).unwrap(), &model.cues);
+        let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[k].camera, prev_camera: truth.frames[k - 1].camera };
+        let poses: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k].pose, &mut rng)).collect();
+        let before: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k - 1].pose, &mut rng)).collect();
+        let mut both: Vec<f32> = bytemuck::cast_slice(&poses).to_vec();
+        both.extend_from_slice(bytemuck::cast_slice(&before));
+        for (name, cueset) in [("edge", CueSet::EDGE), ("ridge", CueSet::RIDGE), ("motion", CueSet::MOTION), ("all", CueSet::ALL)] {
+            lk.cues = cueset;
+            let (g_total, g_limb) = lk.run(&obs, shape, &poses, &before, true).unwrap();
+            let p = params_for(&model, cueset, &obs, poses.len(), true).unwrap();
+            let (c_total, c_limb) = mirror::likelihood::likelihood(&p, &body, &tables, &now.data, &prev.data, &both);
+            for i in 0..poses.len() {
+                let tol = 1e-3 * (1.0 + c_total[i].abs());
+                let d = (g_total[i] - c_total[i]).abs();
+                worst = worst.max(d / (1.0 + c_total[i].abs()));
+                if d > tol {
+                    let l = (0..NUM_LIMBS)
+                        .max_by(|&a, &b| {
+                            let da = (g_limb[i * NUM_LIMBS + a] - c_limb[i * NUM_LIMBS + a]).abs();
+                            let db = (g_limb[i * NUM_LIMBS + b] - c_limb[i * NUM_LIMBS + b]).abs();
+                            da.total_cmp(&db)
+                        })
+                        .unwrap();
+                    panic!(
+                        "frame {k}, cues {name}, particle {i}: GPU {} CPU {} (limb {}: GPU {} CPU {}) on {adapter}",
+                        g_total[i], c_total[i], LIMB_NAMES[l], g_limb[i * NUM_LIMBS + l], c_limb[i * NUM_LIMBS + l]
+                    );
+                }
+            }
+            assert!(c_total.iter().any(|v| *v != 0.0), "cues {name}: the particles score something");
+        }
+    }
+    eprintln!("worst relative difference {worst:e} on {adapter}");
+}
