@@ -115,20 +115,20 @@ fn sample(which: u32, scale: u32, channel: u32, u: f32, v: f32) -> f32 {
     return top + fy * (bot - top);
 }
 
-// cues::steer_edge, as |f_e|
-fn edge_response(scale: u32, u: f32, v: f32, theta: f32) -> f32 {
+// cues::steer_edge_dir, as |f_e|; dir = (cos θ, sin θ).
+fn edge_response(scale: u32, u: f32, v: f32, dir: vec2<f32>) -> f32 {
     let fx = sample(0u, scale, CH_FX, u, v);
     let fy = sample(0u, scale, CH_FY, u, v);
-    return abs(sin(theta) * fx - cos(theta) * fy);
+    return abs(dir.y * fx - dir.x * fy);
 }
 
-// cues::steer_ridge
-fn ridge_response(scale: u32, u: f32, v: f32, theta: f32) -> f32 {
+// cues::steer_ridge_dir
+fn ridge_response(scale: u32, u: f32, v: f32, dir: vec2<f32>) -> f32 {
     let fxx = sample(0u, scale, CH_FXX, u, v);
     let fxy = sample(0u, scale, CH_FXY, u, v);
     let fyy = sample(0u, scale, CH_FYY, u, v);
-    let s = sin(theta);
-    let c = cos(theta);
+    let s = dir.y;
+    let c = dir.x;
     let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
     let along = c * c * fxx + s * s * fyy + 2.0 * s * c * fxy;
     return abs(across) - abs(along);
@@ -235,10 +235,12 @@ fn limb_view(sk: Skeleton, cam: Camera, l: u32) -> LimbView {
         if (rho >= 1e-9) {
             c = (k * dot(axis, v.a) - v.ra) / rho;
             if (abs(c) < 1.0) {
-                let beta = atan2(w2, w1);
-                let delta = acos(c);
-                let ep = e1 * cos(beta + delta) + e2 * sin(beta + delta);
-                let em = e1 * cos(beta - delta) + e2 * sin(beta - delta);
+                // camera::silhouette: φ = β ± δ without transcendentals.
+                let cb = w1 / rho;
+                let sb = w2 / rho;
+                let sd = sqrt(max(1.0 - c * c, 0.0));
+                let ep = e1 * (cb * c - sb * sd) + e2 * (sb * c + cb * sd);
+                let em = e1 * (cb * c + sb * sd) + e2 * (sb * c - cb * sd);
                 let g0a = v.a + ep * v.ra;
                 let g0b = v.b + ep * v.rb;
                 let g1a = v.a + em * v.ra;
@@ -371,7 +373,7 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p
     let len = length(d);
     let sm = line_samples(len);
     let n = point_count(sm);
-    let theta = atan2(d.y, d.x);
+    let dir = d / max(len, 1e-30);
     var acc = 0.0;
     for (var i = 0u; i < n; i++) {
         let tw = sample_point(sm, len, i);
@@ -384,7 +386,7 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p
         let hidden = 1.0 - (1.0 - occlusion(views, l, p, z, fx)) * v.side;
         for (var e = 0u; e < params.n_edge_scales; e++) {
             let s = params.edge_scales[e];
-            let lr = table_lookup(s, edge_response(s, p.x, p.y, theta));
+            let lr = table_lookup(s, edge_response(s, p.x, p.y, dir));
             acc += tw.y * fade * mix_term(lr, hidden);
         }
     }
@@ -434,7 +436,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let len = length(d);
                 let sm = line_samples(len);
                 let n = point_count(sm);
-                let theta = atan2(d.y, d.x);
+                var dir = vec2<f32>(1.0, 0.0);
+                if (len > 1e-6) {
+                    dir = d / len;
+                }
                 let zmid = 0.5 * (v.a.z + v.b.z);
                 let w_px = (v.ra + v.rb) * fx / zmid;
                 let rs = ridge_scales(w_px);
@@ -450,8 +455,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     let z = v.a.z + tw.x * (v.b.z - v.a.z);
                     let hidden = occlusion(&views, l, pt, z, fx);
                     if (use_ridge) {
-                        let lr0 = table_lookup(8u + rs.s0, ridge_response(rs.s0, pt.x, pt.y, theta));
-                        let lr1 = table_lookup(8u + rs.s1, ridge_response(rs.s1, pt.x, pt.y, theta));
+                        let lr0 = table_lookup(8u + rs.s0, ridge_response(rs.s0, pt.x, pt.y, dir));
+                        let lr1 = table_lookup(8u + rs.s1, ridge_response(rs.s1, pt.x, pt.y, dir));
                         racc += tw.y * fade * mix_term(lr0 + rs.w * (lr1 - lr0), hidden);
                     }
                     if (use_motion) {

@@ -144,13 +144,15 @@ pub fn silhouette(cone: &Cone, w: Vec3, r0: f32) -> (Option<[(Vec3, Vec3); 2]>, 
     if c.abs() >= 1.0 {
         return (None, c.clamp(-1.0, 1.0));
     }
-    let beta = w2.atan2(w1);
-    let delta = c.acos();
-    let gen = |phi: f32| {
-        let e = e1 * phi.cos() + e2 * phi.sin();
+    // φ = β ± δ with (cos β, sin β) = (w1, w2)/ρ and cos δ = c, written
+    // without transcendental functions (cos(β ± δ) = cos β·c ∓ sin β·sin δ).
+    let (cb, sb) = (w1 / rho, w2 / rho);
+    let sd = (1.0 - c * c).max(0.0).sqrt();
+    let gen = |cp: f32, sp: f32| {
+        let e = e1 * cp + e2 * sp;
         (cone.a + e * cone.ra, cone.b + e * cone.rb)
     };
-    (Some([gen(beta + delta), gen(beta - delta)]), c)
+    (Some([gen(cb * c - sb * sd, sb * c + cb * sd), gen(cb * c + sb * sd, sb * c - cb * sd)]), c)
 }
 
 /// The scaled orthographic camera of Lao et al. eq. 1: `(u, v) = s·(X, Y) +

@@ -65,7 +65,7 @@ fn gpu_and_cpu_likelihoods_agree() {
             let p = params_for(&model, cueset, &obs, poses.len(), true).unwrap();
             let (c_total, c_limb) = mirror::likelihood::likelihood(&p, &body, &tables, &now.data, &prev.data, &both);
             for i in 0..poses.len() {
-                let tol = 1e-3 * (1.0 + c_total[i].abs());
+                let tol = std::env::var("LK_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-3f32) * (1.0 + c_total[i].abs());
                 let d = (g_total[i] - c_total[i]).abs();
                 worst = worst.max(d / (1.0 + c_total[i].abs()));
                 if d > tol {

@@ -214,6 +214,11 @@ pub fn bilinear(p: &[f32], w: u32, h: u32, u: f32, v: f32) -> Option<f32> {
 /// `n = (sin θ, −cos θ)`: largest for θ along an edge, zero across it.
 pub fn steer_edge(b: &[f32; 5], theta: f32) -> f32 {
     let (s, c) = theta.sin_cos();
+    steer_edge_dir(b, c, s)
+}
+
+/// [`steer_edge`] for the direction `(cos θ, sin θ)` given as a unit vector.
+pub fn steer_edge_dir(b: &[f32; 5], c: f32, s: f32) -> f32 {
     s * b[0] - c * b[1]
 }
 
@@ -224,6 +229,11 @@ pub fn steer_edge(b: &[f32; 5], theta: f32) -> f32 {
 /// in u-right, v-down axes.
 pub fn steer_ridge(b: &[f32; 5], theta: f32) -> f32 {
     let (s, c) = theta.sin_cos();
+    steer_ridge_dir(b, c, s)
+}
+
+/// [`steer_ridge`] for the direction `(cos θ, sin θ)` given as a unit vector.
+pub fn steer_ridge_dir(b: &[f32; 5], c: f32, s: f32) -> f32 {
     let (fxx, fxy, fyy) = (b[2], b[3], b[4]);
     let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
     let along = c * c * fxx + s * s * fyy + 2.0 * s * c * fxy;

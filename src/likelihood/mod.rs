@@ -22,7 +22,7 @@ pub mod train;
 
 use crate::body::{self, BodyShape, Pose, LIMB_JOINTS, NUM_LIMBS};
 use crate::camera::{silhouette, Cone, PinholeCamera};
-use crate::cues::{steer_edge, steer_ridge, Channel, CueParams, FrameCues};
+use crate::cues::{steer_edge_dir, steer_ridge_dir, Channel, CueParams, FrameCues};
 use crate::error::{read_text, write_atomic, Error, Result};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -339,7 +339,7 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
                 if pts.is_empty() {
                     continue;
                 }
-                let theta = d.y.atan2(d.x);
+                let (dc, ds) = (d.x / len, d.y / len);
                 for &(t, wgt) in &pts {
                     let p = p0 + d * t;
                     let fade = border_fade(p.x, p.y, w, h);
@@ -351,7 +351,7 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
                     let hidden = 1.0 - (1.0 - occlusion(&views, l, p, z, cam)) * v.side;
                     for &s in &model.edge_scales {
                         let b = frame.cues.basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
-                        let lr = model.edge[s as usize].lookup(steer_edge(&b, theta).abs());
+                        let lr = model.edge[s as usize].lookup(steer_edge_dir(&b, dc, ds).abs());
                         acc += wgt * fade * mix_term(lr, hidden, model);
                     }
                 }
@@ -362,7 +362,7 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
             let d = v.pb - v.pa;
             let len = d.length();
             line_samples(len, model.spacing_px, model.max_points, &mut pts);
-            let theta = d.y.atan2(d.x);
+            let (dc, ds) = if len > 1e-6 { (d.x / len, d.y / len) } else { (1.0, 0.0) };
             let zmid = 0.5 * (v.a.z + v.b.z);
             let w_px = (v.ra + v.rb) * cam.fx / zmid;
             let (s0, s1, bw) = ridge_scales(&frame.cues.scales, w_px);
@@ -378,8 +378,8 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
                 if cues.ridge {
                     let b0 = frame.cues.basis(s0, p.x, p.y).expect("inside");
                     let b1 = frame.cues.basis(s1, p.x, p.y).expect("inside");
-                    let lr0 = model.ridge[s0].lookup(steer_ridge(&b0, theta));
-                    let lr1 = model.ridge[s1].lookup(steer_ridge(&b1, theta));
+                    let lr0 = model.ridge[s0].lookup(steer_ridge_dir(&b0, dc, ds));
+                    let lr1 = model.ridge[s1].lookup(steer_ridge_dir(&b1, dc, ds));
                     racc += wgt * fade * mix_term(lr0 + bw * (lr1 - lr0), hidden, model);
                 }
                 if let (true, Some(pv), Some(prev_cues)) = (cues.motion, prev_views.as_ref(), frame.prev) {

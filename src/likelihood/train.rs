@@ -10,7 +10,7 @@
 
 use super::{limb_views, line_samples, occlusion, ridge_scales, border_fade, LikelihoodModel, Table, FORMAT_VERSION};
 use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_TABLE};
-use crate::cues::{self, steer_edge, steer_ridge, Channel, ContrastNorm, CueParams, FrameCues};
+use crate::cues::{self, steer_edge, steer_edge_dir, steer_ridge, steer_ridge_dir, Channel, ContrastNorm, CueParams, FrameCues};
 use crate::error::{Error, Result};
 use crate::synth::Truth;
 use glam::Vec2;
@@ -95,8 +95,9 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
         }
         for (p0, p1) in v.lines {
             let d = p1 - p0;
-            line_samples(d.length(), 6.0, 64, &mut pts);
-            let theta = d.y.atan2(d.x);
+            let len = d.length();
+            line_samples(len, 6.0, 64, &mut pts);
+            let (dc, ds) = (d.x / len.max(1e-6), d.y / len.max(1e-6));
             for &(t, _) in &pts {
                 let p = p0 + d * t;
                 let z = v.a.z + t * (v.b.z - v.a.z);
@@ -105,14 +106,15 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
                 }
                 for &k in edge_scales {
                     let b = fd.cues.basis(k as usize, p.x, p.y).expect("inside");
-                    let f = steer_edge(&b, theta).abs();
+                    let f = steer_edge_dir(&b, dc, ds).abs();
                     if on { s.edge_on[k as usize].push(f) } else { s.edge_off[k as usize].push(f) }
                 }
             }
         }
         let d = v.pb - v.pa;
-        line_samples(d.length(), 6.0, 64, &mut pts);
-        let theta = d.y.atan2(d.x);
+        let len = d.length();
+        line_samples(len, 6.0, 64, &mut pts);
+        let (dc, ds) = (d.x / len.max(1e-6), d.y / len.max(1e-6));
         let w_px = (v.ra + v.rb) * cam.fx / (0.5 * (v.a.z + v.b.z));
         let (s0, s1, bw) = ridge_scales(&fd.cues.scales, w_px);
         let k = if bw < 0.5 { s0 } else { s1 };
@@ -122,7 +124,7 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
             if border_fade(p.x, p.y, w, h) < 1.0 || (on && occlusion(&views, l, p, z, cam) > 0.2) {
                 continue;
             }
-            let f = steer_ridge(&fd.cues.basis(k, p.x, p.y).expect("inside"), theta);
+            let f = steer_ridge_dir(&fd.cues.basis(k, p.x, p.y).expect("inside"), dc, ds);
             if on { s.ridge_on[k].push(f) } else { s.ridge_off[k].push(f) }
         }
     }
