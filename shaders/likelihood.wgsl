@@ -3,12 +3,14 @@
 // reference `likelihood::evaluate`; every function below has its twin
 // there (named in its comment) and must mean the same.
 //
-// Work decomposition: one invocation per particle. Measured on lavapipe
-// against one invocation per (particle, limb) with a workgroup reduction:
-// the per-particle form needs no shared memory or barriers and keeps the
-// occlusion tests (every point against every other limb's view) in one
-// invocation's registers, where the split form recomputes forward
-// kinematics and all ten limb views per invocation. See README, "GPU".
+// Work decomposition: the override LIMB_SPLIT chooses between one
+// invocation per particle (false, the default) and one per (particle,
+// limb) (true: 16 invocations a particle, 10 busy, each writing its limb's
+// sum for the host to add). Every invocation needs all ten limb views for
+// the occlusion tests, so the split form repeats forward kinematics and
+// the views ten times to spread the sample points wider; `sillywalk bench
+// --decomposition both` measures the two (README, "GPU"), and the default
+// is the one that was faster where measured.
 
 // @include shared/pose.wgsl
 // @include shared/body.wgsl
@@ -27,6 +29,8 @@ const CH_FXY: u32 = 3u;
 const CH_FYY: u32 = 4u;
 const CH_SMOOTH: u32 = 5u;
 const NUM_CHANNELS: u32 = 6u;
+
+override LIMB_SPLIT: bool = false;
 
 // Host twin: `LkParams` in src/gpu/likelihood.rs.
 struct LkParams {
@@ -90,43 +94,76 @@ fn cue_at(which: u32, i: u32) -> f32 {
     return cues_prev[i];
 }
 
-// cues::bilinear (callers only sample where border_fade > 0, i.e. inside).
-fn sample(which: u32, scale: u32, channel: u32, u: f32, v: f32) -> f32 {
-    let pl = params.planes[scale * NUM_CHANNELS + channel];
+// cues::bilinear_weights: the four indices (within a plane) and two
+// weights of a read; all planes of a frame have one size. Callers only
+// sample where border_fade > 0, i.e. inside; outside, the weights read 0.
+struct Bilerp {
+    i00: u32,
+    i01: u32,
+    i10: u32,
+    i11: u32,
+    fx: f32,
+    fy: f32,
+    inside: bool,
+}
+
+fn bilerp(scale: u32, u: f32, v: f32) -> Bilerp {
+    var b: Bilerp;
+    let pl = params.planes[scale * NUM_CHANNELS];
     let w = pl.y;
     let h = pl.z;
     let x = u - 0.5;
     let y = v - 0.5;
-    if (!(x >= 0.0 && y >= 0.0 && x <= f32(w - 1u) && y <= f32(h - 1u))) {
-        return 0.0;
+    b.inside = x >= 0.0 && y >= 0.0 && x <= f32(w - 1u) && y <= f32(h - 1u);
+    if (!b.inside) {
+        return b;
     }
     let x0 = min(u32(floor(x)), w - 2u);
     let y0 = min(u32(floor(y)), h - 2u);
-    let fx = x - f32(x0);
-    let fy = y - f32(y0);
+    b.fx = x - f32(x0);
+    b.fy = y - f32(y0);
     let x1 = min(x0 + 1u, w - 1u);
     let y1 = min(y0 + 1u, h - 1u);
-    let a = cue_at(which, pl.x + y0 * w + x0);
-    let b = cue_at(which, pl.x + y0 * w + x1);
-    let c = cue_at(which, pl.x + y1 * w + x0);
-    let d = cue_at(which, pl.x + y1 * w + x1);
-    let top = a + fx * (b - a);
-    let bot = c + fx * (d - c);
-    return top + fy * (bot - top);
+    b.i00 = y0 * w + x0;
+    b.i01 = y0 * w + x1;
+    b.i10 = y1 * w + x0;
+    b.i11 = y1 * w + x1;
+    return b;
+}
+
+// One channel of a cue buffer (0 this frame, 1 the previous) through a Bilerp.
+fn read_plane(which: u32, scale: u32, channel: u32, b: Bilerp) -> f32 {
+    if (!b.inside) {
+        return 0.0;
+    }
+    let o = params.planes[scale * NUM_CHANNELS + channel].x;
+    let a = cue_at(which, o + b.i00);
+    let c = cue_at(which, o + b.i01);
+    let d = cue_at(which, o + b.i10);
+    let e = cue_at(which, o + b.i11);
+    let top = a + b.fx * (c - a);
+    let bot = d + b.fx * (e - d);
+    return top + b.fy * (bot - top);
+}
+
+fn sample(which: u32, scale: u32, channel: u32, u: f32, v: f32) -> f32 {
+    return read_plane(which, scale, channel, bilerp(scale, u, v));
 }
 
 // cues::steer_edge_dir, as |f_e|; dir = (cos θ, sin θ).
 fn edge_response(scale: u32, u: f32, v: f32, dir: vec2<f32>) -> f32 {
-    let fx = sample(0u, scale, CH_FX, u, v);
-    let fy = sample(0u, scale, CH_FY, u, v);
+    let b = bilerp(scale, u, v);
+    let fx = read_plane(0u, scale, CH_FX, b);
+    let fy = read_plane(0u, scale, CH_FY, b);
     return abs(dir.y * fx - dir.x * fy);
 }
 
 // cues::steer_ridge_dir
 fn ridge_response(scale: u32, u: f32, v: f32, dir: vec2<f32>) -> f32 {
-    let fxx = sample(0u, scale, CH_FXX, u, v);
-    let fxy = sample(0u, scale, CH_FXY, u, v);
-    let fyy = sample(0u, scale, CH_FYY, u, v);
+    let b = bilerp(scale, u, v);
+    let fxx = read_plane(0u, scale, CH_FXX, b);
+    let fxy = read_plane(0u, scale, CH_FXY, b);
+    let fyy = read_plane(0u, scale, CH_FYY, b);
     let s = dir.y;
     let c = dir.x;
     let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
@@ -183,17 +220,20 @@ struct LimbView {
     l1b: vec2<f32>,
     side: f32,
     valid: bool,
+    reach_min: vec2<f32>,
+    reach_max: vec2<f32>,
+    z_min: f32,
 }
 
+// body::LIMB_JOINTS in closed form: limbs come in chains of two
+// (torso–head, upper–lower arm, thigh–shin), limb l runs from joint
+// 3·(l/2) + l%2 to the next joint.
 fn limb_joint_a(l: u32) -> u32 {
-    // body::LIMB_JOINTS, proximal ends.
-    var a = array<u32, 10>(0u, 1u, 3u, 4u, 6u, 7u, 9u, 10u, 12u, 13u);
-    return a[l];
+    return 3u * (l / 2u) + (l % 2u);
 }
 
 fn limb_joint_b(l: u32) -> u32 {
-    var b = array<u32, 10>(1u, 2u, 4u, 5u, 7u, 8u, 10u, 11u, 13u, 14u);
-    return b[l];
+    return limb_joint_a(l) + 1u;
 }
 
 fn limb_radius(l: u32, end: u32) -> f32 {
@@ -214,6 +254,9 @@ fn limb_view(sk: Skeleton, cam: Camera, l: u32) -> LimbView {
     v.l0b = vec2<f32>(0.0);
     v.l1a = vec2<f32>(0.0);
     v.l1b = vec2<f32>(0.0);
+    v.reach_min = vec2<f32>(0.0);
+    v.reach_max = vec2<f32>(0.0);
+    v.z_min = 0.0;
     if (!v.valid) {
         v.pa = vec2<f32>(0.0);
         v.pb = vec2<f32>(0.0);
@@ -221,6 +264,10 @@ fn limb_view(sk: Skeleton, cam: Camera, l: u32) -> LimbView {
     }
     v.pa = project(cam, v.a);
     v.pb = project(cam, v.b);
+    v.z_min = min(v.a.z, v.b.z);
+    let grow = vec2<f32>(max(v.ra, v.rb) * cam.k.x / v.z_min + 0.5);
+    v.reach_min = min(v.pa, v.pb) - grow;
+    v.reach_max = max(v.pa, v.pb) + grow;
     let axis_v = v.b - v.a;
     let len = length(axis_v);
     var c = 1.0;
@@ -305,16 +352,17 @@ fn border_fade(u: f32, v: f32) -> f32 {
     return clamp(m * 0.5, 0.0, 1.0);
 }
 
-// likelihood::occlusion
+// likelihood::occlusion. Limbs that share a joint are exactly the two of
+// one chain (l/2 == m/2), which a test checks against body::LIMB_JOINTS.
 fn occlusion(views: ptr<function, array<LimbView, 10>>, l: u32, p: vec2<f32>, z: f32, fx: f32) -> f32 {
-    let la = limb_joint_a(l);
-    let lb = limb_joint_b(l);
     var occ = 0.0;
     for (var m = 0u; m < NUM_LIMBS; m++) {
         let v = (*views)[m];
-        let ma = limb_joint_a(m);
-        let mb = limb_joint_b(m);
-        if (m == l || !v.valid || ma == la || ma == lb || mb == la || mb == lb) {
+        if (m / 2u == l / 2u || !v.valid) {
+            continue;
+        }
+        // likelihood::occlusion's exact early outs.
+        if (v.z_min >= z || p.x < v.reach_min.x || p.y < v.reach_min.y || p.x > v.reach_max.x || p.y > v.reach_max.y) {
             continue;
         }
         let d = v.pb - v.pa;
@@ -395,7 +443,17 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
+    var i = gid.x;
+    var l_first = 0u;
+    var l_end = NUM_LIMBS;
+    if (LIMB_SPLIT) {
+        i = gid.x / 16u;
+        l_first = gid.x % 16u;
+        l_end = l_first + 1u;
+        if (l_first >= NUM_LIMBS) {
+            return;
+        }
+    }
     if (i >= params.count) {
         return;
     }
@@ -417,12 +475,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (use_motion) {
         let pcam = cam_prev();
         let psk = forward_kinematics(body, q);
-        for (var l = 0u; l < NUM_LIMBS; l++) {
+        for (var l = l_first; l < l_end; l++) {
             pviews[l] = limb_view(psk, pcam, l);
         }
     }
     var total = 0.0;
-    for (var l = 0u; l < NUM_LIMBS; l++) {
+    for (var l = l_first; l < l_end; l++) {
         let v = views[l];
         var limb_sum = 0.0;
         if (v.valid) {
@@ -481,10 +539,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 limb_sum += racc + macc;
             }
         }
-        if ((params.flags & PER_LIMB) != 0u) {
+        if (LIMB_SPLIT || (params.flags & PER_LIMB) != 0u) {
             out_limb[i * NUM_LIMBS + l] = limb_sum;
         }
         total += limb_sum;
     }
-    out_total[i] = total;
+    if (!LIMB_SPLIT) {
+        out_total[i] = total;
+    }
 }

@@ -61,6 +61,21 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Particles per second of the likelihood: CPU path against GPU path
+    Bench {
+        /// Particle counts, comma-separated
+        #[arg(long, default_value = "256,1024,4096,16384,65536", value_delimiter = ',')]
+        particles: Vec<usize>,
+        /// Also write the figures as JSON
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// The CPU path only
+        #[arg(long)]
+        cpu: bool,
+        /// Also time the GPU kernel split one invocation per (particle, limb)
+        #[arg(long)]
+        both_decompositions: bool,
+    },
     /// Inspect and convert motion files
     Mocap {
         #[command(subcommand)]
@@ -190,6 +205,52 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
+        Cmd::Bench { particles, json, cpu, both_decompositions } => {
+            if particles.is_empty() || particles.contains(&0) {
+                anyhow::bail!("--particles needs positive counts");
+            }
+            let quiet = cli.quiet;
+            let r = sillywalk::gpu::bench::run(&particles, !cpu, both_decompositions, &mut |l| {
+                if !quiet {
+                    eprintln!("bench: {l}")
+                }
+            })?;
+            if let Some(e) = &r.gpu_error {
+                eprintln!("bench: no GPU path ({e}); the CPU path only");
+            }
+            println!("| particles | CPU ({} threads) particles/s | GPU particles/s | GPU/CPU |", r.cpu_threads);
+            println!("| ---: | ---: | ---: | ---: |");
+            for row in &r.rows {
+                match row.gpu_per_s {
+                    Some(g) => match row.gpu_per_limb_per_s {
+                        Some(gl) => println!("| {} | {:.0} | {:.0} (per limb: {:.0}) | {:.2} |", row.particles, row.cpu_per_s, g, gl, g / row.cpu_per_s),
+                        None => println!("| {} | {:.0} | {:.0} | {:.2} |", row.particles, row.cpu_per_s, g, g / row.cpu_per_s),
+                    },
+                    None => println!("| {} | {:.0} | - | - |", row.particles, row.cpu_per_s),
+                }
+            }
+            println!(
+                "reads per particle {:.0}; memory bandwidth {:.1} GB/s; bound if every read missed cache: {:.0} particles/s; cue upload {} ms a frame",
+                r.reads_per_particle,
+                r.bandwidth_gb_s,
+                r.bandwidth_bound_per_s,
+                r.cue_upload_ms.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into())
+            );
+            if let Some(path) = &json {
+                let s = serde_json::to_string_pretty(&r)?;
+                sillywalk::error::write_atomic(path, s.as_bytes())?;
+            }
+            let last = r.rows.last().expect("at least one count");
+            println!(
+                "bench: particles={} cpu_per_s={:.0} gpu_per_s={} ratio={} adapter=\"{}\"",
+                last.particles,
+                last.cpu_per_s,
+                last.gpu_per_s.map(|v| format!("{v:.0}")).unwrap_or_else(|| "NaN".into()),
+                last.gpu_per_s.map(|v| format!("{:.2}", v / last.cpu_per_s)).unwrap_or_else(|| "NaN".into()),
+                r.adapter.as_deref().unwrap_or("none")
+            );
+            Ok(())
+        }
         Cmd::Learn { cmd: LearnCmd::Likelihood { train, out, frames_per_seq, seed } } => {
             let opts = sillywalk::likelihood::train::TrainOptions { frames_per_seq, seed, ..Default::default() };
             let quiet = cli.quiet;

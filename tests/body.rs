@@ -125,3 +125,20 @@ fn swing_twist_round_trips() {
     let (y, p, r) = body::root_angles(body::root_rotation(2.5, -0.4, 0.3));
     assert!((y - 2.5).abs() < 1e-5 && (p + 0.4).abs() < 1e-5 && (r - 0.3).abs() < 1e-5);
 }
+
+#[test]
+fn limb_chains_in_closed_form() {
+    // likelihood.wgsl relies on these: limb l joins joints 3(l/2) + l%2 and
+    // the next, and two limbs share a joint exactly when l/2 == m/2.
+    for (l, &(a, b)) in body::LIMB_JOINTS.iter().enumerate() {
+        assert_eq!((a, b), (3 * (l / 2) + l % 2, 3 * (l / 2) + l % 2 + 1), "limb {l}");
+    }
+    for l in 0..10 {
+        for m in 0..10 {
+            let (la, lb) = body::LIMB_JOINTS[l];
+            let (ma, mb) = body::LIMB_JOINTS[m];
+            let share = l == m || la == ma || la == mb || lb == ma || lb == mb;
+            assert_eq!(share, l / 2 == m / 2, "limbs {l} and {m}");
+        }
+    }
+}

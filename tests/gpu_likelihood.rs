@@ -1,7 +1,7 @@
 //! The likelihood kernel on the GPU (lavapipe in CI) against its CPU
 //! mirror, particle by particle and limb by limb, on rendered frames.
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS, POSE_DIM, POSE_TABLE};
 use sillywalk::cues::{self, FrameCues};
 use sillywalk::gpu::forward_kinematics::GpuBody;
@@ -86,4 +86,31 @@ fn gpu_and_cpu_likelihoods_agree() {
         }
     }
     eprintln!("worst relative difference {worst:e} on {adapter}");
+}
+
+#[test]
+fn the_per_limb_decomposition_gives_the_same_numbers() {
+    use sillywalk::gpu::likelihood::Decomposition;
+    let Some(ctx) = gpu() else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
+    let out = std::env::temp_dir().join(format!("sillywalk-gpu-split-{}", std::process::id()));
+    let params = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(2), seed: 22, ..Default::default() };
+    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {}).unwrap();
+    let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
+    let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
+    let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
+    let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(6);
+    let poses: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
+    let before: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();
+    let ctx2 = GpuContext { device: ctx.device.clone(), queue: ctx.queue.clone(), adapter_info: ctx.adapter_info.clone() };
+    let mut a = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
+    let mut b = GpuLikelihood::with_decomposition(ctx2, model, CueSet::ALL, Decomposition::PerLimb).unwrap();
+    let (ta, la) = a.run(&obs, &truth.shape, &poses, &before, true).unwrap();
+    let (tb, lb) = b.run(&obs, &truth.shape, &poses, &before, true).unwrap();
+    assert_eq!(la, lb, "each limb's sum is computed by the same code either way");
+    for i in 0..poses.len() {
+        assert!((ta[i] - tb[i]).abs() <= 1e-4 * (1.0 + ta[i].abs()), "particle {i}: {} vs {}", ta[i], tb[i]);
+    }
 }

@@ -161,6 +161,29 @@ impl FrameCues {
         bilinear(p, ix.width, ix.height, u, v)
     }
 
+    /// Several channels of one scale at one point, sharing the bilinear
+    /// weights (all planes of a frame have one size). `None` outside.
+    pub fn sample_channels<const N: usize>(&self, channels: [Channel; N], scale: usize, u: f32, v: f32) -> Option<[f32; N]> {
+        let first = self.index[scale * NUM_CHANNELS];
+        let (i00, i01, i10, i11, fx, fy) = bilinear_weights(first.width, first.height, u, v)?;
+        Some(channels.map(|c| {
+            let p = &self.data[self.index[scale * NUM_CHANNELS + c as usize].offset as usize..];
+            let top = p[i00] + fx * (p[i01] - p[i00]);
+            let bot = p[i10] + fx * (p[i11] - p[i10]);
+            top + fy * (bot - top)
+        }))
+    }
+
+    /// `[fx, fy]` at a point (the edge cue's basis).
+    pub fn edge_basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 2]> {
+        self.sample_channels([Channel::Fx, Channel::Fy], scale, u, v)
+    }
+
+    /// `[fxx, fxy, fyy]` at a point (the ridge cue's basis).
+    pub fn ridge_basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 3]> {
+        self.sample_channels([Channel::Fxx, Channel::Fxy, Channel::Fyy], scale, u, v)
+    }
+
     /// The five basis responses at a point, `[fx, fy, fxx, fxy, fyy]`.
     pub fn basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 5]> {
         let mut b = [0.0; 5];
@@ -188,9 +211,10 @@ pub fn next_id() -> u64 {
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
-/// Bilinear interpolation with explicit borders: inside the square of the
-/// outermost pixel centres `[0.5, w − 0.5] × [0.5, h − 0.5]` only, else `None`.
-pub fn bilinear(p: &[f32], w: u32, h: u32, u: f32, v: f32) -> Option<f32> {
+/// The four pixel indices and two weights of a bilinear read at (u, v):
+/// inside the square of the outermost pixel centres `[0.5, w − 0.5] ×
+/// [0.5, h − 0.5]` only, else `None`.
+pub fn bilinear_weights(w: u32, h: u32, u: f32, v: f32) -> Option<(usize, usize, usize, usize, f32, f32)> {
     let x = u - 0.5;
     let y = v - 0.5;
     let (wf, hf) = ((w - 1) as f32, (h - 1) as f32);
@@ -203,9 +227,15 @@ pub fn bilinear(p: &[f32], w: u32, h: u32, u: f32, v: f32) -> Option<f32> {
     let fx = x - x0 as f32;
     let fy = y - y0 as f32;
     let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
-    let at = |xx: u32, yy: u32| p[(yy * w + xx) as usize];
-    let top = at(x0, y0) + fx * (at(x1, y0) - at(x0, y0));
-    let bot = at(x0, y1) + fx * (at(x1, y1) - at(x0, y1));
+    let at = |xx: u32, yy: u32| (yy * w + xx) as usize;
+    Some((at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1), fx, fy))
+}
+
+/// Bilinear interpolation with explicit borders (see [`bilinear_weights`]).
+pub fn bilinear(p: &[f32], w: u32, h: u32, u: f32, v: f32) -> Option<f32> {
+    let (i00, i01, i10, i11, fx, fy) = bilinear_weights(w, h, u, v)?;
+    let top = p[i00] + fx * (p[i01] - p[i00]);
+    let bot = p[i10] + fx * (p[i11] - p[i10]);
     Some(top + fy * (bot - top))
 }
 
@@ -217,8 +247,9 @@ pub fn steer_edge(b: &[f32; 5], theta: f32) -> f32 {
     steer_edge_dir(b, c, s)
 }
 
-/// [`steer_edge`] for the direction `(cos θ, sin θ)` given as a unit vector.
-pub fn steer_edge_dir(b: &[f32; 5], c: f32, s: f32) -> f32 {
+/// [`steer_edge`] for the direction `(cos θ, sin θ)` given as a unit
+/// vector, from `[fx, fy]` (the first two basis responses).
+pub fn steer_edge_dir(b: &[f32], c: f32, s: f32) -> f32 {
     s * b[0] - c * b[1]
 }
 
@@ -229,12 +260,13 @@ pub fn steer_edge_dir(b: &[f32; 5], c: f32, s: f32) -> f32 {
 /// in u-right, v-down axes.
 pub fn steer_ridge(b: &[f32; 5], theta: f32) -> f32 {
     let (s, c) = theta.sin_cos();
-    steer_ridge_dir(b, c, s)
+    steer_ridge_dir(&b[2..], c, s)
 }
 
-/// [`steer_ridge`] for the direction `(cos θ, sin θ)` given as a unit vector.
-pub fn steer_ridge_dir(b: &[f32; 5], c: f32, s: f32) -> f32 {
-    let (fxx, fxy, fyy) = (b[2], b[3], b[4]);
+/// [`steer_ridge`] for the direction `(cos θ, sin θ)` given as a unit
+/// vector, from `[fxx, fxy, fyy]`.
+pub fn steer_ridge_dir(h: &[f32], c: f32, s: f32) -> f32 {
+    let (fxx, fxy, fyy) = (h[0], h[1], h[2]);
     let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
     let along = c * c * fxx + s * s * fyy + 2.0 * s * c * fxy;
     across.abs() - along.abs()

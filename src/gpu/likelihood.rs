@@ -137,8 +137,18 @@ struct Buffers {
     read_limb: wgpu::Buffer,
 }
 
+/// How the kernel's work is split (the `LIMB_SPLIT` override).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decomposition {
+    /// One invocation per particle.
+    PerParticle,
+    /// One invocation per (particle, limb); the host adds the limbs.
+    PerLimb,
+}
+
 /// The likelihood on the GPU.
 pub struct GpuLikelihood {
+    pub decomposition: Decomposition,
     pub ctx: GpuContext,
     pub model: LikelihoodModel,
     pub cues: CueSet,
@@ -164,6 +174,12 @@ fn storage(dev: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages
 impl GpuLikelihood {
     /// Builds the pipeline on a device and uploads the model's tables.
     pub fn new(ctx: GpuContext, model: LikelihoodModel, cues: CueSet) -> Result<Self> {
+        Self::with_decomposition(ctx, model, cues, Decomposition::PerParticle)
+    }
+
+    /// [`new`](Self::new) with a chosen work decomposition.
+    pub fn with_decomposition(ctx: GpuContext, model: LikelihoodModel, cues: CueSet, decomposition: Decomposition) -> Result<Self> {
+        let split = [("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
         let src = shaders::source("likelihood.wgsl")?;
         let (tables_data, _, _) = flatten_tables(&model);
         let built = ctx.scoped("building likelihood.wgsl", || {
@@ -203,7 +219,7 @@ impl GpuLikelihood {
                 layout: Some(&pl),
                 module: &module,
                 entry_point: Some("main"),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions { constants: &split, ..Default::default() },
                 cache: None,
             });
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
@@ -218,7 +234,7 @@ impl GpuLikelihood {
             (pipeline, layout, params, body, tables)
         })?;
         let (pipeline, layout, params, body, tables) = built;
-        Ok(GpuLikelihood { ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None })
+        Ok(GpuLikelihood { decomposition, ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None })
     }
 
     fn upload_frame(&mut self, frame: &FrameObs) {
@@ -281,7 +297,9 @@ impl GpuLikelihood {
         if n == 0 {
             return Ok((vec![], vec![]));
         }
-        let groups = (n as u32).div_ceil(WORKGROUP_SIZE);
+        let split = self.decomposition == Decomposition::PerLimb;
+        let invocations = if split { n * 16 } else { n };
+        let groups = (invocations as u32).div_ceil(WORKGROUP_SIZE);
         if groups > self.ctx.device.limits().max_compute_workgroups_per_dimension {
             return Err(Error::Gpu(format!("{n} particles are more than one dispatch holds")));
         }
@@ -319,13 +337,20 @@ impl GpuLikelihood {
                 pass.set_bind_group(0, &bind, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
             }
-            enc.copy_buffer_to_buffer(&b.total, 0, &b.read_total, 0, (n * 4) as u64);
-            if per_limb {
+            if !split {
+                enc.copy_buffer_to_buffer(&b.total, 0, &b.read_total, 0, (n * 4) as u64);
+            }
+            if per_limb || split {
                 enc.copy_buffer_to_buffer(&b.limb, 0, &b.read_limb, 0, (n * NUM_LIMBS * 4) as u64);
             }
             q.submit([enc.finish()]);
         })?;
         let b = self.buffers.as_ref().expect("ensured");
+        if split {
+            let limb = read_buffer::<f32>(&self.ctx, &b.read_limb, n * NUM_LIMBS)?;
+            let total = limb.chunks_exact(NUM_LIMBS).map(|c| c.iter().sum()).collect();
+            return Ok((total, if per_limb { limb } else { vec![] }));
+        }
         let total = read_buffer::<f32>(&self.ctx, &b.read_total, n)?;
         let limb = if per_limb { read_buffer::<f32>(&self.ctx, &b.read_limb, n * NUM_LIMBS)? } else { vec![] };
         Ok((total, limb))

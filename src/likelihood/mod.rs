@@ -191,6 +191,12 @@ pub struct LimbView {
     pub side: f32,
     /// Both ends in front of the near plane.
     pub valid: bool,
+    /// Where the limb can hide anything: its axis' bounding box grown by
+    /// its largest projected radius + ½ px, and its nearest depth. Outside
+    /// these the occlusion term is exactly zero, so tests can stop early.
+    pub reach_min: Vec2,
+    pub reach_max: Vec2,
+    pub z_min: f32,
 }
 
 /// The projected limbs of a pose.
@@ -204,7 +210,8 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
         let (ra, rb) = (shape.radii[l][0], shape.radii[l][1]);
         let valid = a.z > NEAR_M && b.z > NEAR_M;
         if !valid {
-            return LimbView { a, b, pa: Vec2::ZERO, pb: Vec2::ZERO, ra, rb, lines: [(Vec2::ZERO, Vec2::ZERO); 2], side: 0.0, valid };
+            let z = Vec2::ZERO;
+            return LimbView { a, b, pa: z, pb: z, ra, rb, lines: [(z, z); 2], side: 0.0, valid, reach_min: z, reach_max: z, z_min: 0.0 };
         }
         let cone = Cone { a, b, ra, rb };
         // In camera coordinates the camera centre is the origin, so w = a.
@@ -214,7 +221,10 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
             Some(g) if g.iter().all(|(p, q)| p.z > NEAR_M && q.z > NEAR_M) => g.map(|(p, q)| (project(p), project(q))),
             _ => [(Vec2::ZERO, Vec2::ZERO); 2],
         };
-        LimbView { a, b, pa: project(a), pb: project(b), ra, rb, lines, side, valid }
+        let (pa, pb) = (project(a), project(b));
+        let z_min = a.z.min(b.z);
+        let grow = Vec2::splat(ra.max(rb) * cam.fx / z_min + 0.5);
+        LimbView { a, b, pa, pb, ra, rb, lines, side, valid, reach_min: pa.min(pb) - grow, reach_max: pa.max(pb) + grow, z_min }
     })
 }
 
@@ -256,6 +266,11 @@ pub fn occlusion(views: &[LimbView; NUM_LIMBS], l: usize, p: Vec2, z: f32, cam: 
     for (m, v) in views.iter().enumerate() {
         let (ma, mb) = LIMB_JOINTS[m];
         if m == l || !v.valid || ma == la || ma == lb || mb == la || mb == lb {
+            continue;
+        }
+        // Exact early outs: the occluder is wholly behind the point, or the
+        // point is beyond its reach (both make `front` or `inside` zero).
+        if v.z_min >= z || p.x < v.reach_min.x || p.y < v.reach_min.y || p.x > v.reach_max.x || p.y > v.reach_max.y {
             continue;
         }
         let d = v.pb - v.pa;
@@ -350,7 +365,7 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
                     // End-on limbs and hidden points both lean on the occlusion term.
                     let hidden = 1.0 - (1.0 - occlusion(&views, l, p, z, cam)) * v.side;
                     for &s in &model.edge_scales {
-                        let b = frame.cues.basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
+                        let b = frame.cues.edge_basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
                         let lr = model.edge[s as usize].lookup(steer_edge_dir(&b, dc, ds).abs());
                         acc += wgt * fade * mix_term(lr, hidden, model);
                     }
@@ -376,8 +391,8 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
                 let z = v.a.z + t * (v.b.z - v.a.z);
                 let hidden = occlusion(&views, l, p, z, cam);
                 if cues.ridge {
-                    let b0 = frame.cues.basis(s0, p.x, p.y).expect("inside");
-                    let b1 = frame.cues.basis(s1, p.x, p.y).expect("inside");
+                    let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
+                    let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
                     let lr0 = model.ridge[s0].lookup(steer_ridge_dir(&b0, dc, ds));
                     let lr1 = model.ridge[s1].lookup(steer_ridge_dir(&b1, dc, ds));
                     racc += wgt * fade * mix_term(lr0 + bw * (lr1 - lr0), hidden, model);

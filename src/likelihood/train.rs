@@ -105,7 +105,7 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
                     continue;
                 }
                 for &k in edge_scales {
-                    let b = fd.cues.basis(k as usize, p.x, p.y).expect("inside");
+                    let b = fd.cues.edge_basis(k as usize, p.x, p.y).expect("inside");
                     let f = steer_edge_dir(&b, dc, ds).abs();
                     if on { s.edge_on[k as usize].push(f) } else { s.edge_off[k as usize].push(f) }
                 }
@@ -124,7 +124,7 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
             if border_fade(p.x, p.y, w, h) < 1.0 || (on && occlusion(&views, l, p, z, cam) > 0.2) {
                 continue;
             }
-            let f = steer_ridge_dir(&fd.cues.basis(k, p.x, p.y).expect("inside"), dc, ds);
+            let f = steer_ridge_dir(&fd.cues.ridge_basis(k, p.x, p.y).expect("inside"), dc, ds);
             if on { s.ridge_on[k].push(f) } else { s.ridge_off[k].push(f) }
         }
     }

@@ -1,0 +1,175 @@
+//! `sillywalk bench`: particles per second of the likelihood, the CPU path
+//! (all cores) against the GPU path (upload, dispatch and readback, timed
+//! up to the device's completion), on a real rendered frame.
+
+use super::likelihood::{Decomposition, GpuLikelihood};
+use super::GpuContext;
+use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
+use crate::cues::{self, FrameCues};
+use crate::error::Result;
+use crate::likelihood::{limb_views, line_samples, CpuLikelihood, CueSet, FrameObs, Likelihood, LikelihoodModel};
+use crate::synth::{self, SynthParams};
+use rand::SeedableRng;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One row of the table.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub particles: usize,
+    pub cpu_per_s: f64,
+    pub gpu_per_s: Option<f64>,
+    /// The GPU path with one invocation per (particle, limb), when measured.
+    pub gpu_per_limb_per_s: Option<f64>,
+}
+
+/// The whole measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    pub adapter: Option<String>,
+    pub gpu_error: Option<String>,
+    pub cpu_threads: usize,
+    pub rows: Vec<BenchRow>,
+    /// Mean bilinear reads per particle (all cues).
+    pub reads_per_particle: f64,
+    /// Measured memory bandwidth of this machine (all cores), GB/s.
+    pub bandwidth_gb_s: f64,
+    /// Particles/s if every bilinear read cost two 64-byte cache lines from memory.
+    pub bandwidth_bound_per_s: f64,
+    /// Time to upload one frame's cue planes (once per frame), ms.
+    pub cue_upload_ms: Option<f64>,
+}
+
+/// Bilinear reads one particle makes with all cues (edge: 2 channels × edge
+/// scales; ridge: 3 channels × 2 blended scales; motion: 2).
+pub fn reads_per_particle(model: &LikelihoodModel, obs: &FrameObs, shape: &BodyShape, pose: &Pose) -> usize {
+    let views = limb_views(shape, pose, &obs.camera);
+    let mut pts = Vec::new();
+    let mut reads = 0;
+    for v in views.iter().filter(|v| v.valid) {
+        for (p0, p1) in v.lines {
+            line_samples((p1 - p0).length(), model.spacing_px, model.max_points, &mut pts);
+            reads += pts.len() * 2 * model.edge_scales.len();
+        }
+        line_samples((v.pb - v.pa).length(), model.spacing_px, model.max_points, &mut pts);
+        reads += pts.len() * (6 + 2);
+    }
+    reads
+}
+
+/// Memory bandwidth by summing a 256 MiB buffer on all cores.
+pub fn measure_bandwidth() -> f64 {
+    use rayon::prelude::*;
+    let n = 64 << 20; // f32s
+    let buf = vec![1.0f32; n];
+    let mut best = 0.0f64;
+    for _ in 0..3 {
+        let t = Instant::now();
+        let s: f32 = buf.par_chunks(1 << 16).map(|c| c.iter().sum::<f32>()).sum();
+        let dt = t.elapsed().as_secs_f64();
+        std::hint::black_box(s);
+        best = best.max((n * 4) as f64 / dt / 1e9);
+    }
+    best
+}
+
+fn time_per_s(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
+    f()?; // warm-up
+    let t = Instant::now();
+    let mut reps = 0;
+    while reps < 2 || t.elapsed().as_secs_f64() < 0.5 {
+        f()?;
+        reps += 1;
+    }
+    Ok((reps * n) as f64 / t.elapsed().as_secs_f64())
+}
+
+/// Runs the benchmark for each particle count.
+pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut dyn FnMut(String)) -> Result<BenchReport> {
+    let model = LikelihoodModel::bundled()?;
+    let out = std::env::temp_dir().join(format!("sillywalk-bench-{}", std::process::id()));
+    let walk = synth::assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
+    let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {})?;
+    let frames = cues::read_frame_dir(&out.join("frames"))?;
+    let now = FrameCues::compute(&cues::load_gray(&frames[1])?, &model.cues);
+    let prev = FrameCues::compute(&cues::load_gray(&frames[0])?, &model.cues);
+    let _ = std::fs::remove_dir_all(&out);
+    let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let shape = truth.shape.clone();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    let max_n = counts.iter().copied().max().unwrap_or(0);
+    let around = |p: &[f32], rng: &mut rand::rngs::StdRng| {
+        let mut q = [0.0f32; POSE_DIM];
+        for (k, d) in POSE_TABLE.iter().enumerate() {
+            let s = if k < 3 { 0.05 } else { 0.15 };
+            q[k] = (p[k] + s * crate::likelihood::probe::normal(rng)).clamp(d.lower, d.upper);
+        }
+        q
+    };
+    let poses: Vec<Pose> = (0..max_n).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
+    let before: Vec<Pose> = (0..max_n).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();
+    let sample = poses.len().min(256);
+    let reads = poses[..sample].iter().map(|p| reads_per_particle(&model, &obs, &shape, p)).sum::<usize>() as f64 / sample.max(1) as f64;
+
+    let (mut gpu, gpu_error) = if use_gpu {
+        match GpuContext::new().and_then(|ctx| GpuLikelihood::new(ctx, model.clone(), CueSet::ALL)) {
+            Ok(g) => (Some(g), None),
+            Err(e) => (None, Some(e.to_string())),
+        }
+    } else {
+        (None, Some("not asked for (--cpu)".into()))
+    };
+    let adapter = gpu.as_ref().map(|g| g.backend());
+    let mut split = match (&gpu, both_decompositions) {
+        (Some(g), true) => Some(GpuLikelihood::with_decomposition(
+            GpuContext { device: g.ctx.device.clone(), queue: g.ctx.queue.clone(), adapter_info: g.ctx.adapter_info.clone() },
+            model.clone(),
+            CueSet::ALL,
+            Decomposition::PerLimb,
+        )?),
+        _ => None,
+    };
+    let cue_upload_ms = match gpu.as_mut() {
+        Some(g) => {
+            // Warm up (lavapipe compiles the kernel at its first dispatch),
+            // then time a fresh frame's upload, which happens once per frame.
+            g.run(&obs, &shape, &poses[..1], &before[..1], false)?;
+            let fresh = FrameCues { id: cues::next_id(), ..now.clone() };
+            let fresh_prev = FrameCues { id: cues::next_id(), ..prev.clone() };
+            let o = FrameObs { cues: &fresh, prev: Some(&fresh_prev), camera: obs.camera, prev_camera: obs.prev_camera };
+            let t = Instant::now();
+            g.run(&o, &shape, &poses[..1], &before[..1], false)?;
+            Some(t.elapsed().as_secs_f64() * 1000.0)
+        }
+        None => None,
+    };
+    let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
+    let mut rows = Vec::new();
+    for &n in counts {
+        let (p, b) = (&poses[..n], &before[..n]);
+        let mut outv = vec![0.0f32; n];
+        let cpu_per_s = time_per_s(n, || cpu.log_likelihood(&obs, &shape, p, b, &mut outv))?;
+        let gpu_per_s = match gpu.as_mut() {
+            Some(g) => Some(time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?),
+            None => None,
+        };
+        let gpu_per_limb_per_s = match split.as_mut() {
+            Some(g) => Some(time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?),
+            None => None,
+        };
+        let f = |v: Option<f64>| v.map(|v| format!("{v:.0}")).unwrap_or_else(|| "-".into());
+        log(format!("particles={n} cpu_per_s={cpu_per_s:.0} gpu_per_s={} gpu_per_limb_per_s={}", f(gpu_per_s), f(gpu_per_limb_per_s)));
+        rows.push(BenchRow { particles: n, cpu_per_s, gpu_per_s, gpu_per_limb_per_s });
+    }
+    let bandwidth_gb_s = measure_bandwidth();
+    Ok(BenchReport {
+        adapter,
+        gpu_error,
+        cpu_threads: rayon::current_num_threads(),
+        rows,
+        reads_per_particle: reads,
+        bandwidth_gb_s,
+        bandwidth_bound_per_s: bandwidth_gb_s * 1e9 / (reads * 128.0),
+        cue_upload_ms,
+    })
+}
