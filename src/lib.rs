@@ -8,6 +8,8 @@ pub mod body;
 pub mod camera;
 pub mod cues;
 pub mod error;
+pub mod eval;
+pub mod lift;
 pub mod gpu;
 pub mod likelihood;
 pub mod mocap;

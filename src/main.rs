@@ -61,6 +61,38 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// 2D joints to a 3D skeleton (Lao, Han & de With)
+    Lift {
+        /// joints2d.json, COCO-17 or OpenPose BODY_25 keypoints
+        #[arg(long)]
+        joints2d: PathBuf,
+        /// poses.json to write
+        #[arg(long)]
+        out: PathBuf,
+        /// Also write the poses as BVH
+        #[arg(long)]
+        bvh: Option<PathBuf>,
+        /// Key frames every K frames, eq. 5 between them
+        #[arg(long, default_value_t = 1)]
+        keyframe_step: usize,
+        /// Stature of the generic body whose segment lengths are used, metres
+        #[arg(long, default_value_t = 1.75)]
+        stature: f32,
+        /// Frame rate written to poses.json and the BVH
+        #[arg(long, default_value_t = 30.0)]
+        fps: f32,
+        /// Trajectory smoothing half-width in frames (0: none)
+        #[arg(long, default_value_t = 0)]
+        smooth: usize,
+    },
+    /// The lifting experiment: real capture projected, noised, lifted back; a table of errors
+    LiftEval {
+        /// Motion files (default: the bundled CMU 01_01 and DeepMimic walk)
+        #[arg(long, num_args = 1..)]
+        motion: Vec<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Particles per second of the likelihood: CPU path against GPU path
     Bench {
         /// Particle counts, comma-separated
@@ -205,6 +237,47 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
+        Cmd::Lift { joints2d, out, bvh: bvh_out, keyframe_step, stature, fps, smooth } => {
+            if !(stature > 0.5 && stature < 3.0) || !(fps > 0.0) {
+                anyhow::bail!("--stature must be 0.5..3 m and --fps positive");
+            }
+            let frames = sillywalk::lift::keypoints::read(&joints2d)?;
+            let opts = sillywalk::lift::LiftOptions {
+                shape: BodyShape::from_stature(stature),
+                keyframe_step,
+                smooth,
+                ..Default::default()
+            };
+            let lifted = sillywalk::lift::lift(&frames, &opts);
+            let json = serde_json::json!({
+                "fps": fps,
+                "joint_names": body::JOINT_NAMES,
+                "backend": "lift",
+                "particles": 0,
+                "frames": lifted.joints.iter().enumerate().map(|(k, j)| serde_json::json!({
+                    "index": k,
+                    "joints3d_mm": j.iter().map(|p| (*p * 1000.0).to_array()).collect::<Vec<_>>(),
+                    "joints2d_px": frames[k].joints.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+                    "pose": lifted.poses[k].to_vec(),
+                    "scale_px_per_m": lifted.scale[k],
+                    "depth_signs": lifted.signs[k].to_vec(),
+                    "ambiguous": lifted.ambiguous[k],
+                })).collect::<Vec<_>>(),
+            });
+            sillywalk::error::write_atomic(&out, json.to_string().as_bytes())?;
+            if let Some(b) = &bvh_out {
+                bvh::write(b, &opts.shape, &lifted.poses, fps)?;
+            }
+            println!(
+                "lift: frames={} ambiguous_signs={} clamped_segments={} out={}",
+                lifted.joints.len(),
+                lifted.ambiguous.iter().filter(|a| **a).count(),
+                lifted.clamped,
+                out.display()
+            );
+            Ok(())
+        }
+        Cmd::LiftEval { motion, seed } => lift_eval(&motion, seed),
         Cmd::Bench { particles, json, cpu, both_decompositions } => {
             if particles.is_empty() || particles.contains(&0) {
                 anyhow::bail!("--particles needs positive counts");
@@ -381,6 +454,43 @@ fn synth(a: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
         t.elapsed().as_secs_f64(),
         a.out.display()
     );
+    Ok(())
+}
+
+fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
+    use sillywalk::eval::lift_experiment::{run, View};
+    use sillywalk::lift::ScaleRule;
+    let files: Vec<PathBuf> = if motion.is_empty() {
+        vec![assets_dir().join("mocap/cmu/01_01.amc"), assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt")]
+    } else {
+        motion.to_vec()
+    };
+    println!("| clip | camera | lengths | signs | noise px | rel. MPJPE mm | PA-MPJPE mm | signs right | ambiguous frames |");
+    println!("| --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |");
+    let mut worst_true = 0.0f32;
+    let mut worst_sign = 1.0f32;
+    for f in &files {
+        let clip = mocap::load(f, &Default::default())?;
+        let name = f.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let ortho = View::Orthographic { s: 200.0, yaw_deg: 30.0 };
+        for (signs, true_signs) in [("true", true), ("auto", false)] {
+            let r = run(&clip, ortho, 0.0, None, true_signs, ScaleRule::Max, seed)?;
+            if true_signs {
+                worst_true = worst_true.max(r.rel_mpjpe_mm);
+            } else {
+                worst_sign = worst_sign.min(r.sign_accuracy);
+            }
+            println!("| {name} | orthographic | fitted | {signs} | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
+        }
+        let r = run(&clip, ortho, 0.0, None, true, ScaleRule::Median, seed)?;
+        println!("| {name} | orthographic, eq. 4 median scale | fitted | true | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
+        let persp = View::Perspective { distance: 4.0, yaw_deg: 30.0, figure_px: 400.0 };
+        for noise in [0.0f32, 1.0, 2.0, 4.0] {
+            let r = run(&clip, persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, seed)?;
+            println!("| {name} | perspective 4 m | generic 1.75 m | auto | {noise} | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
+        }
+    }
+    println!("lift_eval: clips={} ortho_true_sign_rel_mpjpe_mm_max={worst_true:.2} ortho_auto_sign_accuracy_min={worst_sign:.3}", files.len());
     Ok(())
 }
 

@@ -1,0 +1,98 @@
+//! The lifting experiment behind the README's table: real capture,
+//! projected (scaled orthographic or perspective, with pixel noise), lifted
+//! back, and compared with the truth in the camera's axes.
+
+use super::{procrustes_mpjpe, root_aligned_mpjpe};
+use crate::body::{self, BodyShape, NUM_JOINTS};
+use crate::camera::PinholeCamera;
+use crate::lift::{self, Frame2d, LiftOptions, ScaleRule};
+use crate::mocap::{retarget, Clip};
+use crate::error::Result;
+use glam::{Mat3, Vec2, Vec3};
+use rand::SeedableRng;
+
+/// How the capture is seen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum View {
+    /// Lao et al. eq. 1 exactly: `s` pixels per metre, the view turned `yaw_deg` about the vertical.
+    Orthographic { s: f32, yaw_deg: f32 },
+    /// A pinhole camera `distance` m from the subject, at its pelvis height,
+    /// turned `yaw_deg` around it, focal length chosen for a figure of `figure_px`.
+    Perspective { distance: f32, yaw_deg: f32, figure_px: f32 },
+}
+
+/// One row of the table.
+#[derive(Debug, Clone)]
+pub struct LiftResult {
+    pub frames: usize,
+    pub rel_mpjpe_mm: f32,
+    pub pa_mpjpe_mm: f32,
+    /// Fraction of segments (with over 2 cm of depth between their ends) whose sign was right.
+    pub sign_accuracy: f32,
+    pub ambiguous_frames: usize,
+}
+
+/// Lifts a clip seen by `view` with Gaussian pixel noise `noise_px`.
+/// `shape`: the lengths to lift with (None: the subject's own, fitted);
+/// `true_signs`: give the lifter the true depth signs.
+pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, true_signs: bool, scale_rule: ScaleRule, seed: u64) -> Result<LiftResult> {
+    let rt = retarget::retarget(clip, None)?;
+    // The truth: the subject's fitted skeleton moving as captured.
+    let truth_world: Vec<[Vec3; NUM_JOINTS]> = rt.poses.iter().map(|p| body::forward_kinematics(&rt.shape, p).joints).collect();
+    let mean: Vec3 = truth_world.iter().map(|j| j[0]).sum::<Vec3>() / truth_world.len() as f32;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut noise = || Vec2::new(crate::likelihood::probe::normal(&mut rng), crate::likelihood::probe::normal(&mut rng)) * noise_px;
+    // Truth in camera axes (x right, y up, z toward the camera) and the 2D joints.
+    let mut truth = Vec::new();
+    let mut frames = Vec::new();
+    for j in &truth_world {
+        let (cam3, px): (Vec<Vec3>, Vec<Vec2>) = match view {
+            View::Orthographic { s, yaw_deg } => {
+                let r = Mat3::from_rotation_y(yaw_deg.to_radians());
+                j.iter().map(|p| {
+                    let q = r * (*p - mean);
+                    (q, Vec2::new(s * q.x + 320.0, -s * q.y + 240.0))
+                }).unzip()
+            }
+            View::Perspective { distance, yaw_deg, figure_px } => {
+                let dir = Mat3::from_rotation_y(yaw_deg.to_radians()) * Vec3::Z;
+                let cam = PinholeCamera::look_at(mean + dir * distance, mean, figure_px * distance / rt.shape.stature(), 640, 480);
+                j.iter().map(|p| {
+                    let c = cam.to_camera(*p);
+                    (Vec3::new(c.x, -c.y, -c.z), cam.project(*p).unwrap_or(Vec2::ZERO))
+                }).unzip()
+            }
+        };
+        let mut f = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [1.0; NUM_JOINTS] };
+        for k in 0..NUM_JOINTS {
+            f.joints[k] = px[k] + noise();
+        }
+        frames.push(f);
+        truth.push(<[Vec3; NUM_JOINTS]>::try_from(cam3).expect("15 joints"));
+    }
+    let hint = if true_signs { Some(truth.iter().map(lift::true_signs).collect()) } else { None };
+    let opts = LiftOptions { shape: shape.unwrap_or_else(|| rt.shape.clone()), scale_rule, sign_hint: hint, ..Default::default() };
+    let lifted = lift::lift(&frames, &opts);
+    let n = truth.len();
+    let (mut rel, mut pa) = (0.0f64, 0.0f64);
+    let (mut right, mut counted) = (0usize, 0usize);
+    for k in 0..n {
+        rel += root_aligned_mpjpe(&lifted.joints[k], &truth[k]) as f64;
+        pa += procrustes_mpjpe(&lifted.joints[k], &truth[k]) as f64;
+        let ts = lift::true_signs(&truth[k]);
+        for q in 1..NUM_JOINTS {
+            let p = body::JOINT_PARENT[q].unwrap();
+            if (truth[k][q].z - truth[k][p].z).abs() > 0.02 {
+                counted += 1;
+                right += (lifted.signs[k][q] == ts[q]) as usize;
+            }
+        }
+    }
+    Ok(LiftResult {
+        frames: n,
+        rel_mpjpe_mm: (rel / n as f64 * 1000.0) as f32,
+        pa_mpjpe_mm: (pa / n as f64 * 1000.0) as f32,
+        sign_accuracy: right as f32 / counted.max(1) as f32,
+        ambiguous_frames: lifted.ambiguous.iter().filter(|a| **a).count(),
+    })
+}

@@ -1,0 +1,159 @@
+//! 2D keypoint files: sillywalk's `joints2d.json`, COCO-17 and OpenPose
+//! BODY_25, mapped onto the 15 joints; `poses.json` out.
+//!
+//! - `joints2d.json`: `{joint_names, frames: [{index, joints2d_px: [[u, v]; 15], confidence?: [c; 15]}]}`.
+//! - COCO-17: a JSON array of `{"keypoints": [x, y, v] × 17, "image_id"|"frame"?}`, one per frame.
+//! - OpenPose BODY_25: `{"people": [{"pose_keypoints_2d": [x, y, c] × 25}]}`, or an array of them, one per frame.
+//!
+//! Thorax and pelvis come from the shoulders' and hips' midpoints when the
+//! format has none; COCO's head (which it lacks) is the crown estimated
+//! above the ears (the ears' midpoint moved away from the thorax by half
+//! its distance to it); a joint with confidence below 0.05 is missing.
+
+use super::Frame2d;
+use crate::body::{JOINT_NAMES, NUM_JOINTS};
+use crate::error::{read_text, Error, Result};
+use glam::Vec2;
+use serde_json::Value;
+use std::path::Path;
+
+/// Below this confidence a keypoint counts as missing.
+pub const MIN_CONFIDENCE: f32 = 0.05;
+
+fn num(v: &Value) -> Option<f32> {
+    v.as_f64().map(|x| x as f32)
+}
+
+fn triples(path: &Path, arr: &[Value], want: usize, what: &str, frame: usize) -> Result<Vec<(Vec2, f32)>> {
+    if arr.len() != 3 * want {
+        return Err(Error::file(path, format!("frame {frame}: {what} needs {} numbers ({want} joints × 3), found {}", 3 * want, arr.len())));
+    }
+    let mut out = Vec::with_capacity(want);
+    for k in 0..want {
+        let (x, y, c) = (num(&arr[3 * k]), num(&arr[3 * k + 1]), num(&arr[3 * k + 2]));
+        match (x, y, c) {
+            (Some(x), Some(y), Some(c)) if x.is_finite() && y.is_finite() && c.is_finite() => out.push((Vec2::new(x, y), c)),
+            _ => return Err(Error::file(path, format!("frame {frame}: keypoint {k} is not three finite numbers"))),
+        }
+    }
+    Ok(out)
+}
+
+fn mid(a: (Vec2, f32), b: (Vec2, f32)) -> (Vec2, f32) {
+    (0.5 * (a.0 + b.0), a.1.min(b.1))
+}
+
+fn frame_from(points: [(Vec2, f32); NUM_JOINTS]) -> Frame2d {
+    let mut f = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
+    for (j, (p, c)) in points.iter().enumerate() {
+        f.joints[j] = *p;
+        f.confidence[j] = if *c >= MIN_CONFIDENCE { c.min(1.0) } else { 0.0 };
+    }
+    f
+}
+
+/// COCO-17 keypoints onto the 15 joints.
+fn from_coco(k: &[(Vec2, f32)]) -> Frame2d {
+    let thorax = mid(k[5], k[6]);
+    let pelvis = mid(k[11], k[12]);
+    let ears = mid(k[3], k[4]);
+    let head = (ears.0 + 0.5 * (ears.0 - thorax.0), ears.1.min(thorax.1));
+    frame_from([pelvis, thorax, head, k[5], k[7], k[9], k[6], k[8], k[10], k[11], k[13], k[15], k[12], k[14], k[16]])
+}
+
+/// OpenPose BODY_25 keypoints onto the 15 joints (neck = thorax, mid-hip = pelvis).
+fn from_body25(k: &[(Vec2, f32)]) -> Frame2d {
+    let ears = mid(k[17], k[18]);
+    let head = if ears.1 >= MIN_CONFIDENCE { (ears.0 + 0.5 * (ears.0 - k[1].0), ears.1.min(k[1].1)) } else { k[0] };
+    frame_from([k[8], k[1], head, k[5], k[6], k[7], k[2], k[3], k[4], k[12], k[13], k[14], k[9], k[10], k[11]])
+}
+
+/// Reads any of the three formats.
+pub fn read(path: &Path) -> Result<Vec<Frame2d>> {
+    let text = read_text(path)?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a keypoint file (JSON): {e}")))?;
+    let frames = if v.get("frames").is_some() {
+        read_joints2d(path, &v)?
+    } else if let Some(arr) = v.as_array().filter(|a| a.first().is_some_and(|x| x.get("keypoints").is_some())) {
+        arr.iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let kp = f.get("keypoints").and_then(|k| k.as_array()).ok_or_else(|| Error::file(path, format!("frame {i}: no keypoints array")))?;
+                Ok(from_coco(&triples(path, kp, 17, "a COCO-17 pose", i)?))
+            })
+            .collect::<Result<Vec<_>>>()?
+    } else if v.get("people").is_some() || v.as_array().is_some_and(|a| a.first().is_some_and(|x| x.get("people").is_some())) {
+        let list: Vec<&Value> = match v.as_array() {
+            Some(a) => a.iter().collect(),
+            None => vec![&v],
+        };
+        list.iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let kp = f
+                    .get("people")
+                    .and_then(|p| p.as_array())
+                    .and_then(|p| p.first())
+                    .and_then(|p| p.get("pose_keypoints_2d"))
+                    .and_then(|k| k.as_array())
+                    .ok_or_else(|| Error::file(path, format!("frame {i}: no person with pose_keypoints_2d")))?;
+                Ok(from_body25(&triples(path, kp, 25, "an OpenPose BODY_25 pose", i)?))
+            })
+            .collect::<Result<Vec<_>>>()?
+    } else {
+        return Err(Error::file(path, "unknown keypoint format (joints2d.json with \"frames\", a COCO-17 array with \"keypoints\", or OpenPose with \"people\")"));
+    };
+    if frames.is_empty() {
+        return Err(Error::file(path, "no frames"));
+    }
+    Ok(frames)
+}
+
+fn read_joints2d(path: &Path, v: &Value) -> Result<Vec<Frame2d>> {
+    if let Some(names) = v.get("joint_names").and_then(|n| n.as_array()) {
+        let names: Vec<&str> = names.iter().filter_map(|n| n.as_str()).collect();
+        if names != JOINT_NAMES {
+            return Err(Error::file(path, format!("joint_names must be the 15 sillywalk joints in order ({})", JOINT_NAMES.join(", "))));
+        }
+    }
+    let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "\"frames\" is not an array"))?;
+    frames
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let pts = f
+                .get("joints2d_px")
+                .and_then(|p| p.as_array())
+                .ok_or_else(|| Error::file(path, format!("frame {i}: no joints2d_px")))?;
+            if pts.len() != NUM_JOINTS {
+                return Err(Error::file(path, format!("frame {i}: {} joints, joints2d.json has {NUM_JOINTS}", pts.len())));
+            }
+            let conf: Vec<f32> = match f.get("confidence").and_then(|c| c.as_array()) {
+                Some(c) if c.len() == NUM_JOINTS => c.iter().map(|x| num(x).unwrap_or(f32::NAN)).collect(),
+                Some(c) => return Err(Error::file(path, format!("frame {i}: {} confidences for {NUM_JOINTS} joints", c.len()))),
+                None => vec![1.0; NUM_JOINTS],
+            };
+            let mut out = [(Vec2::ZERO, 0.0f32); NUM_JOINTS];
+            for j in 0..NUM_JOINTS {
+                let xy = pts[j].as_array().filter(|a| a.len() == 2).and_then(|a| Some(Vec2::new(num(&a[0])?, num(&a[1])?)));
+                match xy {
+                    Some(p) if p.is_finite() && conf[j].is_finite() => out[j] = (p, conf[j]),
+                    _ => return Err(Error::file(path, format!("frame {i}: joint {} is not two finite numbers", JOINT_NAMES[j]))),
+                }
+            }
+            Ok(frame_from(out))
+        })
+        .collect()
+}
+
+/// `joints2d.json` text for frames of 2D joints.
+pub fn joints2d_json(frames: &[[Vec2; NUM_JOINTS]]) -> String {
+    let v = serde_json::json!({
+        "joint_names": JOINT_NAMES,
+        "frames": frames.iter().enumerate().map(|(i, f)| serde_json::json!({
+            "index": i,
+            "joints2d_px": f.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    });
+    v.to_string()
+}
