@@ -13,6 +13,8 @@ pub mod lift;
 pub mod gpu;
 pub mod likelihood;
 pub mod mocap;
+pub mod prior;
+pub mod filter;
 pub mod synth;
 
 pub use error::{Error, Result};

@@ -6,6 +6,7 @@ use sillywalk::body::{self, BodyShape, Pose};
 use sillywalk::gpu::{forward_kinematics::GpuForwardKinematics, GpuContext};
 use sillywalk::mocap::{self, bvh, retarget};
 use std::path::{Path, PathBuf};
+use rand::SeedableRng;
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -61,6 +62,18 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Track a folder of frames from an initial pose
+    Track(TrackArgs),
+    /// Compare poses.json with truth.json
+    Eval {
+        #[arg(long)]
+        truth: PathBuf,
+        #[arg(long)]
+        poses: PathBuf,
+        /// Plot the root-aligned error per frame into this PNG
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// 2D joints to a 3D skeleton (Lao, Han & de With)
     Lift {
         /// joints2d.json, COCO-17 or OpenPose BODY_25 keypoints
@@ -113,6 +126,52 @@ enum Cmd {
         #[command(subcommand)]
         cmd: MocapCmd,
     },
+}
+
+#[derive(Args)]
+struct TrackArgs {
+    /// Folder of frames (*.png)
+    #[arg(long)]
+    frames: PathBuf,
+    /// The first frame's 2D joints (joints2d.json, COCO-17 or OpenPose), lifted to 3D
+    #[arg(long, conflicts_with = "truth")]
+    init: Option<PathBuf>,
+    /// Start from the truth's first pose (for measuring); its cameras and body are used
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    /// A truth.json whose cameras and body to use with --init (default: a camera at the origin, focal 1.25 × width)
+    #[arg(long)]
+    camera: Option<PathBuf>,
+    #[arg(long, default_value_t = 2000)]
+    particles: usize,
+    /// Motion prior (smooth; the walking and textural priors are not built yet)
+    #[arg(long, default_value = "smooth")]
+    prior: String,
+    /// Annealing layers per frame
+    #[arg(long, default_value_t = 1)]
+    layers: usize,
+    /// gpu (falls back to cpu when there is no adapter) or cpu
+    #[arg(long, default_value = "gpu")]
+    backend: String,
+    /// Track with the prior alone (the control: how much does the image matter?)
+    #[arg(long)]
+    no_likelihood: bool,
+    /// Likelihood model (default: the bundled one)
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Stature of the generic body with --init and no --camera truth, metres
+    #[arg(long, default_value_t = 1.75)]
+    stature: f32,
+    /// The prior's noise × this
+    #[arg(long, default_value_t = 1.0)]
+    prior_spread: f32,
+    /// Temper the likelihood so that at least this fraction of particles stays effective (0: plain)
+    #[arg(long, default_value_t = 0.1)]
+    min_ess: f32,
+    #[arg(long)]
+    out: PathBuf,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -189,6 +248,23 @@ struct SourceArgs {
 
 #[derive(Subcommand)]
 enum LearnCmd {
+    /// Learn the smooth motion prior's noise from motion capture
+    Prior {
+        /// Motion files to learn from
+        #[arg(long, num_args = 1.., required = true)]
+        motion: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+        /// Frame rate the tracker runs at
+        #[arg(long, default_value_t = 30.0)]
+        fps: f32,
+        /// Noise inflation over the capture's acceleration σ
+        #[arg(long, default_value_t = 1.5)]
+        inflate: f32,
+        /// A clip not trained on: report one-step-ahead prediction error on it
+        #[arg(long)]
+        holdout: Option<PathBuf>,
+    },
     /// Learn p_on/p_off tables of the filter responses from rendered sequences
     Likelihood {
         /// synth output folders to learn from (not those you evaluate on)
@@ -237,6 +313,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
+        Cmd::Track(a) => track(&a, cli.quiet).map(|_| ()),
+        Cmd::Eval { truth, poses, plot } => {
+            let t = sillywalk::synth::Truth::read(&truth)?;
+            let r = sillywalk::eval::sequence::evaluate(&t, &poses)?;
+            if let Some(p) = plot {
+                let img = sillywalk::eval::sequence::plot(&r.per_frame_rel_mm);
+                img.save(&p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            }
+            println!(
+                "eval: frames={} mpjpe_mm={:.1} rel_mpjpe_mm={:.1} pa_mpjpe_mm={:.1} err2d_px={:.1} pck150={:.3}",
+                r.frames, r.mpjpe_mm, r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.err2d_px, r.pck150
+            );
+            Ok(())
+        }
         Cmd::Lift { joints2d, out, bvh: bvh_out, keyframe_step, stature, fps, smooth } => {
             if !(stature > 0.5 && stature < 3.0) || !(fps > 0.0) {
                 anyhow::bail!("--stature must be 0.5..3 m and --fps positive");
@@ -322,6 +412,28 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 last.gpu_per_s.map(|v| format!("{:.2}", v / last.cpu_per_s)).unwrap_or_else(|| "NaN".into()),
                 r.adapter.as_deref().unwrap_or("none")
             );
+            Ok(())
+        }
+        Cmd::Learn { cmd: LearnCmd::Prior { motion, out, fps, inflate, holdout } } => {
+            let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+            let prior = sillywalk::prior::SmoothPrior::learn(&clips, fps, inflate)?;
+            prior.write(&out)?;
+            println!("learn: model=smooth_prior clips={} fps={fps} out={}", clips.len(), out.display());
+            if let Some(h) = holdout {
+                let clip = mocap::load(&h, &Default::default())?;
+                let rt = retarget::retarget(&clip, None)?;
+                let step = (clip.fps / fps).round().max(1.0) as usize;
+                let poses: Vec<&body::Pose> = rt.poses.iter().step_by(step).collect();
+                let mut err = 0.0f64;
+                for w in poses.windows(3) {
+                    let pred = sillywalk::prior::MotionPrior::propose(&prior, w[1], w[0], 0.0, &mut rand::rngs::StdRng::seed_from_u64(0));
+                    let a = body::forward_kinematics(&rt.shape, &pred).joints;
+                    let b = body::forward_kinematics(&rt.shape, w[2]).joints;
+                    err += sillywalk::eval::mpjpe(&a, &b) as f64;
+                }
+                let n = poses.len().saturating_sub(2).max(1);
+                println!("prior_eval: smooth_mpjpe_mm={:.1} walking_mpjpe_mm=NaN textural_mpjpe_mm=NaN (walking and textural priors not built)", err / n as f64 * 1000.0);
+            }
             Ok(())
         }
         Cmd::Learn { cmd: LearnCmd::Likelihood { train, out, frames_per_seq, seed } } => {
@@ -492,6 +604,115 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
     }
     println!("lift_eval: clips={} ortho_true_sign_rel_mpjpe_mm_max={worst_true:.2} ortho_auto_sign_accuracy_min={worst_sign:.3}", files.len());
     Ok(())
+}
+
+/// The result of `track` for callers (the demo).
+struct TrackSummary {
+    frames: usize,
+    backend: String,
+    frames_per_s: f64,
+    mean_ess: f32,
+}
+
+fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
+    use sillywalk::filter::{track, FilterOptions};
+    use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood, LikelihoodModel};
+    if a.particles == 0 {
+        anyhow::bail!("--particles must be at least 1");
+    }
+    let frames = sillywalk::cues::read_frame_dir(&a.frames)?;
+    let model = match &a.model {
+        Some(m) => LikelihoodModel::read(m)?,
+        None => LikelihoodModel::bundled()?,
+    };
+    let prior: Box<dyn sillywalk::prior::MotionPrior> = match a.prior.as_str() {
+        "smooth" => Box::new(sillywalk::prior::SmoothPrior::bundled()?),
+        "walking" | "textural" => anyhow::bail!("the {} prior is not built yet; use --prior smooth", a.prior),
+        other => anyhow::bail!("unknown prior '{other}' (smooth, walking, textural)"),
+    };
+    let (w, h) = image::image_dimensions(&frames[0]).map_err(|e| anyhow::anyhow!("{}: {e}", frames[0].display()))?;
+    let (cameras, shape, init) = match (&a.truth, &a.init) {
+        (Some(t), _) => {
+            let truth = sillywalk::synth::Truth::read(t)?;
+            let mut p = [0.0f32; body::POSE_DIM];
+            p.copy_from_slice(&truth.frames.first().ok_or_else(|| anyhow::anyhow!("{}: no frames", t.display()))?.pose);
+            (truth.frames.iter().map(|f| f.camera).collect::<Vec<_>>(), truth.shape.clone(), vec![p])
+        }
+        (None, Some(init)) => {
+            let (cams, shape) = match &a.camera {
+                Some(c) => {
+                    let truth = sillywalk::synth::Truth::read(c)?;
+                    (truth.frames.iter().map(|f| f.camera).collect::<Vec<_>>(), BodyShape::from_stature(a.stature))
+                }
+                None => {
+                    let cam = sillywalk::camera::PinholeCamera::look_at(glam::Vec3::ZERO, glam::Vec3::Z, 1.25 * w as f32, w, h);
+                    (vec![cam], BodyShape::from_stature(a.stature))
+                }
+            };
+            let k2d = sillywalk::lift::keypoints::read(init)?;
+            let hyps = sillywalk::lift::initial_hypotheses(&k2d[0], &shape, &cams[0]);
+            (cams, shape, hyps)
+        }
+        (None, None) => anyhow::bail!("give --init FILE (2D joints of the first frame) or --truth FILE"),
+    };
+    if (cameras[0].width, cameras[0].height) != (w, h) {
+        anyhow::bail!("{}: frames are {w}×{h} but the camera's image is {}×{}", frames[0].display(), cameras[0].width, cameras[0].height);
+    }
+    let setup = track::TrackSetup { frames, cameras, shape, init, cue_params: model.cues.clone(), fps: 30.0 };
+    let opts = FilterOptions {
+        particles: a.particles,
+        layers: a.layers.max(1),
+        seed: a.seed,
+        prior_spread: a.prior_spread,
+        min_ess_fraction: a.min_ess.clamp(0.0, 1.0),
+        ..Default::default()
+    };
+    let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
+    let mut gpu = None;
+    if !a.no_likelihood && a.backend == "gpu" {
+        match GpuContext::new().and_then(|ctx| sillywalk::gpu::likelihood::GpuLikelihood::new(ctx, model.clone(), CueSet::ALL)) {
+            Ok(g) => gpu = Some(g),
+            Err(e) => eprintln!("track: no GPU ({e}); using the CPU path"),
+        }
+    } else if a.backend != "gpu" && a.backend != "cpu" {
+        anyhow::bail!("--backend must be gpu or cpu");
+    }
+    let (backend, adapter) = match (&gpu, a.no_likelihood) {
+        (_, true) => ("none".to_string(), "none".to_string()),
+        (Some(g), _) => ("gpu".to_string(), g.backend()),
+        (None, _) => ("cpu".to_string(), "none".to_string()),
+    };
+    let lk: Option<&mut dyn Likelihood> = if a.no_likelihood {
+        None
+    } else if let Some(g) = gpu.as_mut() {
+        Some(g)
+    } else {
+        Some(&mut cpu)
+    };
+    let pb = progress_bar(setup.frames.len() as u64, quiet, "track");
+    let r = track::run(&setup, &opts, prior.as_ref(), lk, &mut |k, _| pb.set_position(k as u64))?;
+    pb.finish_and_clear();
+    let lost = r.estimates.iter().filter(|e| e.lost).count();
+    if lost > 0 {
+        eprintln!("track: every particle was impossible in {lost} frames (kept the prior's prediction there)");
+    }
+    track::write_outputs(&a.out, &setup, &r, &backend, a.particles)?;
+    let mean_ess = r.estimates.iter().map(|e| e.ess).sum::<f32>() / r.estimates.len() as f32;
+    let fps = r.estimates.len() as f64 / r.seconds;
+    println!(
+        "track: frames={} particles={} layers={} prior={} backend={} adapter=\"{}\" frames_per_s={:.2} mean_ess={:.1} lost_frames={} out={}",
+        r.estimates.len(),
+        a.particles,
+        opts.layers,
+        prior.name(),
+        backend,
+        adapter,
+        fps,
+        mean_ess,
+        lost,
+        a.out.display()
+    );
+    Ok(TrackSummary { frames: r.estimates.len(), backend, frames_per_s: fps, mean_ess })
 }
 
 /// Where the bundled data lives: `SILLYWALK_ASSETS`, or the crate's `assets/`.

@@ -105,3 +105,4 @@ pub fn procrustes_mpjpe(a: &[Vec3; NUM_JOINTS], b: &[Vec3; NUM_JOINTS]) -> f32 {
     mpjpe(&procrustes_align(a, b), b)
 }
 pub mod lift_experiment;
+pub mod sequence;

@@ -502,3 +502,58 @@ pub fn true_signs(j: &[Vec3; NUM_JOINTS]) -> [i8; NUM_JOINTS] {
     }
     s
 }
+
+/// Starting poses for the tracker from one frame of 2D joints seen by a
+/// calibrated camera: the frame lifted (its depth signs chosen
+/// automatically), put at the depth its scale implies (`f / s`) and
+/// back-projected through the camera joint by joint, then the same with
+/// each limb chain and the torso's facing mirrored through the image
+/// plane — the ambiguities the lifting cannot settle, left for the
+/// likelihood to judge.
+pub fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
+    let opts = LiftOptions { shape: shape.clone(), scale_window: 0, ..Default::default() };
+    let lifted = lift(std::slice::from_ref(frame), &opts);
+    let s = lifted.scale[0];
+    let len = segment_lengths(shape);
+    let mut filled = vec![frame.clone()];
+    fill_missing(&mut filled);
+    let f = &filled[0];
+    let (dz, _) = relative_depths(f, &len, s);
+    let base = lifted.signs[0];
+    let pelvis_depth = cam.fx / s;
+    let rot_t = cam.rotation_matrix().transpose();
+    let to_pose = |signs: &[i8; NUM_JOINTS]| -> Pose {
+        let j = build(f, s, &dz, signs);
+        let world: [Vec3; NUM_JOINTS] = std::array::from_fn(|q| {
+            // Depth away from the camera: the pelvis at f/s, the others by their relative depth.
+            let d = (pelvis_depth - (j[q].z - j[0].z)).max(0.1);
+            let c = Vec3::new((f.joints[q].x - cam.cx) / cam.fx * d, (f.joints[q].y - cam.cy) / cam.fy * d, d);
+            cam.center() + rot_t * c
+        });
+        Retargeter::default().solve(&world)
+    };
+    let mut out = Vec::new();
+    for torso_flip in [false, true] {
+        for mask in 0..16usize {
+            let mut sg = base;
+            if torso_flip {
+                for q in [J::L_SHOULDER, J::R_SHOULDER, J::L_HIP, J::R_HIP, J::THORAX, J::HEAD] {
+                    sg[q] = -sg[q];
+                }
+            }
+            for (c, (a, b, _)) in LIMB_CHAINS.iter().enumerate() {
+                if mask >> c & 1 == 1 {
+                    sg[*a] = -sg[*a];
+                    sg[*b] = -sg[*b];
+                }
+            }
+            let mut p = to_pose(&sg);
+            // Inside the limits (clamped: a mirrored limb may reach past them).
+            for (v, d) in p.iter_mut().zip(body::POSE_TABLE) {
+                *v = if v.is_finite() { v.clamp(d.lower, d.upper) } else { 0.0f32.clamp(d.lower, d.upper) };
+            }
+            out.push(p);
+        }
+    }
+    out
+}

@@ -178,7 +178,11 @@ fn background_samples(fd: &FrameData, n: usize, edge_scales: &[u32], motion_scal
         let k = rng.random_range(0..fd.cues.scales.len());
         s.ridge_off[k].push(steer_ridge(&fd.cues.basis(k, u, v).expect("inside"), theta));
         if let Some(prev) = &fd.prev {
-            let (du, dv) = (10.0 * (rng.random::<f32>() - 0.5), 10.0 * (rng.random::<f32>() - 0.5));
+            // The background at a place that did not move (half the draws)
+            // and at a displaced one: a hypothesis resting on static clutter
+            // must not look like a limb that moved as predicted.
+            let still = rng.random::<bool>();
+            let (du, dv) = if still { (0.0, 0.0) } else { (10.0 * (rng.random::<f32>() - 0.5), 10.0 * (rng.random::<f32>() - 0.5)) };
             if let (Some(a), Some(b)) =
                 (fd.cues.sample(Channel::Smooth, motion_scale, u, v), prev.sample(Channel::Smooth, motion_scale, u + du, v + dv))
             {

@@ -1,0 +1,287 @@
+//! The particle filter (Condensation, Isard & Blake; the seed talk's
+//! "Particle Filter" slides) with optional annealing layers (Deutscher,
+//! Blake & Reid): selection by systematic resampling, prediction from a
+//! [`MotionPrior`], update by a [`Likelihood`], normalisation in log space.
+
+pub mod track;
+
+use crate::body::{Pose, POSE_DIM};
+use crate::error::{Error, Result};
+use crate::likelihood::{FrameObs, Likelihood};
+use crate::prior::{enforce_limits, MotionPrior};
+use crate::body::BodyShape;
+use rand::{RngExt, SeedableRng};
+
+/// One particle: its pose and the pose it came from (the motion cue and
+/// the velocity of the smooth prior need it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    pub pose: Pose,
+    pub prev: Pose,
+}
+
+/// Normalised weights from log-weights, in log space (max subtracted).
+/// `None` when no particle has a finite log-weight.
+pub fn normalise(logw: &[f32]) -> Option<Vec<f32>> {
+    let m = logw.iter().copied().filter(|v| v.is_finite()).fold(f32::NEG_INFINITY, f32::max);
+    if !m.is_finite() {
+        return None;
+    }
+    let w: Vec<f64> = logw.iter().map(|&v| if v.is_finite() { ((v - m) as f64).exp() } else { 0.0 }).collect();
+    let s: f64 = w.iter().sum();
+    Some(w.iter().map(|x| (x / s) as f32).collect())
+}
+
+/// Effective sample size 1 / Σ w².
+pub fn ess(w: &[f32]) -> f32 {
+    1.0 / w.iter().map(|x| x * x).sum::<f32>().max(1e-30)
+}
+
+/// Systematic resampling: `n` indices drawn with one uniform offset.
+pub fn systematic_resample(w: &[f32], n: usize, u0: f32) -> Vec<usize> {
+    let mut out = Vec::with_capacity(n);
+    let mut c = w[0] as f64;
+    let mut i = 0;
+    for k in 0..n {
+        let u = (u0 as f64 + k as f64) / n as f64;
+        while u > c && i + 1 < w.len() {
+            i += 1;
+            c += w[i] as f64;
+        }
+        out.push(i);
+    }
+    out
+}
+
+/// The weighted mean pose: the translation linearly, every angle as an
+/// angle (the argument of the weighted sum of unit vectors), so that
+/// angles on both sides of ±π average correctly.
+pub fn weighted_mean(particles: &[Particle], w: &[f32]) -> Pose {
+    let mut mean = [0.0f32; POSE_DIM];
+    for k in 0..POSE_DIM {
+        if k < 3 {
+            mean[k] = particles.iter().zip(w).map(|(p, wi)| p.pose[k] * wi).sum();
+        } else {
+            let (s, c) = particles.iter().zip(w).fold((0.0f32, 0.0f32), |(s, c), (p, wi)| (s + wi * p.pose[k].sin(), c + wi * p.pose[k].cos()));
+            mean[k] = s.atan2(c);
+        }
+    }
+    mean
+}
+
+/// Options of the filter.
+#[derive(Debug, Clone)]
+pub struct FilterOptions {
+    pub particles: usize,
+    /// Annealing layers per frame (1 = plain Condensation).
+    pub layers: usize,
+    /// Diffusion of each further layer relative to the one before.
+    pub layer_shrink: f32,
+    /// Spread of the initial cloud: σ of the translation (m) and of every angle (rad).
+    pub init_spread: (f32, f32),
+    /// σ of the initial cloud's velocities per frame (m, rad): the first
+    /// frames can then be followed from a standing start.
+    pub init_velocity: (f32, f32),
+    /// The prior's noise × this (Condensation needs more diffusion than
+    /// the capture's own accelerations).
+    pub prior_spread: f32,
+    /// Tempering: where the likelihood would leave fewer than this fraction
+    /// of effective particles, its log is scaled down (by bisection) until
+    /// it leaves this many; 0 for the plain filter.
+    pub min_ess_fraction: f32,
+    pub seed: u64,
+}
+
+impl Default for FilterOptions {
+    fn default() -> Self {
+        FilterOptions {
+            particles: 2000,
+            layers: 1,
+            layer_shrink: 0.5,
+            init_spread: (0.05, 0.1),
+            init_velocity: (0.03, 0.05),
+            prior_spread: 1.0,
+            min_ess_fraction: 0.1,
+            seed: 1,
+        }
+    }
+}
+
+/// What a frame's update produced.
+#[derive(Debug, Clone)]
+pub struct FrameEstimate {
+    pub mean: Pose,
+    pub map: Pose,
+    pub ess: f32,
+    /// Log-likelihood of the most probable particle.
+    pub log_likelihood: f32,
+    /// Every particle was impossible (no finite log-likelihood).
+    pub lost: bool,
+}
+
+/// The filter's state between frames.
+pub struct ParticleFilter {
+    pub opts: FilterOptions,
+    pub particles: Vec<Particle>,
+    rng: rand::rngs::StdRng,
+}
+
+fn gauss(rng: &mut rand::rngs::StdRng) -> f32 {
+    crate::likelihood::probe::normal(rng)
+}
+
+/// The temperature β ∈ (0, 1] at which `exp(β·logw)` keeps about `target`
+/// of the particles (by effective sample size), found by bisection.
+pub fn anneal_beta(logw: &[f32], target: f32) -> f32 {
+    let scaled = |b: f32| -> f32 {
+        let lw: Vec<f32> = logw.iter().map(|v| v * b).collect();
+        normalise(&lw).map(|w| ess(&w) / w.len() as f32).unwrap_or(0.0)
+    };
+    if scaled(1.0) >= target {
+        return 1.0;
+    }
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if scaled(mid) >= target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo.max(1e-6)
+}
+
+/// Weighted standard deviation of each pose entry over a cloud.
+fn spread_of(particles: &[Particle], w: &[f32]) -> [f32; POSE_DIM] {
+    let mut sd = [0.0f32; POSE_DIM];
+    for k in 0..POSE_DIM {
+        let m: f32 = particles.iter().zip(w).map(|(p, wi)| p.pose[k] * wi).sum();
+        let v: f32 = particles.iter().zip(w).map(|(p, wi)| wi * (p.pose[k] - m).powi(2)).sum();
+        sd[k] = v.max(0.0).sqrt();
+    }
+    sd
+}
+
+impl ParticleFilter {
+    /// A cloud around an initial pose (also its previous pose: at rest).
+    pub fn new(init: &Pose, opts: FilterOptions) -> Self {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
+        let mut particles = Vec::with_capacity(opts.particles);
+        for i in 0..opts.particles.max(1) {
+            let mut p = *init;
+            if i > 0 {
+                for k in 0..POSE_DIM {
+                    let s = if k < 3 { opts.init_spread.0 } else { opts.init_spread.1 };
+                    p[k] += s * gauss(&mut rng);
+                }
+                enforce_limits(&mut p);
+            }
+            particles.push(Particle { pose: p, prev: p });
+        }
+        ParticleFilter { opts, particles, rng }
+    }
+
+    /// A cloud drawn from several starting poses in turn (e.g. a lifted
+    /// pose and its depth-mirrored alternatives), each spread as in [`new`](Self::new).
+    pub fn from_hypotheses(inits: &[Pose], opts: FilterOptions) -> Self {
+        let mut f = ParticleFilter::new(&inits[0], opts);
+        for (i, p) in f.particles.iter_mut().enumerate() {
+            let h = inits[i % inits.len()];
+            let mut q = h;
+            let mut before = h;
+            if i >= inits.len() {
+                for k in 0..POSE_DIM {
+                    let (s, v) = if k < 3 { (f.opts.init_spread.0, f.opts.init_velocity.0) } else { (f.opts.init_spread.1, f.opts.init_velocity.1) };
+                    q[k] += s * crate::likelihood::probe::normal(&mut f.rng);
+                    before[k] = q[k] - v * crate::likelihood::probe::normal(&mut f.rng);
+                }
+                enforce_limits(&mut q);
+                enforce_limits(&mut before);
+            }
+            *p = Particle { pose: q, prev: before };
+        }
+        f
+    }
+
+    fn resample(&mut self, w: &[f32]) {
+        let u0: f32 = self.rng.random::<f32>();
+        let idx = systematic_resample(w, self.particles.len(), u0);
+        self.particles = idx.iter().map(|&i| self.particles[i]).collect();
+    }
+
+    /// One frame: predict every particle from the prior, then weigh and
+    /// resample through the annealing layers. Without a likelihood (the
+    /// prior alone, the seed's control), weights stay uniform.
+    pub fn step<'l>(
+        &mut self,
+        prior: &dyn MotionPrior,
+        likelihood: Option<&mut (dyn Likelihood + 'l)>,
+        frame: &FrameObs,
+        shape: &BodyShape,
+    ) -> Result<FrameEstimate> {
+        let n = self.particles.len();
+        // Prediction from the prior.
+        let mut next = Vec::with_capacity(n);
+        for p in &self.particles {
+            let pose = prior.propose(&p.pose, &p.prev, self.opts.prior_spread, &mut self.rng);
+            next.push(Particle { pose, prev: p.pose });
+        }
+        self.particles = next;
+        let Some(lk) = likelihood else {
+            let w = vec![1.0 / n as f32; n];
+            let mean = weighted_mean(&self.particles, &w);
+            return Ok(FrameEstimate { mean, map: mean, ess: n as f32, log_likelihood: f32::NAN, lost: false });
+        };
+        let layers = self.opts.layers.max(1);
+        let mut logw = vec![0.0f32; n];
+        let mut spread = 1.0f32;
+        for layer in 0..layers {
+            let poses: Vec<Pose> = self.particles.iter().map(|p| p.pose).collect();
+            let prevs: Vec<Pose> = self.particles.iter().map(|p| p.prev).collect();
+            lk.log_likelihood(frame, shape, &poses, &prevs, &mut logw)?;
+            if logw.iter().all(|v| !v.is_finite()) {
+                let w = vec![1.0 / n as f32; n];
+                let mean = weighted_mean(&self.particles, &w);
+                return Ok(FrameEstimate { mean, map: mean, ess: 0.0, log_likelihood: f32::NEG_INFINITY, lost: true });
+            }
+            let last = layer + 1 == layers;
+            let beta = if last { anneal_beta(&logw, self.opts.min_ess_fraction) } else { anneal_beta(&logw, 0.5) };
+            let scaled: Vec<f32> = logw.iter().map(|v| v * beta).collect();
+            let w = normalise(&scaled).ok_or_else(|| Error::Invalid("no finite log-weight".into()))?;
+            if last {
+                let e = ess(&w);
+                let best = (0..n).max_by(|&a, &b| logw[a].total_cmp(&logw[b])).unwrap();
+                let est = FrameEstimate {
+                    mean: weighted_mean(&self.particles, &w),
+                    map: self.particles[best].pose,
+                    ess: e,
+                    log_likelihood: logw[best],
+                    lost: false,
+                };
+                self.resample(&w);
+                return Ok(est);
+            }
+            // An annealing layer (Deutscher et al.): resample at temperature
+            // β, then diffuse each entry by the cloud's own spread in it,
+            // shrinking layer by layer.
+            let sd = spread_of(&self.particles, &w);
+            self.resample(&w);
+            spread *= self.opts.layer_shrink;
+            for p in self.particles.iter_mut() {
+                let mut q = p.pose;
+                for k in 0..POSE_DIM {
+                    q[k] += spread * sd[k] * gauss(&mut self.rng);
+                }
+                enforce_limits(&mut q);
+                // The previous pose moves with it: a layer's diffusion is a
+                // search at this frame, not a change of velocity.
+                for k in 0..POSE_DIM {
+                    p.prev[k] += q[k] - p.pose[k];
+                }
+                p.pose = q;
+            }
+        }
+        unreachable!("the last layer returns")
+    }
+}
