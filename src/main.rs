@@ -2,8 +2,8 @@
 
 use anyhow::Context as _;
 use clap::{Args, Parser, Subcommand};
-use sillywalk::body::{self, BodyShape, Pose};
-use sillywalk::gpu::{forward_kinematics::GpuForwardKinematics, GpuContext};
+use sillywalk::body::{self, BodyShape};
+use sillywalk::gpu::GpuContext;
 use sillywalk::mocap::{self, bvh, retarget};
 use std::path::{Path, PathBuf};
 use rand::SeedableRng;
@@ -21,13 +21,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// The embedded default run on bundled data (today: the foundation stages that exist)
+    /// The embedded default: render a walk, track it from its first frame's 2D joints, measure the track
     Demo {
         /// Output folder
         #[arg(long, default_value = "demo-out")]
         out: PathBuf,
-        /// Poses for the GPU/CPU forward-kinematics comparison
-        #[arg(long, default_value_t = 4096)]
+        /// Particles of the tracker
+        #[arg(long, default_value_t = 2000)]
         particles: usize,
         /// Use the CPU path only
         #[arg(long)]
@@ -723,104 +723,63 @@ fn assets_dir() -> PathBuf {
 }
 
 fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyhow::Result<()> {
-    use rand::{RngExt, SeedableRng};
     let say = |s: String| {
         if !quiet {
             eprintln!("{s}")
         }
     };
-    say("demo: the tracker is not built yet. When it is, this command renders a walking sequence".into());
-    say("      from bundled capture, tracks it from the first frame's 2D joints and reports the error.".into());
-    say("      Today it runs what exists: import and retargeting, the synthetic world, the filter bank,".into());
-    say("      and forward kinematics on GPU and CPU.".into());
+    say("demo: renders 60 frames of the bundled DeepMimic walk (three-quarter view, a cluttered real".into());
+    say("      background, sensor noise), tracks it from the first frame's 2D joints with the particle".into());
+    say("      filter (smooth prior, learned likelihood), and measures the track against the truth.".into());
     let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
-    let clip = mocap::load(&walk, &Default::default())?;
-    let rt = retarget::retarget(&clip, None)?;
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
-    let bvh_path = out.join("walk.bvh");
-    bvh::write(&bvh_path, &rt.shape, &rt.poses, clip.fps)?;
-    say(format!(
-        "      retargeted {} ({} frames) onto the body: mean joint error {:.2} mm; wrote {}",
-        walk.display(),
-        clip.frames.len(),
-        rt.mean_error * 1000.0,
-        bvh_path.display()
-    ));
-
-    // The demo's video: 60 frames of the looped walk, three-quarter view,
-    // a cluttered real background, sensor noise.
     let params = sillywalk::synth::SynthParams { frames: Some(60), view_deg: 45.0, seed, ..Default::default() };
     let pb = progress_bar(60, quiet, "synth");
     let t = Instant::now();
     let truth = sillywalk::synth::synthesize(&walk, out, &params, &mut |k, _| pb.set_position(k as u64))?;
     pb.finish_and_clear();
     let synth_s = t.elapsed().as_secs_f64();
-    say(format!("      rendered {} frames with truth into {} in {:.2} s", truth.frames.len(), out.display(), synth_s));
-
-    // The filter bank on every frame.
-    let frames = sillywalk::cues::read_frame_dir(&out.join("frames"))?;
-    let cue_params = sillywalk::cues::CueParams::default();
-    let t = Instant::now();
-    for f in &frames {
-        let img = sillywalk::cues::load_gray(f)?;
-        std::hint::black_box(sillywalk::cues::FrameCues::compute(&img, &cue_params));
-    }
-    let cues_ms = t.elapsed().as_secs_f64() * 1000.0 / frames.len() as f64;
-    say(format!("      filter bank ({} scales) on {} frames: {:.1} ms a frame, decoding included", cue_params.scales.len(), frames.len(), cues_ms));
-
-    // A batch of random valid poses around the walk, as a particle cloud would be.
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let poses: Vec<Pose> = (0..particles.max(1))
-        .map(|i| {
-            let base = rt.poses[i % rt.poses.len()];
-            let mut p = base;
-            for (k, d) in body::POSE_TABLE.iter().enumerate() {
-                let v = p[k] + (rng.random::<f32>() - 0.5) * 0.2;
-                p[k] = v.clamp(d.lower, d.upper);
-            }
-            p
-        })
-        .collect();
-    let shape: &BodyShape = &rt.shape;
-    let t = Instant::now();
-    let cpu_out: Vec<_> = poses.iter().map(|p| body::forward_kinematics(shape, p)).collect();
-    let cpu_s = t.elapsed().as_secs_f64();
-    let (backend, adapter, gpu_err_mm, gpu_s) = if cpu {
-        ("cpu", "none".to_string(), f32::NAN, f64::NAN)
-    } else {
-        match GpuContext::new() {
-            Err(e) => {
-                eprintln!("demo: no GPU ({e}); falling back to the CPU path");
-                ("cpu", "none".to_string(), f32::NAN, f64::NAN)
-            }
-            Ok(ctx) => {
-                let mut fk = GpuForwardKinematics::new(&ctx)?;
-                fk.run(&ctx, shape, &poses[..poses.len().min(64)])?; // warm-up
-                let t = Instant::now();
-                let gpu_out = fk.run(&ctx, shape, &poses)?;
-                let gpu_s = t.elapsed().as_secs_f64();
-                let mut worst = 0.0f32;
-                for (g, c) in gpu_out.iter().zip(&cpu_out) {
-                    for (gj, cj) in g.joints.iter().zip(c.joints.iter()) {
-                        worst = worst.max((glam::Vec3::new(gj[0], gj[1], gj[2]) - *cj).length());
-                    }
-                }
-                ("gpu", ctx.adapter_name().to_string(), worst * 1000.0, gpu_s)
-            }
-        }
+    say(format!("      rendered {} frames with truth into {} in {synth_s:.2} s", truth.frames.len(), out.display()));
+    // The first frame's 2D joints, as a 2D pose detector would give them.
+    let j2d: Vec<[glam::Vec2; body::NUM_JOINTS]> =
+        vec![std::array::from_fn(|j| glam::Vec2::new(truth.frames[0].joints2d_px[j][0], truth.frames[0].joints2d_px[j][1]))];
+    let init = out.join("joints2d.json");
+    sillywalk::error::write_atomic(&init, sillywalk::lift::keypoints::joints2d_json(&j2d).as_bytes())?;
+    let track_dir = out.join("track");
+    let args = TrackArgs {
+        frames: out.join("frames"),
+        init: Some(init),
+        truth: None,
+        camera: Some(out.join("truth.json")),
+        particles,
+        prior: "smooth".into(),
+        layers: 1,
+        backend: if cpu { "cpu".into() } else { "gpu".into() },
+        no_likelihood: false,
+        model: None,
+        stature: 1.75,
+        prior_spread: 1.0,
+        min_ess: 0.1,
+        out: track_dir.clone(),
+        seed,
     };
+    let summary = track(&args, quiet)?;
+    let r = sillywalk::eval::sequence::evaluate(&truth, &track_dir.join("poses.json"))?;
+    let plot = track_dir.join("error.png");
+    sillywalk::eval::sequence::plot(&r.per_frame_rel_mm).save(&plot).map_err(|e| anyhow::anyhow!("{}: {e}", plot.display()))?;
+    say(format!("      overlays in {}, error plot {}", track_dir.join("overlay").display(), plot.display()));
     println!(
-        "demo: stage=foundation frames={} synth_s={:.2} cues_ms_per_frame={:.1} retarget_mean_mm={:.2} poses={} backend={} adapter=\"{}\" fk_gpu_cpu_max_diff_mm={:.5} cpu_fk_poses_per_s={:.0} gpu_fk_poses_per_s={:.0} out={}",
-        truth.frames.len(),
-        synth_s,
-        cues_ms,
-        rt.mean_error * 1000.0,
-        poses.len(),
-        backend,
-        adapter,
-        gpu_err_mm,
-        poses.len() as f64 / cpu_s,
-        poses.len() as f64 / gpu_s,
+        "demo: frames={} particles={} backend={} rel_mpjpe_mm={:.1} pa_mpjpe_mm={:.1} mpjpe_mm={:.1} err2d_px={:.1} pck150={:.3} frames_per_s={:.2} mean_ess={:.1} out={}",
+        summary.frames,
+        particles,
+        summary.backend,
+        r.rel_mpjpe_mm,
+        r.pa_mpjpe_mm,
+        r.mpjpe_mm,
+        r.err2d_px,
+        r.pck150,
+        summary.frames_per_s,
+        summary.mean_ess,
         out.display()
     );
     Ok(())

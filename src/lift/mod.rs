@@ -110,7 +110,8 @@ pub fn relative_depths(f: &Frame2d, len: &[f32; NUM_JOINTS], s: f32) -> ([f32; N
         let p = JOINT_PARENT[j].unwrap();
         let d = f.joints[j].distance(f.joints[p]) / s;
         let v = len[j] * len[j] - d * d;
-        if v < 0.0 {
+        // Rounding of a segment that lies in the image plane is not noise.
+        if v < -(1e-3 * len[j]).powi(2) {
             clamped += 1;
         }
         dz[j] = v.max(0.0).sqrt();

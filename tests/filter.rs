@@ -1,0 +1,157 @@
+//! The particle filter: resampling, angle means, impossible frames, and a
+//! short track end to end on the GPU (lavapipe in CI).
+
+use glam::Vec3;
+use rand::{RngExt, SeedableRng};
+use sillywalk::body::{self, BodyShape, Dof, Pose};
+use sillywalk::filter::{self, track, FilterOptions, Particle, ParticleFilter};
+use sillywalk::gpu::{gpu_required, likelihood::GpuLikelihood, GpuContext};
+use sillywalk::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
+use sillywalk::prior::SmoothPrior;
+use sillywalk::synth::{self, SynthParams};
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn systematic_resampling_keeps_the_weights() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let raw: Vec<f32> = (0..50).map(|_| rng.random::<f32>().powi(3)).collect();
+    let s: f32 = raw.iter().sum();
+    let w: Vec<f32> = raw.iter().map(|x| x / s).collect();
+    let n = 10_000;
+    for _ in 0..20 {
+        let idx = filter::systematic_resample(&w, n, rng.random::<f32>());
+        let mut count = vec![0usize; w.len()];
+        for i in idx {
+            count[i] += 1;
+        }
+        // Systematic resampling gives every particle floor or ceil of n·w copies.
+        for (c, wi) in count.iter().zip(&w) {
+            let e = n as f32 * wi;
+            assert!((*c as f32 - e).abs() <= 1.0 + 1e-3, "{c} copies for an expected {e}");
+        }
+    }
+}
+
+#[test]
+fn weights_normalise_in_log_space() {
+    // Log-weights far below zero (as real likelihoods give) normalise without underflow.
+    let w = filter::normalise(&[-10_000.0, -10_001.0, f32::NEG_INFINITY]).unwrap();
+    assert!((w[0] - 1.0 / (1.0 + (-1.0f32).exp())).abs() < 1e-6 && w[2] == 0.0);
+    assert!(filter::normalise(&[f32::NEG_INFINITY, f32::NAN]).is_none());
+    assert!((filter::ess(&[0.25; 4]) - 4.0).abs() < 1e-5);
+}
+
+#[test]
+fn the_mean_of_angles_across_pi() {
+    let mut a = body::rest_pose(Vec3::ZERO);
+    let mut b = a;
+    a[Dof::RootYaw as usize] = 3.1;
+    b[Dof::RootYaw as usize] = -3.1;
+    let ps = [Particle { pose: a, prev: a }, Particle { pose: b, prev: b }];
+    let m = filter::weighted_mean(&ps, &[0.5, 0.5]);
+    let yaw = m[Dof::RootYaw as usize];
+    assert!((yaw.abs() - std::f32::consts::PI).abs() < 1e-3, "mean yaw {yaw}, not 0");
+    // Unequal weights lean toward the heavier, still across the seam.
+    let m = filter::weighted_mean(&ps, &[0.75, 0.25]);
+    assert!(m[Dof::RootYaw as usize] > 3.1 || m[Dof::RootYaw as usize] < -3.1);
+}
+
+/// A likelihood under which every particle is impossible.
+struct Impossible;
+impl Likelihood for Impossible {
+    fn log_likelihood(&mut self, _: &FrameObs, _: &BodyShape, _: &[Pose], _: &[Pose], out: &mut [f32]) -> sillywalk::Result<()> {
+        out.fill(f32::NEG_INFINITY);
+        Ok(())
+    }
+    fn backend(&self) -> String {
+        "impossible".into()
+    }
+}
+
+#[test]
+fn an_impossible_frame_is_reported_not_nan() {
+    let prior = SmoothPrior::bundled().unwrap();
+    let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    let mut f = ParticleFilter::new(&pose, FilterOptions { particles: 64, ..Default::default() });
+    let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
+    let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
+    let cam = sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
+    let mut lk = Impossible;
+    let e = f.step(&prior, Some(&mut lk), &obs, &BodyShape::default()).unwrap();
+    assert!(e.lost && e.ess == 0.0);
+    assert!(e.mean.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
+    let ctx = match GpuContext::new() {
+        Ok(c) => c,
+        Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
+        Err(e) => {
+            eprintln!("skipped: no GPU adapter ({e})");
+            return;
+        }
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("sillywalk-track-{}", std::process::id()));
+    let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed: 3, ..Default::default() };
+    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
+    let model = LikelihoodModel::bundled().unwrap();
+    let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
+    let mut init = [0.0f32; body::POSE_DIM];
+    init.copy_from_slice(&truth.frames[0].pose);
+    let setup = track::TrackSetup {
+        frames: sillywalk::cues::read_frame_dir(&out.join("frames")).unwrap(),
+        cameras: truth.frames.iter().map(|f| f.camera).collect(),
+        shape: truth.shape.clone(),
+        init: vec![init],
+        cue_params: model.cues.clone(),
+        fps: 30.0,
+    };
+    let prior = SmoothPrior::bundled().unwrap();
+    let r = track::run(&setup, &FilterOptions { particles: 200, ..Default::default() }, &prior, Some(&mut lk), &mut |_, _| {}).unwrap();
+    assert_eq!(r.estimates.len(), 4);
+    assert!(r.estimates.iter().all(|e| !e.lost && e.ess >= 1.0 && e.log_likelihood.is_finite()));
+    let dir = out.join("track");
+    track::write_outputs(&dir, &setup, &r, &lk.backend(), 200).unwrap();
+    let rep = sillywalk::eval::sequence::evaluate(&truth, &dir.join("poses.json")).unwrap();
+    assert_eq!(rep.frames, 4);
+    // Four frames from the true start: the estimate stays on the person.
+    assert!(rep.err2d_px < 40.0, "2D error {} px", rep.err2d_px);
+    assert!(dir.join("track.bvh").exists() && dir.join("overlay/000003.png").exists());
+}
+
+fn one_line_error(args: &[&str], needle: &str) {
+    let o = Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(args).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{args:?}");
+    let e = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = e.lines().filter(|l| !l.contains("XDG_RUNTIME_DIR")).collect();
+    assert_eq!(lines.len(), 1, "{e}");
+    assert!(lines[0].contains(needle), "'{needle}' not in {e}");
+}
+
+#[test]
+fn bad_track_input_is_one_line() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = std::env::temp_dir().join(format!("sillywalk-track-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let p = SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed: 3, ..Default::default() };
+    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("a"), &p, &mut |_, _| {}).unwrap();
+    let p2 = SynthParams { width: 200, height: 120, ..p.clone() };
+    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("b"), &p2, &mut |_, _| {}).unwrap();
+    let s = |x: &std::path::PathBuf| x.to_str().unwrap().to_string();
+    let out = d.join("out");
+    // Frames that do not match the camera's image size.
+    one_line_error(&["track", "--frames", &s(&d.join("a/frames")), "--truth", &s(&d.join("b/truth.json")), "--backend", "cpu", "--out", &s(&out)], "160×120");
+    // An init file without the needed joints.
+    let init = d.join("init.json");
+    std::fs::write(&init, r#"{"frames": [{"index": 0, "joints2d_px": [[1, 2], [3, 4]]}]}"#).unwrap();
+    one_line_error(&["track", "--frames", &s(&d.join("a/frames")), "--init", &s(&init), "--backend", "cpu", "--out", &s(&out)], "2 joints");
+    // An empty frames folder.
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    one_line_error(&["track", "--frames", &s(&empty), "--truth", &s(&d.join("a/truth.json")), "--out", &s(&out)], "no frames");
+    assert!(!out.join("poses.json").exists());
+}

@@ -1,0 +1,115 @@
+//! Lifting 2D joints to 3D, on poses a reader can check by hand.
+
+use glam::{Vec2, Vec3};
+use sillywalk::body::{self, joint as J, BodyShape, Dof, NUM_JOINTS};
+use sillywalk::lift::{self, Frame2d, LiftOptions, ScaleRule};
+use std::process::Command;
+
+/// Eq. 1 with s = 100 px/m and the camera looking along −z: u = 100x, v = −100y.
+fn project(j: &[Vec3; NUM_JOINTS]) -> Frame2d {
+    Frame2d { joints: j.map(|p| Vec2::new(100.0 * p.x, -100.0 * p.y)), confidence: [1.0; NUM_JOINTS] }
+}
+
+#[test]
+fn a_hand_made_pose_lifts_to_its_depths() {
+    // The left knee bent 90° (the shin straight back, along −z) and the right
+    // arm raised forward 90° (along +z): both segments lie along the view
+    // axis, so their image lengths are 0 and eq. 2 gives their full length
+    // as depth.
+    let shape = BodyShape::from_stature(1.75);
+    let mut p = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    p[Dof::LKneeFlex as usize] = std::f32::consts::FRAC_PI_2;
+    p[Dof::RShoulderSwingX as usize] = -std::f32::consts::FRAC_PI_2;
+    let j = body::forward_kinematics(&shape, &p).joints;
+    let f = project(&j);
+    let len = lift::segment_lengths(&shape);
+    assert!((lift::frame_scale(&f, &len, ScaleRule::Max) - 100.0).abs() < 1e-3, "straight segments in the image plane give s exactly");
+    let (dz, clamped) = lift::relative_depths(&f, &len, 100.0);
+    assert_eq!(clamped, 0);
+    assert!((dz[J::L_ANKLE] - 0.246 * 1.75).abs() < 1e-4, "the shin, end-on: {}", dz[J::L_ANKLE]);
+    assert!((dz[J::R_ELBOW] - 0.186 * 1.75).abs() < 1e-4, "the upper arm, end-on: {}", dz[J::R_ELBOW]);
+    assert!(dz[J::L_KNEE] < 1e-3, "the thigh lies in the image plane");
+    // With the true signs the skeleton comes back.
+    let opts = LiftOptions { shape: shape.clone(), sign_hint: Some(vec![lift::true_signs(&j)]), scale_window: 0, ..Default::default() };
+    let l = lift::lift(&[f.clone()], &opts);
+    for (a, b) in l.joints[0].iter().zip(&j) {
+        assert!((*a - l.joints[0][0]).distance(*b - j[0]) < 1e-3, "{a} vs {b}");
+    }
+    // And the automatic choice bends the knee backward, not forward.
+    let auto = lift::lift(&[f], &LiftOptions { shape, scale_window: 0, ..Default::default() });
+    let knee = auto.joints[0][J::L_KNEE];
+    let ankle = auto.joints[0][J::L_ANKLE];
+    assert!(ankle.z < knee.z - 0.3, "the shin goes back (−z): knee {knee} ankle {ankle}");
+}
+
+#[test]
+fn noise_that_makes_eq2_negative_is_clamped() {
+    let shape = BodyShape::default();
+    let j = body::forward_kinematics(&shape, &body::rest_pose(Vec3::new(0.0, 1.0, 0.0))).joints;
+    let mut f = project(&j);
+    // The forearm stretched in the image beyond what its length allows.
+    f.joints[J::L_WRIST].y += 12.0;
+    let len = lift::segment_lengths(&shape);
+    let (dz, clamped) = lift::relative_depths(&f, &len, 100.0);
+    assert_eq!(clamped, 1);
+    assert_eq!(dz[J::L_WRIST], 0.0);
+    let l = lift::lift(&[f], &LiftOptions { shape, scale_window: 0, ..Default::default() });
+    assert!(l.joints[0].iter().all(|p| p.is_finite()));
+    assert!(l.poses[0].iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn missing_joints_are_filled_not_fatal() {
+    let shape = BodyShape::default();
+    let j = body::forward_kinematics(&shape, &body::rest_pose(Vec3::new(0.0, 1.0, 0.0))).joints;
+    let mut a = project(&j);
+    let b = a.clone();
+    a.confidence[J::R_WRIST] = 0.0;
+    a.joints[J::R_WRIST] = Vec2::new(f32::NAN, f32::NAN);
+    let l = lift::lift(&[a, b], &LiftOptions { shape, ..Default::default() });
+    assert!(l.joints[0][J::R_WRIST].is_finite(), "filled from the next frame");
+}
+
+fn one_line(file_text: &str, needle: &str) {
+    let d = std::env::temp_dir().join(format!("sillywalk-kp-{}-{}", std::process::id(), needle.len()));
+    std::fs::create_dir_all(&d).unwrap();
+    let f = d.join("kp.json");
+    std::fs::write(&f, file_text).unwrap();
+    let out = d.join("poses.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(["lift", "--joints2d", f.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("kp.json") && e.contains(needle), "'{needle}' not in {e}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn bad_keypoint_files_are_one_line() {
+    one_line(r#"{"skeleton": []}"#, "unknown keypoint format");
+    one_line(r#"{"frames": [{"index": 0, "joints2d_px": [[1, 2], [3, 4]]}]}"#, "2 joints");
+    let mut pts: Vec<String> = (0..15).map(|i| format!("[{i}, 1]")).collect();
+    pts[4] = "[NaN, 1]".into();
+    one_line(&format!(r#"{{"frames": [{{"index": 0, "joints2d_px": [{}]}}]}}"#, pts.join(",")), "not a keypoint file");
+    let coco: Vec<String> = (0..16 * 3).map(|i| i.to_string()).collect();
+    one_line(&format!(r#"[{{"keypoints": [{}]}}]"#, coco.join(",")), "COCO-17");
+}
+
+#[test]
+fn coco_and_openpose_map_onto_the_15_joints() {
+    let d = std::env::temp_dir().join(format!("sillywalk-kp-ok-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let coco: Vec<String> = (0..17).flat_map(|k| [format!("{}", 100 + k), format!("{}", 200 + 10 * k), "0.9".into()]).collect();
+    let f = d.join("coco.json");
+    std::fs::write(&f, format!(r#"[{{"keypoints": [{}]}}]"#, coco.join(","))).unwrap();
+    let fr = &lift::keypoints::read(&f).unwrap()[0];
+    // Thorax = the shoulders' midpoint (COCO 5, 6); l_ankle = COCO 15.
+    assert_eq!(fr.joints[J::THORAX], Vec2::new(105.5, 255.0));
+    assert_eq!(fr.joints[J::L_ANKLE], Vec2::new(115.0, 350.0));
+    let op: Vec<String> = (0..25).flat_map(|k| [format!("{}", k), format!("{}", 2 * k), "0.8".into()]).collect();
+    let g = d.join("op.json");
+    std::fs::write(&g, format!(r#"{{"people": [{{"pose_keypoints_2d": [{}]}}]}}"#, op.join(","))).unwrap();
+    let fr = &lift::keypoints::read(&g).unwrap()[0];
+    assert_eq!(fr.joints[J::PELVIS], Vec2::new(8.0, 16.0), "BODY_25 mid-hip");
+    assert_eq!(fr.joints[J::R_WRIST], Vec2::new(4.0, 8.0));
+}
