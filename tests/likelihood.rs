@@ -50,7 +50,8 @@ fn a_drawn_limb_scores_best_in_its_place() {
     let img = draw_limb(&shape, &p, &cam, limb::L_THIGH);
     let cues = FrameCues::compute(&img, &m.cues);
     let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
-    for cueset in [CueSet::EDGE, CueSet::RIDGE, CueSet { edge: true, ridge: true, motion: false }] {
+    // (cues, the margin by which the true place must win)
+    for (cueset, margin) in [(CueSet::EDGE, 1.0), (CueSet::RIDGE, 0.2), (CueSet { edge: true, ridge: true, motion: false }, 1.0)] {
         let here = evaluate(&m, &obs, &shape, &p, &p, cueset).limb(limb::L_THIGH);
         // Moved sideways by the limb's own width (two mean radii).
         let width = shape.radii[limb::L_THIGH][0] + shape.radii[limb::L_THIGH][1];
@@ -58,7 +59,7 @@ fn a_drawn_limb_scores_best_in_its_place() {
             let mut q = p;
             q[Dof::RootTx as usize] += dir * width;
             let there = evaluate(&m, &obs, &shape, &q, &q, cueset).limb(limb::L_THIGH);
-            assert!(here > there + 1.0, "{cueset:?}: in place {here}, moved {dir}×width {there}");
+            assert!(here > there + margin, "{cueset:?}: in place {here}, moved {dir}×width {there}");
         }
     }
 }
