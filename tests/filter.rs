@@ -5,7 +5,7 @@ use glam::Vec3;
 use rand::{RngExt, SeedableRng};
 use sillywalk::body::{self, BodyShape, Dof, Pose};
 use sillywalk::filter::{self, track, FilterOptions, Particle, ParticleFilter};
-use sillywalk::gpu::{gpu_required, likelihood::GpuLikelihood, GpuContext};
+use sillywalk::gpu::likelihood::GpuLikelihood;
 use sillywalk::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
 use sillywalk::prior::SmoothPrior;
 use sillywalk::synth::{self, SynthParams};
@@ -86,14 +86,7 @@ fn an_impossible_frame_is_reported_not_nan() {
 
 #[test]
 fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
-    let ctx = match GpuContext::new() {
-        Ok(c) => c,
-        Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
-        Err(e) => {
-            eprintln!("skipped: no GPU adapter ({e})");
-            return;
-        }
-    };
+    let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("sillywalk-track-{}", std::process::id()));
     let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed: 3, ..Default::default() };

@@ -3,17 +3,10 @@
 use rand::{RngExt, SeedableRng};
 use sillywalk::body::{self, BodyShape, Pose, LIMB_NAMES, JOINT_NAMES, POSE_DIM, POSE_TABLE};
 use sillywalk::gpu::forward_kinematics::{GpuBody, GpuForwardKinematics};
-use sillywalk::gpu::{gpu_required, mirror, GpuContext};
+use sillywalk::gpu::{mirror, GpuContext};
 
 fn gpu() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(c) => Some(c),
-        Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
-        Err(e) => {
-            eprintln!("skipped: no GPU adapter ({e})");
-            None
-        }
-    }
+    sillywalk::gpu::context_or_skip()
 }
 
 /// Random valid poses: every angle uniform within its limits, the pelvis within a few metres.

@@ -6,20 +6,13 @@ use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS, POSE_DIM, POSE_TABLE};
 use sillywalk::cues::{self, FrameCues};
 use sillywalk::gpu::forward_kinematics::GpuBody;
 use sillywalk::gpu::likelihood::{flatten_tables, params_for, GpuLikelihood};
-use sillywalk::gpu::{gpu_required, mirror, GpuContext};
+use sillywalk::gpu::{mirror, GpuContext};
 use sillywalk::likelihood::{CueSet, FrameObs, LikelihoodModel};
 use sillywalk::synth::{self, SynthParams};
 use std::path::Path;
 
 fn gpu() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(c) => Some(c),
-        Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
-        Err(e) => {
-            eprintln!("skipped: no GPU adapter ({e})");
-            None
-        }
-    }
+    sillywalk::gpu::context_or_skip()
 }
 
 fn normal(rng: &mut impl rand::Rng) -> f32 {

@@ -1,7 +1,7 @@
 //! Host side of `shaders/forward_kinematics.wgsl`: its structs, its
 //! pipeline and buffers. CPU mirror: [`super::mirror::forward_kinematics`].
 
-use super::{read_buffer, shaders, GpuContext};
+use super::{read_buffer, GpuContext};
 use crate::body::{BodyShape, Pose, NUM_JOINTS, NUM_LIMBS, POSE_DIM};
 use crate::error::{Error, Result};
 use bytemuck::{Pod, Zeroable};
@@ -99,42 +99,10 @@ pub struct GpuForwardKinematics {
 impl GpuForwardKinematics {
     /// Builds the pipeline (once per device).
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let src = shaders::source("forward_kinematics.wgsl")?;
         let dev = &ctx.device;
         ctx.scoped("building forward_kinematics.wgsl", || {
-            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("forward_kinematics.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
-            });
-            let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
-                count: None,
-            };
-            let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
-            let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("forward_kinematics"),
-                entries: &[
-                    entry(0, wgpu::BufferBindingType::Uniform),
-                    entry(1, storage(true)),
-                    entry(2, storage(true)),
-                    entry(3, storage(false)),
-                ],
-            });
-            let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("forward_kinematics"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("forward_kinematics"),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            use super::Binding::*;
+            let (pipeline, layout) = super::compute_pipeline(dev, "forward_kinematics.wgsl", &[Uniform, ReadOnly, ReadOnly, ReadWrite], &[])?;
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("fk params"),
                 size: std::mem::size_of::<FkParams>() as u64,
@@ -146,8 +114,8 @@ impl GpuForwardKinematics {
                 contents: bytemuck::bytes_of(&GpuBody::zeroed()),
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             });
-            GpuForwardKinematics { pipeline, layout, params, body, capacity: 0, buffers: None }
-        })
+            Ok(GpuForwardKinematics { pipeline, layout, params, body, capacity: 0, buffers: None })
+        })?
     }
 
     fn ensure_capacity(&mut self, ctx: &GpuContext, n: usize) {

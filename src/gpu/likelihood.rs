@@ -7,7 +7,7 @@
 //! of the particles and one readback of their log-weights.
 
 use super::forward_kinematics::GpuBody;
-use super::{read_buffer, shaders, GpuContext};
+use super::{read_buffer, GpuContext};
 use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::error::{Error, Result};
@@ -180,48 +180,16 @@ impl GpuLikelihood {
     /// [`new`](Self::new) with a chosen work decomposition.
     pub fn with_decomposition(ctx: GpuContext, model: LikelihoodModel, cues: CueSet, decomposition: Decomposition) -> Result<Self> {
         let split = [("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
-        let src = shaders::source("likelihood.wgsl")?;
         let (tables_data, _, _) = flatten_tables(&model);
-        let built = ctx.scoped("building likelihood.wgsl", || {
+        let built = ctx.scoped("building likelihood.wgsl", || -> Result<_> {
+            use super::Binding::*;
             let dev = &ctx.device;
-            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("likelihood.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
-            });
-            let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
-                count: None,
-            };
-            let ro = wgpu::BufferBindingType::Storage { read_only: true };
-            let rw = wgpu::BufferBindingType::Storage { read_only: false };
-            let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("likelihood"),
-                entries: &[
-                    entry(0, wgpu::BufferBindingType::Uniform),
-                    entry(1, ro),
-                    entry(2, ro),
-                    entry(3, ro),
-                    entry(4, ro),
-                    entry(5, ro),
-                    entry(6, rw),
-                    entry(7, rw),
-                ],
-            });
-            let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("likelihood"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("likelihood"),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &split, ..Default::default() },
-                cache: None,
-            });
+            let (pipeline, layout) = super::compute_pipeline(
+                dev,
+                "likelihood.wgsl",
+                &[Uniform, ReadOnly, ReadOnly, ReadOnly, ReadOnly, ReadOnly, ReadWrite, ReadWrite],
+                &split,
+            )?;
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("lk params"),
                 size: std::mem::size_of::<LkParams>() as u64,
@@ -231,8 +199,8 @@ impl GpuLikelihood {
             let body = storage(dev, "lk body", std::mem::size_of::<GpuBody>() as u64, wgpu::BufferUsages::COPY_DST);
             let tables = storage(dev, "lk tables", (tables_data.len() * 4) as u64, wgpu::BufferUsages::COPY_DST);
             ctx.queue.write_buffer(&tables, 0, bytemuck::cast_slice(&tables_data));
-            (pipeline, layout, params, body, tables)
-        })?;
+            Ok((pipeline, layout, params, body, tables))
+        })??;
         let (pipeline, layout, params, body, tables) = built;
         Ok(GpuLikelihood { decomposition, ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None })
     }

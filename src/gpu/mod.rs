@@ -91,6 +91,70 @@ fn list(names: &[String]) -> String {
     }
 }
 
+/// How a kernel's binding `i` is bound: the uniform parameter block, or a storage buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Binding {
+    Uniform,
+    ReadOnly,
+    ReadWrite,
+}
+
+/// Builds a kernel's compute pipeline (entry point `main`, one bind group
+/// with `bindings` in order) from a `shaders/` file, with override
+/// `constants`. Call inside an error scope.
+pub fn compute_pipeline(
+    dev: &wgpu::Device,
+    name: &str,
+    bindings: &[Binding],
+    constants: &[(&str, f64)],
+) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout)> {
+    let src = shaders::source(name)?;
+    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(name), source: wgpu::ShaderSource::Wgsl(src.into()) });
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match b {
+                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
+                    Binding::ReadOnly => wgpu::BufferBindingType::Storage { read_only: true },
+                    Binding::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
+    let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(name), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+    let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(name),
+        layout: Some(&pl),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+        cache: None,
+    });
+    Ok((pipeline, layout))
+}
+
+/// For tests and benchmarks: the GPU, or `None` after printing that the
+/// caller skipped; with `SILLYWALK_REQUIRE_GPU=1` a missing GPU panics
+/// instead, so that CI fails rather than skips.
+pub fn context_or_skip() -> Option<GpuContext> {
+    match GpuContext::new() {
+        Ok(c) => Some(c),
+        Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
+        Err(e) => {
+            eprintln!("skipped: no GPU adapter ({e})");
+            None
+        }
+    }
+}
+
 /// Whether the GPU tests must find an adapter (`SILLYWALK_REQUIRE_GPU=1`, set by CI).
 pub fn gpu_required() -> bool {
     std::env::var("SILLYWALK_REQUIRE_GPU").is_ok_and(|v| v == "1")
