@@ -97,6 +97,9 @@ enum Cmd {
         /// Trajectory smoothing half-width in frames (0: none)
         #[arg(long, default_value_t = 0)]
         smooth: usize,
+        /// Pose distribution to choose depth signs by (default: assets/models/pose_prior.json)
+        #[arg(long)]
+        pose_prior: Option<PathBuf>,
     },
     /// The lifting experiment: real capture projected, noised, lifted back; a table of errors
     LiftEval {
@@ -248,6 +251,14 @@ struct SourceArgs {
 
 #[derive(Subcommand)]
 enum LearnCmd {
+    /// Learn the pose distribution the lifting scores depth signs by
+    PosePrior {
+        /// Motion files to learn from
+        #[arg(long, num_args = 1.., required = true)]
+        motion: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Learn the smooth motion prior's noise from motion capture
     Prior {
         /// Motion files to learn from
@@ -327,15 +338,22 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Cmd::Lift { joints2d, out, bvh: bvh_out, keyframe_step, stature, fps, smooth } => {
+        Cmd::Lift { joints2d, out, bvh: bvh_out, keyframe_step, stature, fps, smooth, pose_prior } => {
             if !(stature > 0.5 && stature < 3.0) || !(fps > 0.0) {
                 anyhow::bail!("--stature must be 0.5..3 m and --fps positive");
             }
             let frames = sillywalk::lift::keypoints::read(&joints2d)?;
+            let pp_path = pose_prior.unwrap_or_else(|| assets_dir().join("models/pose_prior.json"));
+            let pp: sillywalk::prior::PosePrior = serde_json::from_str(&sillywalk::error::read_text(&pp_path)?)
+                .map_err(|e| anyhow::anyhow!("{}: not a pose prior: {e}", pp_path.display()))?;
+            if pp.mean.len() != body::POSE_DIM || pp.sigma.len() != body::POSE_DIM {
+                anyhow::bail!("{}: a pose prior needs {} means and σ", pp_path.display(), body::POSE_DIM);
+            }
             let opts = sillywalk::lift::LiftOptions {
                 shape: BodyShape::from_stature(stature),
                 keyframe_step,
                 smooth,
+                pose_prior: Some(pp),
                 ..Default::default()
             };
             let lifted = sillywalk::lift::lift(&frames, &opts);
@@ -412,6 +430,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 last.gpu_per_s.map(|v| format!("{:.2}", v / last.cpu_per_s)).unwrap_or_else(|| "NaN".into()),
                 r.adapter.as_deref().unwrap_or("none")
             );
+            Ok(())
+        }
+        Cmd::Learn { cmd: LearnCmd::PosePrior { motion, out } } => {
+            let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+            let p = sillywalk::prior::PosePrior::learn(&clips)?;
+            let s = serde_json::to_string_pretty(&p)?;
+            sillywalk::error::write_atomic(&out, s.as_bytes())?;
+            println!("learn: model=pose_prior clips={} out={}", clips.len(), out.display());
             Ok(())
         }
         Cmd::Learn { cmd: LearnCmd::Prior { motion, out, fps, inflate, holdout } } => {
@@ -581,12 +607,28 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
     println!("| --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |");
     let mut worst_true = 0.0f32;
     let mut worst_sign = 1.0f32;
+    // The pose prior for each clip is learned from the other bundled clips (never the one lifted).
+    let bundled: Vec<PathBuf> = [
+        "mocap/deepmimic/walker/0walk_forward.txt",
+        "mocap/deepmimic/walker/turn_left0.txt",
+        "mocap/deepmimic/walker/turn_left1.txt",
+        "mocap/deepmimic/walker/turn_right0.txt",
+        "mocap/deepmimic/walker/turn_right1.txt",
+        "mocap/deepmimic/humanoid3d_walk.txt",
+        "mocap/cmu/01_01.amc",
+    ]
+    .iter()
+    .map(|p| assets_dir().join(p))
+    .collect();
     for f in &files {
         let clip = mocap::load(f, &Default::default())?;
         let name = f.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let others = bundled.iter().filter(|b| b.file_name() != f.file_name()).map(|b| mocap::load(b, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+        let pp = sillywalk::prior::PosePrior::learn(&others)?;
+        let pp = Some(&pp);
         let ortho = View::Orthographic { s: 200.0, yaw_deg: 30.0 };
         for (signs, true_signs) in [("true", true), ("auto", false)] {
-            let r = run(&clip, ortho, 0.0, None, true_signs, ScaleRule::Max, seed)?;
+            let r = run(&clip, ortho, 0.0, None, true_signs, ScaleRule::Max, pp, seed)?;
             if true_signs {
                 worst_true = worst_true.max(r.rel_mpjpe_mm);
             } else {
@@ -594,11 +636,11 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
             }
             println!("| {name} | orthographic | fitted | {signs} | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
         }
-        let r = run(&clip, ortho, 0.0, None, true, ScaleRule::Median, seed)?;
+        let r = run(&clip, ortho, 0.0, None, true, ScaleRule::Median, pp, seed)?;
         println!("| {name} | orthographic, eq. 4 median scale | fitted | true | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
         let persp = View::Perspective { distance: 4.0, yaw_deg: 30.0, figure_px: 400.0 };
         for noise in [0.0f32, 1.0, 2.0, 4.0] {
-            let r = run(&clip, persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, seed)?;
+            let r = run(&clip, persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, pp, seed)?;
             println!("| {name} | perspective 4 m | generic 1.75 m | auto | {noise} | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
         }
     }

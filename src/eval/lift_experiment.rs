@@ -35,7 +35,7 @@ pub struct LiftResult {
 /// Lifts a clip seen by `view` with Gaussian pixel noise `noise_px`.
 /// `shape`: the lengths to lift with (None: the subject's own, fitted);
 /// `true_signs`: give the lifter the true depth signs.
-pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, true_signs: bool, scale_rule: ScaleRule, seed: u64) -> Result<LiftResult> {
+pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, true_signs: bool, scale_rule: ScaleRule, pose_prior: Option<&crate::prior::PosePrior>, seed: u64) -> Result<LiftResult> {
     let rt = retarget::retarget(clip, None)?;
     // The truth: the subject's fitted skeleton moving as captured.
     let truth_world: Vec<[Vec3; NUM_JOINTS]> = rt.poses.iter().map(|p| body::forward_kinematics(&rt.shape, p).joints).collect();
@@ -71,7 +71,7 @@ pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, tru
         truth.push(<[Vec3; NUM_JOINTS]>::try_from(cam3).expect("15 joints"));
     }
     let hint = if true_signs { Some(truth.iter().map(lift::true_signs).collect()) } else { None };
-    let opts = LiftOptions { shape: shape.unwrap_or_else(|| rt.shape.clone()), scale_rule, sign_hint: hint, ..Default::default() };
+    let opts = LiftOptions { shape: shape.unwrap_or_else(|| rt.shape.clone()), scale_rule, sign_hint: hint, pose_prior: pose_prior.cloned(), ..Default::default() };
     let lifted = lift::lift(&frames, &opts);
     let n = truth.len();
     let (mut rel, mut pa) = (0.0f64, 0.0f64);

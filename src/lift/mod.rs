@@ -39,11 +39,14 @@ pub struct LiftOptions {
     pub smooth: usize,
     /// Signs forced per frame and segment (+1 child farther from the camera, −1 nearer), e.g. the truth's.
     pub sign_hint: Option<Vec<[i8; NUM_JOINTS]>>,
+    /// A learned pose distribution to score sign hypotheses by (instead of
+    /// the generic pull toward unsplayed poses).
+    pub pose_prior: Option<crate::prior::PosePrior>,
 }
 
 impl Default for LiftOptions {
     fn default() -> Self {
-        LiftOptions { shape: BodyShape::default(), scale_rule: ScaleRule::Max, scale_window: 15, keyframe_step: 1, smooth: 0, sign_hint: None }
+        LiftOptions { shape: BodyShape::default(), scale_rule: ScaleRule::Max, scale_window: 15, keyframe_step: 1, smooth: 0, sign_hint: None, pose_prior: None }
     }
 }
 
@@ -160,8 +163,11 @@ pub fn limit_cost(j: &[Vec3; NUM_JOINTS], dofs: &[usize]) -> f32 {
 /// the root's pitch and roll. It settles the mirror ambiguities that the
 /// limits cannot (a leg mirrored through the image plane of a side view is
 /// still a valid leg, but one that crosses over the other).
-fn splay_cost(j: &[Vec3; NUM_JOINTS], dofs: &[usize]) -> f32 {
+fn splay_cost(j: &[Vec3; NUM_JOINTS], dofs: &[usize], prior: Option<&crate::prior::PosePrior>) -> f32 {
     let pose = Retargeter::default().solve(j);
+    if let Some(p) = prior {
+        return POSE_PRIOR_WEIGHT * p.cost(&pose, dofs);
+    }
     let w = 0.3;
     if dofs.is_empty() {
         let torso = [4usize, 5, 6, 7, 8];
@@ -195,6 +201,9 @@ fn collision_cost(j: &[Vec3; NUM_JOINTS], chain: usize) -> f32 {
     }
     10.0 * c
 }
+
+/// Weight of a unit of the pose prior's ½χ² against a radian outside the limits.
+const POSE_PRIOR_WEIGHT: f32 = 4.0;
 
 /// Limb chains (upper, lower segment by child joint) and the pose entries they move.
 const LIMB_CHAINS: [(usize, usize, [usize; 4]); 4] = [
@@ -318,7 +327,7 @@ fn viterbi(n: usize, m: usize, unary: &dyn Fn(usize, usize) -> f32, joints: &dyn
 /// hips and shoulders do not twist half round) and the misfit to constant
 /// velocity, which tells a segment that passes through the image plane
 /// from one that bounces off it and pools a run's evidence.
-fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]]) -> (Vec<[i8; NUM_JOINTS]>, Vec<bool>) {
+fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]], prior: Option<&crate::prior::PosePrior>) -> (Vec<[i8; NUM_JOINTS]>, Vec<bool>) {
     let n = frames.len();
     let best_limbs = |k: usize, torso: [i8; NUM_JOINTS]| -> [i8; NUM_JOINTS] {
         let mut sg = torso;
@@ -328,7 +337,7 @@ fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]])
                 let mut t = sg;
                 set_chain(&mut t, c, st);
                 let jt = build(&frames[k], scale[k], &dz[k], &t);
-                let cost = limit_cost(&jt, dofs) + splay_cost(&jt, dofs) + collision_cost(&jt, c);
+                let cost = limit_cost(&jt, dofs) + splay_cost(&jt, dofs, prior) + collision_cost(&jt, c);
                 if cost < best.0 {
                     best = (cost, st);
                 }
@@ -343,8 +352,8 @@ fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]])
         16,
         &|k, c| {
             let j = build(&frames[k], scale[k], &dz[k], &torso_full[k][c]);
-            let limbs: f32 = LIMB_CHAINS.iter().enumerate().map(|(ci, (_, _, d))| splay_cost(&j, d) + collision_cost(&j, ci)).sum();
-            limit_cost(&j, &[]) + splay_cost(&j, &[]) + limbs
+            let limbs: f32 = LIMB_CHAINS.iter().enumerate().map(|(ci, (_, _, d))| splay_cost(&j, d, prior) + collision_cost(&j, ci)).sum();
+            limit_cost(&j, &[]) + splay_cost(&j, &[], prior) + limbs
         },
         &|k, c| build(&frames[k], scale[k], &dz[k], &torso_full[k][c]),
         &TORSO_JOINTS,
@@ -358,7 +367,7 @@ fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]])
         };
         let (states, a_amb) = viterbi(n, 4, &|k, st| {
             let j = with(k, st);
-            limit_cost(&j, dofs) + splay_cost(&j, dofs) + collision_cost(&j, c)
+            limit_cost(&j, dofs) + splay_cost(&j, dofs, prior) + collision_cost(&j, c)
         }, &with, &[*a, *b]);
         for k in 0..n {
             set_chain(&mut signs[k], c, states[k]);
@@ -431,7 +440,7 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
         .collect();
     let (key_signs, key_amb) = match &opts.sign_hint {
         Some(h) => (keys.iter().map(|&k| h.get(k).copied().unwrap_or([1; NUM_JOINTS])).collect(), vec![false; keys.len()]),
-        None => choose_all_signs(&key_frames, &key_scale, &key_dz),
+        None => choose_all_signs(&key_frames, &key_scale, &key_dz, opts.pose_prior.as_ref()),
     };
     for (i, &k) in keys.iter().enumerate() {
         joints[k] = build(&frames[k], scale[k], &key_dz[i], &key_signs[i]);

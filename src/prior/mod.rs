@@ -160,3 +160,43 @@ impl MotionPrior for SmoothPrior {
         "smooth"
     }
 }
+
+/// A learned distribution of single poses: each joint angle's mean and σ
+/// over real capture. The lifting uses it to tell a limb from its mirror
+/// image (Lao et al.'s "learning-based approach" to the depth signs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PosePrior {
+    pub format_version: u32,
+    pub mean: Vec<f32>,
+    pub sigma: Vec<f32>,
+    pub trained_on: Vec<String>,
+}
+
+impl PosePrior {
+    /// Mean and σ (floored at 0.05 rad) of every angle over the clips' frames.
+    pub fn learn(clips: &[Clip]) -> Result<PosePrior> {
+        let mut all: Vec<Pose> = Vec::new();
+        let mut names = Vec::new();
+        for c in clips {
+            all.extend(retarget::retarget(c, None)?.poses);
+            names.push(c.path.display().to_string());
+        }
+        if all.is_empty() {
+            return Err(Error::Invalid("no frames to learn a pose prior from".into()));
+        }
+        let n = all.len() as f32;
+        let mean: Vec<f32> = (0..POSE_DIM).map(|k| all.iter().map(|p| p[k]).sum::<f32>() / n).collect();
+        let sigma = (0..POSE_DIM).map(|k| (all.iter().map(|p| (p[k] - mean[k]).powi(2)).sum::<f32>() / n).sqrt().max(0.05)).collect();
+        Ok(PosePrior { format_version: FORMAT_VERSION, mean, sigma, trained_on: names })
+    }
+
+    /// ½ Σ ((v − μ)/σ)² over the entries `dofs` (all angles when empty).
+    pub fn cost(&self, pose: &Pose, dofs: &[usize]) -> f32 {
+        let one = |k: usize| 0.5 * ((pose[k] - self.mean[k]) / self.sigma[k]).powi(2);
+        if dofs.is_empty() {
+            (6..POSE_DIM).map(one).sum()
+        } else {
+            dofs.iter().map(|&k| one(k)).sum()
+        }
+    }
+}
