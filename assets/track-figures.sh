@@ -13,22 +13,24 @@ c="$root/cache/figures"
 mkdir -p "$c"
 "$bin" synth --quiet --motion "$root/assets/mocap/deepmimic/humanoid3d_walk.txt" --out "$c/walk" --frames 60 --seed 1 >/dev/null
 "$bin" synth --quiet --motion "$root/assets/mocap/cmu/01_01.amc" --out "$c/cmu" --start 600 --frames 60 --fps 30 --view-deg 30 --seed 2 >/dev/null
+# One row: the mean over seeds 1, 2 and 3 (and the range of the
+# root-aligned error), since a particle filter's track moves with its seed.
 row() {
   local name=$1 seq=$2; shift 2
-  local t
-  t=$("$bin" track --quiet --frames "$c/$seq/frames" --truth "$c/$seq/truth.json" --backend cpu --out "$c/out" "$@")
-  local e
-  e=$("$bin" eval --truth "$c/$seq/truth.json" --poses "$c/out/poses.json")
-  local fps
-  fps=$(sed -n 's/.*frames_per_s=\([0-9.]*\).*/\1/p' <<<"$t")
-  printf '| %s | %s | %s | %s | %s | %s | %s |\n' "$name" \
-    "$(sed -n 's/.*rel_mpjpe_mm=\([0-9.]*\).*/\1/p' <<<"$e")" \
-    "$(sed -n 's/.*pa_mpjpe_mm=\([0-9.]*\).*/\1/p' <<<"$e")" \
-    "$(sed -n 's/.* mpjpe_mm=\([0-9.]*\).*/\1/p' <<<"$e")" \
-    "$(sed -n 's/.*err2d_px=\([0-9.]*\).*/\1/p' <<<"$e")" \
-    "$(sed -n 's/.*pck150=\([0-9.]*\).*/\1/p' <<<"$e")" "$fps"
+  local acc=""
+  for seed in 1 2 3; do
+    local t e
+    t=$("$bin" track --quiet --frames "$c/$seq/frames" --truth "$c/$seq/truth.json" --backend cpu --seed "$seed" --out "$c/out" "$@")
+    e=$("$bin" eval --truth "$c/$seq/truth.json" --poses "$c/out/poses.json")
+    local vals fps
+    vals=$(tr ' ' '\n' <<<"$e" | awk -F= '$1=="rel_mpjpe_mm"{r=$2} $1=="pa_mpjpe_mm"{p=$2} $1=="mpjpe_mm"{m=$2} $1=="err2d_px"{d=$2} $1=="pck150"{k=$2} END{print r, p, m, d, k}')
+    fps=$(tr ' ' '\n' <<<"$t" | awk -F= '$1=="frames_per_s"{print $2}')
+    acc+="$vals $fps"$'\n'
+  done
+  awk -v name="$name" 'NF==6 { r+=$1; p+=$2; m+=$3; d+=$4; k+=$5; f+=$6; n++; if (lo==""||$1<lo) lo=$1; if ($1>hi) hi=$1 }
+    END { printf "| %s | %.1f (%.1f–%.1f) | %.1f | %.1f | %.1f | %.3f | %.1f |\n", name, r/n, lo, hi, p/n, m/n, d/n, k/n, f/n }' <<<"$acc"
 }
-echo "| run | rel. MPJPE mm | PA-MPJPE mm | MPJPE mm | 2D px | PCK@150 | frames/s |"
+echo "| run (mean of seeds 1–3) | rel. MPJPE mm (range) | PA-MPJPE mm | MPJPE mm | 2D px | PCK@150 | frames/s |"
 echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
 row "walk, prior alone (--no-likelihood), 2000" walk --no-likelihood --particles 2000
 for n in 500 2000 8000; do

@@ -25,7 +25,7 @@ fn bench(c: &mut Criterion) {
         let mut q = [0.0f32; POSE_DIM];
         for (k, d) in POSE_TABLE.iter().enumerate() {
             let s = if k < 3 { 0.05 } else { 0.15 };
-            q[k] = (p[k] + s * sillywalk::likelihood::probe::normal(&mut rng)).clamp(d.lower, d.upper);
+            q[k] = (p[k] + s * sillywalk::random::normal(&mut rng)).clamp(d.lower, d.upper);
         }
         q
     };

@@ -14,6 +14,7 @@ pub mod gpu;
 pub mod likelihood;
 pub mod mocap;
 pub mod prior;
+pub mod random;
 pub mod filter;
 pub mod synth;
 

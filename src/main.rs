@@ -168,8 +168,8 @@ struct TrackArgs {
     /// The prior's noise × this
     #[arg(long, default_value_t = 1.0)]
     prior_spread: f32,
-    /// Temper the likelihood so that at least this fraction of particles stays effective (0: plain)
-    #[arg(long, default_value_t = 0.1)]
+    /// Temper the likelihood so that at least this many particles stay effective (0: plain Condensation)
+    #[arg(long, default_value_t = 50.0)]
     min_ess: f32,
     #[arg(long)]
     out: PathBuf,
@@ -706,7 +706,7 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
         layers: a.layers.max(1),
         seed: a.seed,
         prior_spread: a.prior_spread,
-        min_ess_fraction: a.min_ess.clamp(0.0, 1.0),
+        min_ess: a.min_ess.max(0.0),
         ..Default::default()
     };
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
@@ -801,7 +801,7 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
         model: None,
         stature: 1.75,
         prior_spread: 1.0,
-        min_ess: 0.1,
+        min_ess: 50.0,
         out: track_dir.clone(),
         seed,
     };

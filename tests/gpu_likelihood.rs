@@ -16,7 +16,7 @@ fn gpu() -> Option<GpuContext> {
 }
 
 fn normal(rng: &mut impl rand::Rng) -> f32 {
-    sillywalk::likelihood::probe::normal(rng)
+    sillywalk::random::normal(rng)
 }
 
 fn around(p: &[f32], rng: &mut impl rand::Rng) -> Pose {

@@ -41,7 +41,7 @@ pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, tru
     let truth_world: Vec<[Vec3; NUM_JOINTS]> = rt.poses.iter().map(|p| body::forward_kinematics(&rt.shape, p).joints).collect();
     let mean: Vec3 = truth_world.iter().map(|j| j[0]).sum::<Vec3>() / truth_world.len() as f32;
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let mut noise = || Vec2::new(crate::likelihood::probe::normal(&mut rng), crate::likelihood::probe::normal(&mut rng)) * noise_px;
+    let mut noise = || Vec2::new(crate::random::normal(&mut rng), crate::random::normal(&mut rng)) * noise_px;
     // Truth in camera axes (x right, y up, z toward the camera) and the 2D joints.
     let mut truth = Vec::new();
     let mut frames = Vec::new();

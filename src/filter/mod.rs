@@ -9,6 +9,7 @@ use crate::body::{Pose, POSE_DIM};
 use crate::error::{Error, Result};
 use crate::likelihood::{FrameObs, Likelihood};
 use crate::prior::{enforce_limits, MotionPrior};
+use crate::random::normal;
 use crate::body::BodyShape;
 use rand::{RngExt, SeedableRng};
 
@@ -85,10 +86,11 @@ pub struct FilterOptions {
     /// The prior's noise × this (Condensation needs more diffusion than
     /// the capture's own accelerations).
     pub prior_spread: f32,
-    /// Tempering: where the likelihood would leave fewer than this fraction
-    /// of effective particles, its log is scaled down (by bisection) until
-    /// it leaves this many; 0 for the plain filter.
-    pub min_ess_fraction: f32,
+    /// Tempering: where the likelihood would leave fewer than this many
+    /// effective particles, its log is scaled down (by bisection) until it
+    /// leaves this many; 0 for the plain filter. A count, not a fraction,
+    /// so that more particles also mean sharper selection.
+    pub min_ess: f32,
     pub seed: u64,
 }
 
@@ -101,7 +103,7 @@ impl Default for FilterOptions {
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
             prior_spread: 1.0,
-            min_ess_fraction: 0.1,
+            min_ess: 50.0,
             seed: 1,
         }
     }
@@ -124,10 +126,6 @@ pub struct ParticleFilter {
     pub opts: FilterOptions,
     pub particles: Vec<Particle>,
     rng: rand::rngs::StdRng,
-}
-
-fn gauss(rng: &mut rand::rngs::StdRng) -> f32 {
-    crate::likelihood::probe::normal(rng)
 }
 
 /// The temperature β ∈ (0, 1] at which `exp(β·logw)` keeps about `target`
@@ -173,7 +171,7 @@ impl ParticleFilter {
             if i > 0 {
                 for k in 0..POSE_DIM {
                     let s = if k < 3 { opts.init_spread.0 } else { opts.init_spread.1 };
-                    p[k] += s * gauss(&mut rng);
+                    p[k] += s * normal(&mut rng);
                 }
                 enforce_limits(&mut p);
             }
@@ -193,8 +191,8 @@ impl ParticleFilter {
             if i >= inits.len() {
                 for k in 0..POSE_DIM {
                     let (s, v) = if k < 3 { (f.opts.init_spread.0, f.opts.init_velocity.0) } else { (f.opts.init_spread.1, f.opts.init_velocity.1) };
-                    q[k] += s * crate::likelihood::probe::normal(&mut f.rng);
-                    before[k] = q[k] - v * crate::likelihood::probe::normal(&mut f.rng);
+                    q[k] += s * normal(&mut f.rng);
+                    before[k] = q[k] - v * normal(&mut f.rng);
                 }
                 enforce_limits(&mut q);
                 enforce_limits(&mut before);
@@ -246,7 +244,8 @@ impl ParticleFilter {
                 return Ok(FrameEstimate { mean, map: mean, ess: 0.0, log_likelihood: f32::NEG_INFINITY, lost: true });
             }
             let last = layer + 1 == layers;
-            let beta = if last { anneal_beta(&logw, self.opts.min_ess_fraction) } else { anneal_beta(&logw, 0.5) };
+            let floor = (self.opts.min_ess / n as f32).clamp(0.0, 1.0);
+            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, 0.5) };
             let scaled: Vec<f32> = logw.iter().map(|v| v * beta).collect();
             let w = normalise(&scaled).ok_or_else(|| Error::Invalid("no finite log-weight".into()))?;
             if last {
@@ -271,7 +270,7 @@ impl ParticleFilter {
             for p in self.particles.iter_mut() {
                 let mut q = p.pose;
                 for k in 0..POSE_DIM {
-                    q[k] += spread * sd[k] * gauss(&mut self.rng);
+                    q[k] += spread * sd[k] * normal(&mut self.rng);
                 }
                 enforce_limits(&mut q);
                 // The previous pose moves with it: a layer's diffusion is a

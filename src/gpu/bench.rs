@@ -102,7 +102,7 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
         let mut q = [0.0f32; POSE_DIM];
         for (k, d) in POSE_TABLE.iter().enumerate() {
             let s = if k < 3 { 0.05 } else { 0.15 };
-            q[k] = (p[k] + s * crate::likelihood::probe::normal(rng)).clamp(d.lower, d.upper);
+            q[k] = (p[k] + s * crate::random::normal(rng)).clamp(d.lower, d.upper);
         }
         q
     };

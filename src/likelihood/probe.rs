@@ -10,15 +10,10 @@ use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
 use crate::synth::Truth;
 use crate::error::Result;
-use rand::{Rng, RngExt, SeedableRng};
+use crate::random::normal;
+use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
 
-/// A standard normal draw (Box–Muller).
-pub fn normal(rng: &mut impl Rng) -> f32 {
-    let u1: f32 = rng.random::<f32>().max(1e-12);
-    let u2: f32 = rng.random::<f32>();
-    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
-}
 
 /// Joint groups of the pose vector: (name, first index, count).
 pub const GROUPS: [(&str, usize, usize); 11] = [

@@ -61,7 +61,7 @@ fn wrong_pose(p: &Pose, rng: &mut impl Rng) -> Pose {
     q[0] += a.cos() * d;
     q[2] += a.sin() * d;
     for (k, spec) in POSE_TABLE.iter().enumerate().skip(3) {
-        let n = super::probe::normal(rng);
+        let n = crate::random::normal(rng);
         q[k] = (q[k] + 0.25 * n).clamp(spec.lower, spec.upper);
     }
     q

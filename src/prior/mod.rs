@@ -9,6 +9,7 @@
 use crate::body::{Pose, POSE_DIM, POSE_TABLE};
 use crate::error::{read_text, write_atomic, Error, Result};
 use crate::mocap::{retarget, Clip};
+use crate::random::normal;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -53,12 +54,6 @@ pub fn wrap_angle(a: f32) -> f32 {
     x
 }
 
-/// A standard normal draw (Box–Muller).
-fn normal(rng: &mut dyn rand::Rng) -> f32 {
-    let u1: f32 = (rng.next_u32() as f32 / u32::MAX as f32).max(1e-12);
-    let u2: f32 = rng.next_u32() as f32 / u32::MAX as f32;
-    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
-}
 
 /// Puts a pose inside the limits: the yaw wraps round, every other entry
 /// reflects off its limits (so that probability mass is not piled on them).

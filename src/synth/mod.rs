@@ -368,7 +368,6 @@ fn render_all(
     rng: &mut rand::rngs::StdRng,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<TruthFrame>> {
-    use rand_distr_normal as normal;
     let n = motion.frames.len();
     let mut truth = Vec::with_capacity(n);
     for (k, subs) in motion.frames.iter().enumerate() {
@@ -387,7 +386,7 @@ fn render_all(
         let vis = render::visibility(&cams[k], &parts, &sk.joints);
         let mut bytes = Vec::with_capacity(img.len());
         for v in &img {
-            let g = v * 255.0 + params.noise * normal::sample(rng);
+            let g = v * 255.0 + params.noise * crate::random::normal(rng);
             bytes.push(g.round().clamp(0.0, 255.0) as u8);
         }
         let frame = image::GrayImage::from_raw(params.width, params.height, bytes).expect("sizes agree");
@@ -405,15 +404,4 @@ fn render_all(
         progress(k + 1, n);
     }
     Ok(truth)
-}
-
-/// A standard normal sample by the Box–Muller transform (rand 0.10 has no
-/// distributions of its own; this keeps the dependency list short).
-mod rand_distr_normal {
-    use rand::RngExt;
-    pub fn sample(rng: &mut impl rand::Rng) -> f32 {
-        let u1: f32 = rng.random::<f32>().max(1e-12);
-        let u2: f32 = rng.random::<f32>();
-        (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
-    }
 }
