@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::SeedableRng;
-use sillywalk::body::{Pose, POSE_DIM, POSE_TABLE};
+use sillywalk::body::Pose;
 use sillywalk::cues::{self, FrameCues};
 use sillywalk::gpu::likelihood::GpuLikelihood;
 use sillywalk::gpu::GpuContext;
@@ -21,14 +21,7 @@ fn bench(c: &mut Criterion) {
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
     let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-    let mut around = |p: &[f32]| -> Pose {
-        let mut q = [0.0f32; POSE_DIM];
-        for (k, d) in POSE_TABLE.iter().enumerate() {
-            let s = if k < 3 { 0.05 } else { 0.15 };
-            q[k] = (p[k] + s * sillywalk::random::normal(&mut rng)).clamp(d.lower, d.upper);
-        }
-        q
-    };
+    let mut around = |p: &[f32]| -> Pose { sillywalk::random::pose_around(p, 0.05, 0.15, &mut rng) };
     let n = 4096;
     let poses: Vec<Pose> = (0..n).map(|_| around(&truth.frames[1].pose)).collect();
     let before: Vec<Pose> = (0..n).map(|_| around(&truth.frames[0].pose)).collect();

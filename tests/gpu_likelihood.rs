@@ -2,7 +2,7 @@
 //! mirror, particle by particle and limb by limb, on rendered frames.
 
 use rand::SeedableRng;
-use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS, POSE_DIM, POSE_TABLE};
+use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS};
 use sillywalk::cues::{self, FrameCues};
 use sillywalk::gpu::forward_kinematics::GpuBody;
 use sillywalk::gpu::likelihood::{flatten_tables, params_for, GpuLikelihood};
@@ -15,17 +15,8 @@ fn gpu() -> Option<GpuContext> {
     sillywalk::gpu::context_or_skip()
 }
 
-fn normal(rng: &mut impl rand::Rng) -> f32 {
-    sillywalk::random::normal(rng)
-}
-
 fn around(p: &[f32], rng: &mut impl rand::Rng) -> Pose {
-    let mut q = [0.0f32; POSE_DIM];
-    for (k, d) in POSE_TABLE.iter().enumerate() {
-        let s = if k < 3 { 0.05 } else { 0.15 };
-        q[k] = (p[k] + s * normal(rng)).clamp(d.lower, d.upper);
-    }
-    q
+    sillywalk::random::pose_around(p, 0.05, 0.15, rng)
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use super::likelihood::{Decomposition, GpuLikelihood};
 use super::GpuContext;
-use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
+use crate::body::{BodyShape, Pose};
 use crate::cues::{self, FrameCues};
 use crate::error::Result;
 use crate::likelihood::{limb_views, line_samples, CpuLikelihood, CueSet, FrameObs, Likelihood, LikelihoodModel};
@@ -98,14 +98,7 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
     let shape = truth.shape.clone();
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let max_n = counts.iter().copied().max().unwrap_or(0);
-    let around = |p: &[f32], rng: &mut rand::rngs::StdRng| {
-        let mut q = [0.0f32; POSE_DIM];
-        for (k, d) in POSE_TABLE.iter().enumerate() {
-            let s = if k < 3 { 0.05 } else { 0.15 };
-            q[k] = (p[k] + s * crate::random::normal(rng)).clamp(d.lower, d.upper);
-        }
-        q
-    };
+    let around = |p: &[f32], rng: &mut rand::rngs::StdRng| crate::random::pose_around(p, 0.05, 0.15, rng);
     let poses: Vec<Pose> = (0..max_n).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
     let before: Vec<Pose> = (0..max_n).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();
     let sample = poses.len().min(256);
