@@ -137,8 +137,7 @@ pub fn build(f: &Frame2d, s: f32, dz: &[f32; NUM_JOINTS], signs: &[i8; NUM_JOINT
 
 /// How far a pose lies outside the joint limits (radians, summed), over the
 /// entries `dofs` (all when empty).
-pub fn limit_cost(j: &[Vec3; NUM_JOINTS], dofs: &[usize]) -> f32 {
-    let pose = Retargeter::default().solve(j);
+fn limit_cost(pose: &Pose, dofs: &[usize]) -> f32 {
     body::POSE_TABLE
         .iter()
         .enumerate()
@@ -163,10 +162,9 @@ pub fn limit_cost(j: &[Vec3; NUM_JOINTS], dofs: &[usize]) -> f32 {
 /// the root's pitch and roll. It settles the mirror ambiguities that the
 /// limits cannot (a leg mirrored through the image plane of a side view is
 /// still a valid leg, but one that crosses over the other).
-fn splay_cost(j: &[Vec3; NUM_JOINTS], dofs: &[usize], prior: Option<&crate::prior::PosePrior>) -> f32 {
-    let pose = Retargeter::default().solve(j);
+fn splay_cost(pose: &Pose, dofs: &[usize], prior: Option<&crate::prior::PosePrior>) -> f32 {
     if let Some(p) = prior {
-        return POSE_PRIOR_WEIGHT * p.cost(&pose, dofs);
+        return POSE_PRIOR_WEIGHT * p.cost(pose, dofs);
     }
     let w = 0.3;
     if dofs.is_empty() {
@@ -204,6 +202,24 @@ fn collision_cost(j: &[Vec3; NUM_JOINTS], chain: usize) -> f32 {
 
 /// Weight of a unit of the pose prior's ½χ² against a radian outside the limits.
 const POSE_PRIOR_WEIGHT: f32 = 4.0;
+
+/// The cost of one sign hypothesis: its skeleton's pose solved once, then
+/// limits, splay (or the pose prior) and interpenetration — for one limb
+/// chain, or for the whole body (`None`: every entry's limits, the torso's
+/// splay and every chain's splay and collisions).
+fn sign_cost(j: &[Vec3; NUM_JOINTS], chain: Option<usize>, prior: Option<&crate::prior::PosePrior>) -> f32 {
+    let pose = Retargeter::default().solve(j);
+    match chain {
+        Some(c) => {
+            let dofs = &LIMB_CHAINS[c].2;
+            limit_cost(&pose, dofs) + splay_cost(&pose, dofs, prior) + collision_cost(j, c)
+        }
+        None => {
+            let limbs: f32 = LIMB_CHAINS.iter().enumerate().map(|(ci, (_, _, d))| splay_cost(&pose, d, prior) + collision_cost(j, ci)).sum();
+            limit_cost(&pose, &[]) + splay_cost(&pose, &[], prior) + limbs
+        }
+    }
+}
 
 /// Limb chains (upper, lower segment by child joint) and the pose entries they move.
 const LIMB_CHAINS: [(usize, usize, [usize; 4]); 4] = [
@@ -331,13 +347,12 @@ fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]],
     let n = frames.len();
     let best_limbs = |k: usize, torso: [i8; NUM_JOINTS]| -> [i8; NUM_JOINTS] {
         let mut sg = torso;
-        for (c, (_, _, dofs)) in LIMB_CHAINS.iter().enumerate() {
+        for c in 0..LIMB_CHAINS.len() {
             let mut best = (f32::MAX, 0);
             for st in 0..4 {
                 let mut t = sg;
                 set_chain(&mut t, c, st);
-                let jt = build(&frames[k], scale[k], &dz[k], &t);
-                let cost = limit_cost(&jt, dofs) + splay_cost(&jt, dofs, prior) + collision_cost(&jt, c);
+                let cost = sign_cost(&build(&frames[k], scale[k], &dz[k], &t), Some(c), prior);
                 if cost < best.0 {
                     best = (cost, st);
                 }
@@ -350,25 +365,18 @@ fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]],
     let (torso, mut amb) = viterbi(
         n,
         16,
-        &|k, c| {
-            let j = build(&frames[k], scale[k], &dz[k], &torso_full[k][c]);
-            let limbs: f32 = LIMB_CHAINS.iter().enumerate().map(|(ci, (_, _, d))| splay_cost(&j, d, prior) + collision_cost(&j, ci)).sum();
-            limit_cost(&j, &[]) + splay_cost(&j, &[], prior) + limbs
-        },
+        &|k, c| sign_cost(&build(&frames[k], scale[k], &dz[k], &torso_full[k][c]), None, prior),
         &|k, c| build(&frames[k], scale[k], &dz[k], &torso_full[k][c]),
         &TORSO_JOINTS,
     );
     let mut signs: Vec<[i8; NUM_JOINTS]> = (0..n).map(|k| torso_full[k][torso[k]]).collect();
-    for (c, (a, b, dofs)) in LIMB_CHAINS.iter().enumerate() {
+    for (c, (a, b, _)) in LIMB_CHAINS.iter().enumerate() {
         let with = |k: usize, st: usize| {
             let mut sg = signs[k];
             set_chain(&mut sg, c, st);
             build(&frames[k], scale[k], &dz[k], &sg)
         };
-        let (states, a_amb) = viterbi(n, 4, &|k, st| {
-            let j = with(k, st);
-            limit_cost(&j, dofs) + splay_cost(&j, dofs, prior) + collision_cost(&j, c)
-        }, &with, &[*a, *b]);
+        let (states, a_amb) = viterbi(n, 4, &|k, st| sign_cost(&with(k, st), Some(c), prior), &with, &[*a, *b]);
         for k in 0..n {
             set_chain(&mut signs[k], c, states[k]);
             // A toss-up only matters where the segments have depth to flip.
