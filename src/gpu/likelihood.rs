@@ -160,6 +160,8 @@ pub struct GpuLikelihood {
     cue_bufs: Option<(wgpu::Buffer, wgpu::Buffer, usize)>,
     frame_ids: (u64, u64),
     buffers: Option<Buffers>,
+    /// Built once the buffers exist, rebuilt only when one is reallocated.
+    bind: Option<wgpu::BindGroup>,
 }
 
 fn storage(dev: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -202,7 +204,7 @@ impl GpuLikelihood {
             Ok((pipeline, layout, params, body, tables))
         })??;
         let (pipeline, layout, params, body, tables) = built;
-        Ok(GpuLikelihood { decomposition, ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None })
+        Ok(GpuLikelihood { decomposition, ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None, bind: None })
     }
 
     fn upload_frame(&mut self, frame: &FrameObs) {
@@ -216,6 +218,7 @@ impl GpuLikelihood {
                 n,
             ));
             self.frame_ids = (0, 0);
+            self.bind = None;
         }
         let (now, prev, _) = self.cue_bufs.as_ref().expect("made above");
         let prev_id = frame.prev.map(|p| p.id).unwrap_or(0);
@@ -246,6 +249,7 @@ impl GpuLikelihood {
                 mapped_at_creation: false,
             })
         };
+        self.bind = None;
         self.buffers = Some(Buffers {
             capacity: cap,
             poses: storage(dev, "lk poses", (2 * cap * POSE_DIM * 4) as u64, cd),
@@ -284,7 +288,7 @@ impl GpuLikelihood {
             q.write_buffer(&self.body, 0, bytemuck::bytes_of(&GpuBody::from_shape(shape)));
             q.write_buffer(&b.poses, 0, bytemuck::cast_slice(poses));
             q.write_buffer(&b.poses, (n * POSE_DIM * 4) as u64, bytemuck::cast_slice(prev));
-            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bind = self.bind.get_or_insert_with(|| device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("likelihood"),
                 layout: &self.layout,
                 entries: &[
@@ -297,12 +301,12 @@ impl GpuLikelihood {
                     wgpu::BindGroupEntry { binding: 6, resource: b.total.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 7, resource: b.limb.as_entire_binding() },
                 ],
-            });
+            }));
             let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("likelihood") });
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("likelihood"), timestamp_writes: None });
                 pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind, &[]);
+                pass.set_bind_group(0, &*bind, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
             }
             if !split {
