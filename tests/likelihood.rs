@@ -41,14 +41,20 @@ fn draw_limb(shape: &BodyShape, p: &Pose, cam: &PinholeCamera, l: usize) -> Gray
     img
 }
 
-#[test]
-fn a_drawn_limb_scores_best_in_its_place() {
+/// The model, the generic body, the camera, the pose and the cues of its
+/// left thigh drawn on a blank image: what every test here scores against.
+fn drawn_thigh() -> (LikelihoodModel, BodyShape, PinholeCamera, Pose, FrameCues) {
     let m = model();
     let shape = BodyShape::default();
     let cam = camera();
     let p = pose();
-    let img = draw_limb(&shape, &p, &cam, limb::L_THIGH);
-    let cues = FrameCues::compute(&img, &m.cues);
+    let cues = FrameCues::compute(&draw_limb(&shape, &p, &cam, limb::L_THIGH), &m.cues);
+    (m, shape, cam, p, cues)
+}
+
+#[test]
+fn a_drawn_limb_scores_best_in_its_place() {
+    let (m, shape, cam, p, cues) = drawn_thigh();
     let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
     // (cues, the margin by which the true place must win)
     for (cueset, margin) in [(CueSet::EDGE, 1.0), (CueSet::RIDGE, 0.2), (CueSet { edge: true, ridge: true, motion: false }, 1.0)] {
@@ -66,11 +72,7 @@ fn a_drawn_limb_scores_best_in_its_place() {
 
 #[test]
 fn finite_for_any_valid_pose() {
-    let m = model();
-    let shape = BodyShape::default();
-    let cam = camera();
-    let img = draw_limb(&shape, &pose(), &cam, limb::L_THIGH);
-    let cues = FrameCues::compute(&img, &m.cues);
+    let (m, shape, cam, _, cues) = drawn_thigh();
     let obs = FrameObs { cues: &cues, prev: Some(&cues), camera: cam, prev_camera: cam };
     let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
     use rand::RngExt;
@@ -93,12 +95,7 @@ fn finite_for_any_valid_pose() {
 
 #[test]
 fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
-    let m = model();
-    let shape = BodyShape::default();
-    let cam = camera();
-    let p = pose();
-    let img = draw_limb(&shape, &p, &cam, limb::L_THIGH);
-    let cues = FrameCues::compute(&img, &m.cues);
+    let (m, shape, cam, p, cues) = drawn_thigh();
     let obs = FrameObs { cues: &cues, prev: Some(&cues), camera: cam, prev_camera: cam };
     let poses: Vec<Pose> = (0..64)
         .map(|i| {
