@@ -37,6 +37,22 @@ enum Cmd {
     },
     /// Render a motion file into frames and truth.json
     Synth(SynthArgs),
+    /// Sample a (silly) walk from the learned walking model into BVH
+    Walk {
+        /// Scale of the walk's basis coefficients: 0 the mean walker, 1 a typical one, large values sillier
+        #[arg(long, default_value_t = 1.0)]
+        epsilon: f32,
+        #[arg(long, default_value_t = 120)]
+        frames: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Motion-prior file (default: assets/models/motion_priors.json)
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Output BVH file
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Fit the learned models
     Learn {
         #[command(subcommand)]
@@ -147,9 +163,12 @@ struct TrackArgs {
     camera: Option<PathBuf>,
     #[arg(long, default_value_t = 2000)]
     particles: usize,
-    /// Motion prior (smooth; the walking and textural priors are not built yet)
+    /// Motion prior: smooth, walking or textural
     #[arg(long, default_value = "smooth")]
     prior: String,
+    /// Motion-prior file (default: assets/models/motion_priors.json)
+    #[arg(long)]
+    prior_model: Option<PathBuf>,
     /// Annealing layers per frame
     #[arg(long, default_value_t = 1)]
     layers: usize,
@@ -259,22 +278,25 @@ enum LearnCmd {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Learn the smooth motion prior's noise from motion capture
+    /// Learn the motion priors (smooth, walking, textural) from motion capture
     Prior {
-        /// Motion files to learn from
+        /// Motion files to learn from (the smooth and textural priors learn from all)
         #[arg(long, num_args = 1.., required = true)]
         motion: Vec<PathBuf>,
+        /// The walking clips among them, which the walking model learns from (default: all of --motion)
+        #[arg(long, num_args = 1..)]
+        walking: Vec<PathBuf>,
         #[arg(long)]
         out: PathBuf,
         /// Frame rate the tracker runs at
         #[arg(long, default_value_t = 30.0)]
         fps: f32,
-        /// Noise inflation over the capture's acceleration σ
+        /// Noise inflation over the learned σ
         #[arg(long, default_value_t = 1.5)]
         inflate: f32,
-        /// A clip not trained on: report one-step-ahead prediction error on it
-        #[arg(long)]
-        holdout: Option<PathBuf>,
+        /// Clips not trained on: report each prior's one-step-ahead prediction error on each
+        #[arg(long, num_args = 1..)]
+        holdout: Vec<PathBuf>,
     },
     /// Learn p_on/p_off tables of the filter responses from rendered sequences
     Likelihood {
@@ -298,6 +320,14 @@ enum MocapCmd {
     Info {
         #[command(flatten)]
         src: SourceArgs,
+    },
+    /// Find the walking cycles of a clip: the cycle length and every cycle with its frames
+    Cycles {
+        #[command(flatten)]
+        src: SourceArgs,
+        /// Frame rate to look at the clip at
+        #[arg(long, default_value_t = 30.0)]
+        sample_fps: f32,
     },
     /// Retarget a clip onto sillywalk's skeleton and write it as BVH
     Convert {
@@ -323,6 +353,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.cmd {
         Cmd::Mocap { cmd: MocapCmd::Info { src } } => mocap_info(&src, cli.quiet),
         Cmd::Mocap { cmd: MocapCmd::Convert { src, out } } => mocap_convert(&src, &out),
+        Cmd::Mocap { cmd: MocapCmd::Cycles { src, sample_fps } } => mocap_cycles(&src, sample_fps),
+        Cmd::Walk { epsilon, frames, seed, model, out } => walk(epsilon, frames, seed, model.as_deref(), &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
         Cmd::Track(a) => track(&a, cli.quiet).map(|_| ()),
         Cmd::Eval { truth, poses, plot } => {
@@ -440,28 +472,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("learn: model=pose_prior clips={} out={}", clips.len(), out.display());
             Ok(())
         }
-        Cmd::Learn { cmd: LearnCmd::Prior { motion, out, fps, inflate, holdout } } => {
-            let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
-            let prior = sillywalk::prior::SmoothPrior::learn(&clips, fps, inflate)?;
-            prior.write(&out)?;
-            println!("learn: model=smooth_prior clips={} fps={fps} out={}", clips.len(), out.display());
-            if let Some(h) = holdout {
-                let clip = mocap::load(&h, &Default::default())?;
-                let rt = retarget::retarget(&clip, None)?;
-                let step = (clip.fps / fps).round().max(1.0) as usize;
-                let poses: Vec<&body::Pose> = rt.poses.iter().step_by(step).collect();
-                let mut err = 0.0f64;
-                for w in poses.windows(3) {
-                    let pred = sillywalk::prior::MotionPrior::propose(&prior, w[1], w[0], 0.0, &mut rand::rngs::StdRng::seed_from_u64(0));
-                    let a = body::forward_kinematics(&rt.shape, &pred).joints;
-                    let b = body::forward_kinematics(&rt.shape, w[2]).joints;
-                    err += sillywalk::eval::mpjpe(&a, &b) as f64;
-                }
-                let n = poses.len().saturating_sub(2).max(1);
-                println!("prior_eval: smooth_mpjpe_mm={:.1} walking_mpjpe_mm=NaN textural_mpjpe_mm=NaN (walking and textural priors not built)", err / n as f64 * 1000.0);
-            }
-            Ok(())
-        }
+        Cmd::Learn { cmd: LearnCmd::Prior { motion, walking, out, fps, inflate, holdout } } => learn_prior(&motion, &walking, &out, fps, inflate, &holdout),
         Cmd::Learn { cmd: LearnCmd::Likelihood { train, out, frames_per_seq, seed } } => {
             let opts = sillywalk::likelihood::train::TrainOptions { frames_per_seq, seed, ..Default::default() };
             let quiet = cli.quiet;
@@ -667,11 +678,8 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
         Some(m) => LikelihoodModel::read(m)?,
         None => LikelihoodModel::bundled()?,
     };
-    let prior: Box<dyn sillywalk::prior::MotionPrior> = match a.prior.as_str() {
-        "smooth" => Box::new(sillywalk::prior::SmoothPrior::bundled()?),
-        "walking" | "textural" => anyhow::bail!("the {} prior is not built yet; use --prior smooth", a.prior),
-        other => anyhow::bail!("unknown prior '{other}' (smooth, walking, textural)"),
-    };
+    let prior_path = a.prior_model.clone().unwrap_or_else(sillywalk::prior::MotionModels::bundled_path);
+    let prior = sillywalk::prior::MotionModels::read(&prior_path)?.prior(&a.prior)?;
     let (w, h) = image::image_dimensions(&frames[0]).map_err(|e| anyhow::anyhow!("{}: {e}", frames[0].display()))?;
     let (cameras, shape, init) = match (&a.truth, &a.init) {
         (Some(t), _) => {
@@ -795,6 +803,7 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
         camera: Some(out.join("truth.json")),
         particles,
         prior: "smooth".into(),
+        prior_model: None,
         layers: 1,
         backend: if cpu { "cpu".into() } else { "gpu".into() },
         no_likelihood: false,
@@ -824,5 +833,114 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
         summary.mean_ess,
         out.display()
     );
+    Ok(())
+}
+
+fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, inflate: f32, holdout: &[PathBuf]) -> anyhow::Result<()> {
+    use sillywalk::prior::{one_step_error, poses_at, walking::find_cycles, LearnInput, MotionModels};
+    if !(fps > 0.0) || !(inflate > 0.0) {
+        anyhow::bail!("--fps and --inflate must be positive");
+    }
+    let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+    let mut widx = Vec::new();
+    for w in walking {
+        let i = motion.iter().position(|m| m == w).ok_or_else(|| anyhow::anyhow!("{}: a --walking clip must also be given to --motion", w.display()))?;
+        widx.push(i);
+    }
+    if walking.is_empty() {
+        widx = (0..clips.len()).collect();
+    }
+    for &i in &widx {
+        let (_, poses) = poses_at(&clips[i], fps)?;
+        let cc = find_cycles(&poses, clips[i].looped, fps, sillywalk::prior::walking::WalkingOptions::default().period_s);
+        let lengths: Vec<String> = cc.cycles.iter().map(|c| c.frames.to_string()).collect();
+        println!(
+            "cycles: clip={} looped={} period_frames={} cycles={} lengths=[{}]",
+            clips[i].path.display(),
+            clips[i].looped,
+            cc.period.map(|p| format!("{:.2}", p.frames)).unwrap_or_else(|| "none".into()),
+            cc.cycles.len(),
+            lengths.join(",")
+        );
+    }
+    let models = MotionModels::learn(&LearnInput { clips: &clips, walking: &widx }, fps, inflate)?;
+    models.write(out)?;
+    let w = models.walking.as_ref();
+    println!(
+        "learn: model=motion_priors clips={} walking_cycles={} walking_rank={} period_frames={} svd_iterations={} textural_windows={} out={}",
+        clips.len(),
+        w.map(|w| w.cycles.len()).unwrap_or(0),
+        w.map(|w| w.rank()).unwrap_or(0),
+        w.map(|w| format!("{:.1}", w.period_frames)).unwrap_or_else(|| "NaN".into()),
+        w.map(|w| w.iterations).unwrap_or(0),
+        models.textural.levels.last().map(|l| l.next.len()).unwrap_or(0),
+        out.display()
+    );
+    for h in holdout {
+        let clip = mocap::load(h, &Default::default())?;
+        let (rt, mut poses) = poses_at(&clip, fps)?;
+        if clip.looped {
+            // Two cycles: the prediction runs across the loop's seam too.
+            poses = sillywalk::prior::cycles::unroll_loop(&poses, 2);
+        }
+        let mut errs = Vec::new();
+        for name in ["smooth", "walking", "textural"] {
+            let e = match models.prior(name) {
+                Ok(p) => one_step_error(p.as_ref(), &rt.shape, &poses).map(|e| e * 1000.0),
+                Err(_) => None,
+            };
+            errs.push(e.map(|e| format!("{e:.1}")).unwrap_or_else(|| "NaN".into()));
+        }
+        println!(
+            "prior_eval: holdout={} frames={} smooth_mpjpe_mm={} walking_mpjpe_mm={} textural_mpjpe_mm={}",
+            h.display(),
+            poses.len(),
+            errs[0],
+            errs[1],
+            errs[2]
+        );
+    }
+    Ok(())
+}
+
+fn mocap_cycles(src: &SourceArgs, fps: f32) -> anyhow::Result<()> {
+    use sillywalk::prior::{poses_at, walking::{find_cycles, WalkingOptions}};
+    let (clip, _) = load(src)?;
+    let (_, poses) = poses_at(&clip, fps)?;
+    let cc = find_cycles(&poses, clip.looped, fps, WalkingOptions::default().period_s);
+    let Some(p) = cc.period else {
+        println!("cycles: clip={} frames={} period_frames=none cycles=0 (nothing repeats at a walking cadence)", clip.path.display(), poses.len());
+        return Ok(());
+    };
+    for (i, c) in cc.cycles.iter().enumerate() {
+        println!("cycle {i}: start={} frames={} seconds={:.2} mismatch={:.3}", c.start, c.frames, c.frames as f32 / fps, c.mismatch);
+    }
+    println!(
+        "cycles: clip={} frames={} looped={} period_frames={:.2} score={:.3} cycles={}",
+        clip.path.display(),
+        cc.features.len() + 1,
+        clip.looped,
+        p.frames,
+        p.score,
+        cc.cycles.len()
+    );
+    Ok(())
+}
+
+fn walk(epsilon: f32, frames: usize, seed: u64, model: Option<&Path>, out: &Path) -> anyhow::Result<()> {
+    if !epsilon.is_finite() || epsilon < 0.0 {
+        anyhow::bail!("--epsilon must be a non-negative number, got {epsilon}");
+    }
+    if frames == 0 {
+        anyhow::bail!("--frames must be at least 1");
+    }
+    let path = model.map(Path::to_path_buf).unwrap_or_else(sillywalk::prior::MotionModels::bundled_path);
+    let models = sillywalk::prior::MotionModels::read(&path)?;
+    let w = models.walking.as_ref().ok_or_else(|| anyhow::anyhow!("{}: the file has no walking model", path.display()))?;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let poses = w.generate(epsilon, frames, &mut rng);
+    bvh::write(out, &w.shape, &poses, w.fps)?;
+    let travel = glam::Vec2::new(poses.last().unwrap()[0] - poses[0][0], poses.last().unwrap()[2] - poses[0][2]).length();
+    println!("walk: epsilon={epsilon} frames={frames} seed={seed} fps={} travel_m={travel:.2} out={}", w.fps, out.display());
     Ok(())
 }

@@ -48,7 +48,7 @@ fn the_mean_of_angles_across_pi() {
     let mut b = a;
     a[Dof::RootYaw as usize] = 3.1;
     b[Dof::RootYaw as usize] = -3.1;
-    let ps = [Particle { pose: a, prev: a }, Particle { pose: b, prev: b }];
+    let ps = [Particle::new(a, a), Particle::new(b, b)];
     let m = filter::weighted_mean(&ps, &[0.5, 0.5]);
     let yaw = m[Dof::RootYaw as usize];
     assert!((yaw.abs() - std::f32::consts::PI).abs() < 1e-3, "mean yaw {yaw}, not 0");

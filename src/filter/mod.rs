@@ -13,13 +13,7 @@ use crate::random::normal;
 use crate::body::BodyShape;
 use rand::{RngExt, SeedableRng};
 
-/// One particle: its pose and the pose it came from (the motion cue and
-/// the velocity of the smooth prior need it).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Particle {
-    pub pose: Pose,
-    pub prev: Pose,
-}
+pub use crate::prior::Particle;
 
 /// Normalised weights from log-weights, in log space (max subtracted).
 /// `None` when no particle has a finite log-weight.
@@ -126,6 +120,8 @@ pub struct ParticleFilter {
     pub opts: FilterOptions,
     pub particles: Vec<Particle>,
     rng: rand::rngs::StdRng,
+    /// The prior has set up every particle's state.
+    started: bool,
 }
 
 /// The temperature β ∈ (0, 1] at which `exp(β·logw)` keeps about `target`
@@ -175,9 +171,9 @@ impl ParticleFilter {
                 }
                 enforce_limits(&mut p);
             }
-            particles.push(Particle { pose: p, prev: p });
+            particles.push(Particle::new(p, p));
         }
-        ParticleFilter { opts, particles, rng }
+        ParticleFilter { opts, particles, rng, started: false }
     }
 
     /// A cloud drawn from several starting poses in turn (e.g. a lifted
@@ -197,7 +193,7 @@ impl ParticleFilter {
                 enforce_limits(&mut q);
                 enforce_limits(&mut before);
             }
-            *p = Particle { pose: q, prev: before };
+            *p = Particle::new(q, before);
         }
         f
     }
@@ -220,10 +216,15 @@ impl ParticleFilter {
     ) -> Result<FrameEstimate> {
         let n = self.particles.len();
         // Prediction from the prior.
+        if !self.started {
+            for p in self.particles.iter_mut() {
+                prior.init(p, &mut self.rng);
+            }
+            self.started = true;
+        }
         let mut next = Vec::with_capacity(n);
         for p in &self.particles {
-            let pose = prior.propose(&p.pose, &p.prev, self.opts.prior_spread, &mut self.rng);
-            next.push(Particle { pose, prev: p.pose });
+            next.push(prior.propose(p, self.opts.prior_spread, &mut self.rng));
         }
         self.particles = next;
         let Some(lk) = likelihood else {
@@ -273,12 +274,9 @@ impl ParticleFilter {
                     q[k] += spread * sd[k] * normal(&mut self.rng);
                 }
                 enforce_limits(&mut q);
-                // The previous pose moves with it: a layer's diffusion is a
+                // The history moves with it: a layer's diffusion is a
                 // search at this frame, not a change of velocity.
-                for k in 0..POSE_DIM {
-                    p.prev[k] += q[k] - p.pose[k];
-                }
-                p.pose = q;
+                p.shift_to(q);
             }
         }
         unreachable!("the last layer returns")

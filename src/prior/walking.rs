@@ -1,0 +1,547 @@
+//! The learned cyclic walking model (the seed talk's "Learning Temporal
+//! Models" and "Temporal Model: Walking"; Ormoneit, Sidenbladh, Black &
+//! Hastie; Sidenbladh, Black & Fleet, ECCV 2000).
+//!
+//! Cycles found in walking capture are resampled on a common phase and
+//! summarised by a mean curve and principal basis curves (the iterative
+//! Fourier-domain SVD of [`super::fourier_svd`]). A walker's state is
+//! `[c, ψ, ψ̇, position, heading]`: the basis coefficients `c`, the phase
+//! ψ (in cycles) and its rate ψ̇ (cycles per frame), and the root's place
+//! and heading, which the curve's step entries move on. The dynamics are
+//! the slide's: `c ← c + N(0, σ_c·√λ)`, `ψ ← ψ + ψ̇ + N(σ_ψ)`,
+//! `ψ̇ ← ψ̇ + N(σ_ψ̇)`, the root moved by the curve's step rotated into the
+//! heading, the heading turned by the curve's turn. A pose's departure
+//! from the curve (what the basis cannot say) is carried on with the
+//! learned per-entry persistence ρ and innovation σ, so the prior follows a
+//! walker whose gait differs from the training subjects'.
+
+use super::cycles::{self, apply_step, Cycle, Period, F_FORWARD, F_SIDE, F_TURN, STEP_ENTRIES};
+use super::fourier_svd::{self, CycleCurve};
+use super::linalg::solve_spd;
+use super::{enforce_limits, MotionPrior, Particle, STATE_LEN};
+use crate::body::{BodyShape, Dof, Pose, POSE_DIM};
+use crate::error::{Error, Result};
+use crate::random::normal;
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+/// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
+pub const MAX_RANK: usize = STATE_LEN - 2;
+
+/// How to learn the walking model.
+#[derive(Debug, Clone)]
+pub struct WalkingOptions {
+    /// Frame rate the model runs at.
+    pub fps: f32,
+    /// Phases per resampled cycle.
+    pub phases: usize,
+    /// Fourier harmonics kept per entry.
+    pub harmonics: usize,
+    /// Basis curves kept (at most [`MAX_RANK`], and fewer than the cycles).
+    pub rank: usize,
+    /// Cycle lengths searched, in seconds.
+    pub period_s: (f32, f32),
+    /// Noise inflation over the learned innovation σ (the tracker needs more diffusion).
+    pub inflate: f32,
+}
+
+impl Default for WalkingOptions {
+    fn default() -> Self {
+        WalkingOptions { fps: 30.0, phases: 32, harmonics: 6, rank: 4, period_s: (0.6, 2.0), inflate: 1.5 }
+    }
+}
+
+/// A cycle the model was learned from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleInfo {
+    pub clip: String,
+    /// First frame (at the model's frame rate; negative for a partial cycle cut by the clip's start).
+    pub start: f32,
+    pub frames: f32,
+    /// Fraction of its phases the clip covers (1 for a whole cycle).
+    pub observed: f32,
+}
+
+/// What the cycle search found in one sequence.
+#[derive(Debug, Clone)]
+pub struct ClipCycles {
+    pub period: Option<Period>,
+    pub cycles: Vec<Cycle>,
+    /// The sequence's features (the unrolled loop for a looped clip).
+    pub features: Vec<Pose>,
+}
+
+/// Finds the cycles of a sequence of poses at `fps`. A looped clip (one
+/// cycle) is unrolled four times first, so that its period can be found
+/// the same way as a long capture's.
+pub fn find_cycles(poses: &[Pose], looped: bool, fps: f32, period_s: (f32, f32)) -> ClipCycles {
+    let seq = if looped { cycles::unroll_loop(poses, 4) } else { poses.to_vec() };
+    let features = cycles::features(&seq);
+    let min = (period_s.0 * fps).floor().max(2.0) as usize;
+    let max = (period_s.1 * fps).ceil() as usize;
+    let mut period = cycles::detect_period(&features, min, max);
+    if period.is_none() && features.len() > 4 * max {
+        // Long real capture walks, stops and turns: look for the period in
+        // windows of about three cycles and take the median of those found.
+        let win = 2 * max;
+        let mut found: Vec<Period> = (0..=features.len() - win).step_by(max / 2).filter_map(|s| cycles::detect_period(&features[s..s + win], min, max)).collect();
+        if found.len() >= 2 {
+            found.sort_by(|a, b| a.frames.total_cmp(&b.frames));
+            period = Some(found[found.len() / 2]);
+        }
+    }
+    let cycles = period.map(|p| cycles::segment(&features, p.frames)).unwrap_or_default();
+    ClipCycles { period, cycles, features }
+}
+
+/// The learned walking model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkingModel {
+    pub fps: f32,
+    pub phases: usize,
+    pub harmonics: usize,
+    /// The mean cycle length (frames at `fps`).
+    pub period_frames: f32,
+    /// Each feature entry's weight in the space the SVD ran in (1/σ over the training frames).
+    pub weight: Vec<f32>,
+    /// Mean curve and basis curves: Fourier coefficients, harmonic-major, weighted.
+    pub mean: Vec<f32>,
+    pub components: Vec<Vec<f32>>,
+    /// The cycles' variance along each basis curve.
+    pub variances: Vec<f32>,
+    /// Per entry: persistence of a pose's departure from the curve, and the innovation σ.
+    pub rho: Vec<f32>,
+    pub sigma: Vec<f32>,
+    /// Random walk of the coefficients per frame, as a fraction of their spread.
+    pub sigma_coeff: f32,
+    /// Noise of the phase (cycles per frame) and of its rate (cycles per frame²).
+    pub sigma_phase: f32,
+    pub sigma_rate: f32,
+    /// The first walking clip's body (the generator's skeleton).
+    pub shape: BodyShape,
+    pub cycles: Vec<CycleInfo>,
+    /// Iterations of the Fourier-domain SVD and its last change.
+    pub iterations: usize,
+    pub last_change: f32,
+}
+
+/// The walking state of a particle: phase (cycles), rate (cycles per frame), coefficients.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkState {
+    pub phase: f32,
+    pub rate: f32,
+    pub coeffs: [f32; MAX_RANK],
+}
+
+impl WalkState {
+    pub fn to_array(&self) -> [f32; STATE_LEN] {
+        let mut s = [0.0; STATE_LEN];
+        s[0] = self.phase;
+        s[1] = self.rate;
+        s[2..].copy_from_slice(&self.coeffs);
+        s
+    }
+    pub fn from_array(s: &[f32; STATE_LEN]) -> WalkState {
+        let mut coeffs = [0.0; MAX_RANK];
+        coeffs.copy_from_slice(&s[2..]);
+        WalkState { phase: s[0], rate: s[1], coeffs }
+    }
+}
+
+/// One retargeted clip to learn from.
+pub struct WalkingClip<'a> {
+    pub name: String,
+    pub poses: &'a [Pose],
+    pub looped: bool,
+    pub shape: &'a BodyShape,
+}
+
+impl WalkingModel {
+    /// Learns the model from walking clips (already at `opts.fps`): finds
+    /// their cycles, resamples them (partial cycles at a clip's ends with
+    /// their unseen phases missing), runs the iterative SVD and learns the
+    /// residual dynamics.
+    pub fn learn(clips: &[WalkingClip], opts: &WalkingOptions) -> Result<WalkingModel> {
+        let m = opts.phases;
+        let d = POSE_DIM;
+        // (features, start, frames, clip name) of every cycle.
+        let mut found: Vec<(Vec<Pose>, f32, f32, String)> = Vec::new();
+        for c in clips {
+            if c.looped {
+                // One known cycle: the clip itself (its last frame is its first again).
+                let feats = cycles::features(&cycles::unroll_loop(c.poses, 2));
+                found.push((feats, 0.0, (c.poses.len() - 1) as f32, c.name.clone()));
+                continue;
+            }
+            let cc = find_cycles(c.poses, false, opts.fps, opts.period_s);
+            let Some(p) = cc.period else { continue };
+            let (Some(first), Some(last)) = (cc.cycles.first(), cc.cycles.last()) else { continue };
+            for cy in &cc.cycles {
+                found.push((cc.features.clone(), cy.start as f32, cy.frames as f32, c.name.clone()));
+            }
+            // Partial cycles where the clip starts or ends inside one.
+            if first.start as f32 >= 0.4 * p.frames {
+                found.push((cc.features.clone(), first.start as f32 - p.frames, p.frames, c.name.clone()));
+            }
+            let end = (last.start + last.frames) as f32;
+            if cc.features.len() as f32 - end >= 0.4 * p.frames {
+                found.push((cc.features.clone(), end, p.frames, c.name.clone()));
+            }
+        }
+        if found.len() < 2 {
+            return Err(Error::Invalid(format!("the walking model needs at least two cycles; found {} in {} clips", found.len(), clips.len())));
+        }
+        let mut curves = Vec::new();
+        let mut infos = Vec::new();
+        for (f, start, frames, name) in &found {
+            let (vals, seen) = cycles::resample_cycle(f, *start, *frames, m);
+            let observed = seen.iter().filter(|s| **s).count() as f32 / m as f32;
+            curves.push((vals, seen));
+            infos.push(CycleInfo { clip: name.clone(), start: *start, frames: *frames, observed });
+        }
+        // Weights: 1/σ of each entry over every observed phase sample.
+        let mut weight = vec![1.0f32; d];
+        for k in 0..d {
+            let xs: Vec<f32> = curves.iter().flat_map(|(v, s)| v.iter().zip(s).filter(|(_, s)| **s).map(move |(p, _)| p[k])).collect();
+            let mean = xs.iter().sum::<f32>() / xs.len().max(1) as f32;
+            let sd = (xs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / xs.len().max(1) as f32).sqrt();
+            weight[k] = 1.0 / sd.max(0.02);
+        }
+        let data: Vec<CycleCurve> = curves
+            .iter()
+            .map(|(v, s)| CycleCurve {
+                values: v.iter().flat_map(|p| (0..d).map(|k| (p[k] * weight[k]) as f64)).collect(),
+                observed: s.iter().flat_map(|&o| std::iter::repeat_n(o, d)).collect(),
+            })
+            .collect();
+        let rank = opts.rank.min(MAX_RANK);
+        let basis = fourier_svd::iterative_svd(&data, m, d, opts.harmonics, rank, 1e-6, 200);
+        let whole: Vec<usize> = (0..infos.len()).filter(|&i| infos[i].observed >= 1.0).collect();
+        let period_frames = whole.iter().map(|&i| infos[i].frames).sum::<f32>() / whole.len().max(1) as f32;
+        let mut model = WalkingModel {
+            fps: opts.fps,
+            phases: m,
+            harmonics: opts.harmonics,
+            period_frames,
+            weight,
+            mean: basis.mean.iter().map(|&x| x as f32).collect(),
+            components: basis.components.iter().map(|v| v.iter().map(|&x| x as f32).collect()).collect(),
+            variances: basis.variances.iter().map(|&x| x as f32).collect(),
+            rho: vec![0.0; d],
+            sigma: vec![0.0; d],
+            sigma_coeff: 0.05,
+            sigma_phase: 0.004,
+            sigma_rate: 0.02 / period_frames.max(1.0),
+            shape: clips[0].shape.clone(),
+            cycles: infos,
+            iterations: basis.iterations,
+            last_change: basis.last_change as f32,
+        };
+        // Residual dynamics, learned the way the model meets a new walker:
+        // each whole cycle against the basis learned from the other cycles
+        // (leave one out), so that what is particular to a subject's gait
+        // shows as a persistent departure from the curve.
+        let (mut num, mut den, mut pairs) = (vec![0.0f64; d], vec![0.0f64; d], Vec::new());
+        for &i in &whole {
+            let (f, start, frames, _) = &found[i];
+            let others: Vec<CycleCurve> = (0..data.len()).filter(|&j| j != i).map(|j| data[j].clone()).collect();
+            let (loo, a) = if others.len() >= 2 {
+                let b = fourier_svd::iterative_svd(&others, m, d, opts.harmonics, rank, 1e-6, 200);
+                let a = b.project(&basis.completed[i], m);
+                let mut lm = model.clone();
+                lm.mean = b.mean.iter().map(|&x| x as f32).collect();
+                lm.components = b.components.iter().map(|v| v.iter().map(|&x| x as f32).collect()).collect();
+                lm.variances = b.variances.iter().map(|&x| x as f32).collect();
+                (lm, a)
+            } else {
+                (model.clone(), basis.coefficients[i].clone())
+            };
+            let a: Vec<f32> = a.iter().map(|&x| x as f32).collect();
+            let (s0, len) = (*start as usize, *frames as usize);
+            let rate = 1.0 / *frames;
+            let mut last: Option<Pose> = None;
+            for t in s0..(s0 + len).min(f.len()) {
+                let g = loo.curve((t - s0) as f32 * rate, &a);
+                let mut r = [0.0f32; POSE_DIM];
+                for k in 0..d {
+                    r[k] = if STEP_ENTRIES.contains(&k) { f[t][k] - g[k] * rate } else { f[t][k] - g[k] };
+                }
+                if let Some(l) = last {
+                    for k in 0..d {
+                        num[k] += (r[k] * l[k]) as f64;
+                        den[k] += (l[k] * l[k]) as f64;
+                    }
+                    pairs.push((l, r));
+                }
+                last = Some(r);
+            }
+        }
+        for k in 0..d {
+            model.rho[k] = if STEP_ENTRIES.contains(&k) || den[k] <= 0.0 { 0.0 } else { (num[k] / den[k]).clamp(0.0, 0.98) as f32 };
+        }
+        for k in 0..d {
+            let n = pairs.len().max(1) as f32;
+            let v = pairs.iter().map(|(l, r)| (r[k] - model.rho[k] * l[k]).powi(2)).sum::<f32>() / n;
+            let floor = if STEP_ENTRIES.contains(&k) { 0.002 } else { 0.005 };
+            model.sigma[k] = (v.sqrt() * opts.inflate).max(floor);
+        }
+        Ok(model)
+    }
+
+    /// Checks a model read from a file.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let h = fourier_svd::coefficient_count(self.harmonics);
+        let d = POSE_DIM;
+        if self.phases <= 2 * self.harmonics || self.mean.len() != h * d || self.weight.len() != d || self.rho.len() != d || self.sigma.len() != d {
+            return Err("the walking model's sizes do not fit together".into());
+        }
+        if self.components.len() > MAX_RANK || self.components.iter().any(|c| c.len() != h * d) || self.variances.len() != self.components.len() {
+            return Err(format!("the walking model needs at most {MAX_RANK} basis curves of {} coefficients", h * d));
+        }
+        let all = self.mean.iter().chain(self.components.iter().flatten()).chain(&self.variances).chain(&self.weight).chain(&self.rho).chain(&self.sigma);
+        if all.into_iter().any(|x| !x.is_finite()) || !(self.period_frames > 1.0) {
+            return Err("the walking model has non-finite values or no period".into());
+        }
+        Ok(())
+    }
+
+    /// Basis curves in use.
+    pub fn rank(&self) -> usize {
+        self.components.len()
+    }
+
+    /// The features at phase `psi` (cycles) with coefficients `c`: the pose
+    /// entries as angles and heights, the step entries per whole cycle.
+    pub fn curve(&self, psi: f32, c: &[f32]) -> Pose {
+        let h = fourier_svd::coefficient_count(self.harmonics);
+        let mut b = [0.0f64; 64];
+        fourier_svd::basis_at(psi as f64, self.harmonics, self.phases, &mut b[..h]);
+        let d = POSE_DIM;
+        let mut out = [0.0f32; POSE_DIM];
+        for k in 0..d {
+            let mut s = 0.0f32;
+            for r in 0..h {
+                let mut coef = self.mean[r * d + k];
+                for (v, a) in self.components.iter().zip(c) {
+                    coef += a * v[r * d + k];
+                }
+                s += b[r] as f32 * coef;
+            }
+            out[k] = s / self.weight[k];
+        }
+        out
+    }
+
+    /// The pose one frame on from `pose` in state `st` (the state moved
+    /// too); with `noise` the slide's Gaussian dynamics at `spread` × the
+    /// learned σ, without it the most probable next pose.
+    pub fn advance(&self, pose: &Pose, st: &WalkState, noise: Option<(f32, &mut dyn rand::Rng)>) -> (Pose, WalkState) {
+        let q = self.rank();
+        let mut next_st = *st;
+        let g = self.curve(st.phase, &st.coeffs[..q]);
+        let mut z = [0.0f32; POSE_DIM];
+        let mut spread = 0.0;
+        if let Some((s, rng)) = noise {
+            spread = s;
+            for k in 0..q {
+                next_st.coeffs[k] += s * self.sigma_coeff * self.variances[k].sqrt() * normal(rng);
+            }
+            next_st.rate = (st.rate + s * self.sigma_rate * normal(rng)).clamp(0.5 / self.period_frames, 2.0 / self.period_frames);
+            next_st.phase = st.phase + st.rate + s * self.sigma_phase * normal(rng);
+            for zk in z.iter_mut() {
+                *zk = normal(rng);
+            }
+        } else {
+            next_st.phase = st.phase + st.rate;
+        }
+        next_st.phase = next_st.phase.rem_euclid(1.0);
+        let g1 = self.curve(next_st.phase, &next_st.coeffs[..q]);
+        let mut p = *pose;
+        for k in 0..POSE_DIM {
+            if STEP_ENTRIES.contains(&k) {
+                continue;
+            }
+            p[k] = g1[k] + self.rho[k] * (pose[k] - g[k]) + spread * self.sigma[k] * z[k];
+        }
+        let fw = g[F_FORWARD] * st.rate + spread * self.sigma[F_FORWARD] * z[F_FORWARD];
+        let sd = g[F_SIDE] * st.rate + spread * self.sigma[F_SIDE] * z[F_SIDE];
+        let tn = g[F_TURN] * st.rate + spread * self.sigma[F_TURN] * z[F_TURN];
+        apply_step(&mut p, fw, sd, tn);
+        enforce_limits(&mut p);
+        (p, next_st)
+    }
+
+    /// The walking state that best explains a known past (newest last):
+    /// phase, rate and coefficients fitted to the last frames' poses and
+    /// steps by least squares (a ridge towards the mean walker), over a
+    /// grid of phases and rates, then a finer grid around the best.
+    pub fn fit_state(&self, history: &[Pose]) -> WalkState {
+        let w = history.len().min(12);
+        let hist = &history[history.len() - w..];
+        let steps: Vec<(f32, f32, f32)> = hist.windows(2).map(|p| cycles::body_step(&p[0], &p[1])).collect();
+        let t0 = self.period_frames;
+        let mut best = (f32::INFINITY, WalkState { phase: 0.0, rate: 1.0 / t0, coeffs: [0.0; MAX_RANK] });
+        let coarse_rates: Vec<f32> = (0..9).map(|i| (0.8f32 * (1.25f32 / 0.8).powf(i as f32 / 8.0)) / t0).collect();
+        let coarse_phases: Vec<f32> = (0..64).map(|i| i as f32 / 64.0).collect();
+        for &r in &coarse_rates {
+            for &ph in &coarse_phases {
+                let (cost, st) = self.state_cost(hist, &steps, ph, r);
+                if cost < best.0 {
+                    best = (cost, st);
+                }
+            }
+        }
+        let (c_ph, c_r) = (best.1.phase, best.1.rate);
+        for i in -4..=4 {
+            for j in -3..=3 {
+                let ph = (c_ph + i as f32 / 256.0).rem_euclid(1.0);
+                let r = c_r * (1.0 + 0.02 * j as f32);
+                let (cost, st) = self.state_cost(hist, &steps, ph, r);
+                if cost < best.0 {
+                    best = (cost, st);
+                }
+            }
+        }
+        best.1
+    }
+
+    /// Cost of phase `ph` (at the newest frame) and rate `r` for a history,
+    /// with the coefficients solved for; returns the cost and the state.
+    fn state_cost(&self, hist: &[Pose], steps: &[(f32, f32, f32)], ph: f32, r: f32) -> (f32, WalkState) {
+        let q = self.rank();
+        let h = fourier_svd::coefficient_count(self.harmonics);
+        let d = POSE_DIM;
+        let n = hist.len();
+        // Normal equations of the weighted residual in c.
+        let mut ata = vec![0.0f64; q * q];
+        let mut atb = vec![0.0f64; q];
+        let mut bb = 0.0f64;
+        let mut b = [0.0f64; 64];
+        let mut basis_k = [0.0f64; MAX_RANK];
+        for (i, pose) in hist.iter().enumerate() {
+            let psi = ph - (n - 1 - i) as f32 * r;
+            fourier_svd::basis_at(psi as f64, self.harmonics, self.phases, &mut b[..h]);
+            for k in 0..d {
+                let y = if STEP_ENTRIES.contains(&k) {
+                    let Some(s) = steps.get(i) else { continue };
+                    let v = match k {
+                        F_FORWARD => s.0,
+                        F_SIDE => s.1,
+                        _ => s.2,
+                    };
+                    v / r
+                } else if k == Dof::RootYaw as usize {
+                    continue;
+                } else {
+                    pose[k]
+                };
+                let y = (y * self.weight[k]) as f64;
+                let mut mu = 0.0f64;
+                for rr in 0..h {
+                    mu += b[rr] * self.mean[rr * d + k] as f64;
+                }
+                for (kk, v) in self.components.iter().enumerate() {
+                    let mut s = 0.0f64;
+                    for rr in 0..h {
+                        s += b[rr] * v[rr * d + k] as f64;
+                    }
+                    basis_k[kk] = s;
+                }
+                let e = y - mu;
+                bb += e * e;
+                for a in 0..q {
+                    atb[a] += basis_k[a] * e;
+                    for c in 0..q {
+                        ata[a * q + c] += basis_k[a] * basis_k[c];
+                    }
+                }
+            }
+        }
+        // Ridge: the coefficients' prior N(0, λ) against a unit residual in the weighted space.
+        let noise = 0.25f64;
+        for a in 0..q {
+            ata[a * q + a] += noise / (self.variances[a] as f64).max(1e-9);
+        }
+        let c = if q > 0 { solve_spd(&ata, &atb).unwrap_or_else(|| vec![0.0; q]) } else { Vec::new() };
+        let mut cost = bb;
+        for a in 0..q {
+            cost -= c[a] * atb[a];
+        }
+        let mut coeffs = [0.0f32; MAX_RANK];
+        for a in 0..q {
+            coeffs[a] = c[a] as f32;
+        }
+        (cost as f32, WalkState { phase: ph.rem_euclid(1.0), rate: r, coeffs })
+    }
+
+    /// A walk of `frames` frames whose coefficients are `epsilon` × a draw
+    /// from the learned spread (ε = 0: the mean walker), from phase 0 at the
+    /// origin facing +z, at the mean cadence; every pose inside the limits.
+    pub fn generate(&self, epsilon: f32, frames: usize, rng: &mut dyn rand::Rng) -> Vec<Pose> {
+        let q = self.rank();
+        let mut c = [0.0f32; MAX_RANK];
+        for k in 0..q {
+            c[k] = epsilon * self.variances[k].sqrt() * normal(rng);
+        }
+        let rate = 1.0 / self.period_frames;
+        let mut out = Vec::with_capacity(frames);
+        let mut pose = self.curve(0.0, &c[..q]);
+        pose[0] = 0.0;
+        pose[2] = 0.0;
+        pose[Dof::RootYaw as usize] = 0.0;
+        enforce_limits(&mut pose);
+        for f in 0..frames {
+            out.push(pose);
+            let psi = f as f32 * rate;
+            let g = self.curve(psi, &c[..q]);
+            let mut next = self.curve(psi + rate, &c[..q]);
+            next[0] = pose[0];
+            next[2] = pose[2];
+            next[Dof::RootYaw as usize] = pose[Dof::RootYaw as usize];
+            apply_step(&mut next, g[F_FORWARD] * rate, g[F_SIDE] * rate, g[F_TURN] * rate);
+            enforce_limits(&mut next);
+            pose = next;
+        }
+        out
+    }
+}
+
+impl MotionPrior for WalkingModel {
+    /// A new particle's state: its phase drawn by how well each phase of
+    /// the mean walker fits its pose, the rate near the mean cadence, the
+    /// coefficients from their learned spread (halved).
+    fn init(&self, p: &mut Particle, rng: &mut dyn rand::Rng) {
+        let hist = p.history();
+        let fitted = self.fit_state(&hist);
+        let q = self.rank();
+        let mut st = fitted;
+        st.phase = (fitted.phase + 0.03 * normal(rng)).rem_euclid(1.0);
+        st.rate = fitted.rate * (1.0 + 0.1 * normal(rng));
+        for k in 0..q {
+            st.coeffs[k] = fitted.coeffs[k] + 0.5 * self.variances[k].sqrt() * normal(rng);
+        }
+        // A few particles are thrown anywhere in the cycle, so that a
+        // wrong fit of the first frame can be recovered from.
+        if rng.random::<f32>() < 0.2 {
+            st.phase = rng.random::<f32>();
+        }
+        p.state = st.to_array();
+    }
+
+    fn propose(&self, p: &Particle, spread: f32, rng: &mut dyn rand::Rng) -> Particle {
+        let st = WalkState::from_array(&p.state);
+        let (pose, st) = self.advance(&p.pose, &st, Some((spread, rng)));
+        let mut n = p.advanced(pose);
+        n.state = st.to_array();
+        n
+    }
+
+    fn predict(&self, history: &[Pose]) -> Pose {
+        let st = self.fit_state(history);
+        self.advance(history.last().expect("a history"), &st, None).0
+    }
+
+    fn name(&self) -> &'static str {
+        "walking"
+    }
+}

@@ -1,0 +1,252 @@
+//! The motion priors: cycle finding, the Fourier-domain SVD with missing
+//! data, the walking and textural priors against the smooth one on held-out
+//! capture, the silly-walk generator, limits and seeds.
+
+use rand::{RngExt, SeedableRng};
+use sillywalk::body::{self, Pose};
+use sillywalk::mocap;
+use sillywalk::prior::fourier_svd::{self, CycleCurve};
+use sillywalk::prior::walking::{find_cycles, WalkingOptions};
+use sillywalk::prior::{self, one_step_error, poses_at, LearnInput, MotionModels, MotionPrior, Particle};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn asset(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap").join(p)
+}
+
+fn load(p: &str) -> mocap::Clip {
+    mocap::load(&asset(p), &Default::default()).unwrap()
+}
+
+const WALKERS: [&str; 5] = [
+    "deepmimic/walker/0walk_forward.txt",
+    "deepmimic/walker/turn_left0.txt",
+    "deepmimic/walker/turn_left1.txt",
+    "deepmimic/walker/turn_right0.txt",
+    "deepmimic/walker/turn_right1.txt",
+];
+
+/// Models learned from four walker clips and the CMU jumps; the fifth
+/// walker clip is held out.
+fn four_walker_models() -> &'static MotionModels {
+    static M: OnceLock<MotionModels> = OnceLock::new();
+    M.get_or_init(|| {
+        let mut clips: Vec<mocap::Clip> = WALKERS[..4].iter().map(|p| load(p)).collect();
+        clips.push(load("cmu/01_01.amc"));
+        MotionModels::learn(&LearnInput { clips: &clips, walking: &[0, 1, 2, 3] }, 30.0, 1.5).unwrap()
+    })
+}
+
+#[test]
+fn the_looped_deepmimic_walk_has_its_cycle_length() {
+    let clip = load("deepmimic/humanoid3d_walk.txt");
+    let (_, poses) = poses_at(&clip, 30.0).unwrap();
+    assert_eq!(poses.len(), 39);
+    let cc = find_cycles(&poses, true, 30.0, WalkingOptions::default().period_s);
+    let p = cc.period.expect("a period").frames;
+    assert!((p - 39.0).abs() <= 1.0, "found a cycle of {p} frames, the clip has 39");
+    assert!(cc.cycles.len() >= 2 && cc.cycles.iter().all(|c| (c.frames as f32 - p).abs() <= 2.0), "{:?}", cc.cycles);
+}
+
+#[test]
+fn jumps_are_not_a_walk_at_the_walking_model_scale() {
+    // The CMU clip repeats its jumps (about 2 s apart): the cycles found
+    // there are jump cycles, longer than any walking cycle of the walkers.
+    let clip = load("cmu/01_01.amc");
+    let (_, poses) = poses_at(&clip, 30.0).unwrap();
+    let cc = find_cycles(&poses, false, 30.0, WalkingOptions::default().period_s);
+    if let Some(p) = cc.period {
+        assert!(p.frames > 45.0, "jump period {}", p.frames);
+    }
+}
+
+#[test]
+fn real_capture_with_many_cycles_is_cut_into_them() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cache/lafan1/walk.bvh");
+    if !path.exists() {
+        eprintln!("skipped: {} is not fetched (bash assets/fetch-lafan1.sh)", path.display());
+        return;
+    }
+    let clip = mocap::load(&path, &Default::default()).unwrap();
+    let (_, poses) = poses_at(&clip, 30.0).unwrap();
+    let cc = find_cycles(&poses, false, 30.0, WalkingOptions::default().period_s);
+    let p = cc.period.expect("LaFAN1's walk has a period");
+    assert!(p.frames > 24.0 && p.frames < 45.0, "period {} frames", p.frames);
+    assert!(cc.cycles.len() >= 10, "{} cycles", cc.cycles.len());
+    for w in cc.cycles.windows(2) {
+        assert!(w[1].start >= w[0].start + w[0].frames, "cycles overlap: {:?}", w);
+    }
+}
+
+/// A planted signal: mean curve plus two basis curves of low harmonics,
+/// 30 cycles with random coefficients.
+fn planted(n: usize, m: usize, d: usize, rng: &mut rand::rngs::StdRng) -> Vec<Vec<f64>> {
+    let harm = |rng: &mut rand::rngs::StdRng| -> Vec<(usize, f64, f64)> {
+        (0..d * 3).map(|i| (i % 3 + 1, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5)).collect()
+    };
+    let curves: Vec<Vec<(usize, f64, f64)>> = (0..3).map(|_| harm(rng)).collect();
+    let value = |c: &[(usize, f64, f64)], j: usize, k: usize| -> f64 {
+        let psi = j as f64 / m as f64;
+        c[k * 3..k * 3 + 3].iter().map(|&(h, a, b)| a * (std::f64::consts::TAU * h as f64 * psi).cos() + b * (std::f64::consts::TAU * h as f64 * psi).sin()).sum()
+    };
+    (0..n)
+        .map(|_| {
+            let (a1, a2) = (2.0 * (rng.random::<f64>() - 0.5), 2.0 * (rng.random::<f64>() - 0.5));
+            (0..m * d).map(|e| value(&curves[0], e / d, e % d) + a1 * value(&curves[1], e / d, e % d) + a2 * value(&curves[2], e / d, e % d)).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_fourier_svd_recovers_a_planted_periodic_signal_with_a_fifth_missing() {
+    let (n, m, d) = (30, 32, 5);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(4);
+    let truth = planted(n, m, d, &mut rng);
+    // A missing entry holds a wild value, which the SVD must not use.
+    let cycles: Vec<CycleCurve> = truth
+        .iter()
+        .map(|c| {
+            let observed: Vec<bool> = (0..m * d).map(|_| rng.random::<f32>() >= 0.2).collect();
+            let values = c.iter().zip(&observed).map(|(v, o)| if *o { *v } else { 1e3 }).collect();
+            CycleCurve { values, observed }
+        })
+        .collect();
+    let missing: usize = cycles.iter().map(|c| c.observed.iter().filter(|o| !**o).count()).sum();
+    assert!((missing as f64 / (n * m * d) as f64 - 0.2).abs() < 0.02);
+    let b = fourier_svd::iterative_svd(&cycles, m, d, 4, 2, 1e-9, 500);
+    let rms = |f: &dyn Fn(usize, usize) -> f64| -> f64 {
+        let mut s = 0.0;
+        let mut k = 0;
+        for i in 0..n {
+            for e in 0..m * d {
+                if !cycles[i].observed[e] {
+                    s += f(i, e).powi(2);
+                    k += 1;
+                }
+            }
+        }
+        (s / k as f64).sqrt()
+    };
+    let signal = rms(&|i, e| truth[i][e]);
+    let err = rms(&|i, e| b.completed[i][e] - truth[i][e]);
+    assert!(err < 1e-3 * signal, "imputed entries off by {err} (signal {signal}) after {} iterations", b.iterations);
+    assert_eq!(b.components.len(), 2);
+    // The start values (a phase's mean over the cycles) were far worse.
+    assert!(b.iterations > 5);
+}
+
+#[test]
+fn walking_and_textural_priors_predict_held_out_walking_better_than_smooth() {
+    let models = four_walker_models();
+    for held in [WALKERS[4], "deepmimic/humanoid3d_walk.txt"] {
+        let clip = load(held);
+        let (rt, poses) = poses_at(&clip, 30.0).unwrap();
+        let poses = prior::cycles::unroll_loop(&poses, 2);
+        let err = |name: &str| one_step_error(models.prior(name).unwrap().as_ref(), &rt.shape, &poses).unwrap() * 1000.0;
+        let (s, w, t) = (err("smooth"), err("walking"), err("textural"));
+        assert!(w < s && t < s, "{held}: smooth {s:.1} mm, walking {w:.1} mm, textural {t:.1} mm");
+    }
+}
+
+fn run_prior(p: &dyn MotionPrior, start: &[Pose], steps: usize, seed: u64, spread: f32) -> Vec<Pose> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut part = Particle::new(start[1], start[0]);
+    p.init(&mut part, &mut rng);
+    let mut out = Vec::new();
+    for _ in 0..steps {
+        part = p.propose(&part, spread, &mut rng);
+        out.push(part.pose);
+    }
+    out
+}
+
+#[test]
+fn every_sampled_pose_is_within_the_limits_and_seeds_repeat() {
+    let models = four_walker_models();
+    let clip = load(WALKERS[4]);
+    let (_, poses) = poses_at(&clip, 30.0).unwrap();
+    for name in ["smooth", "walking", "textural"] {
+        let p = models.prior(name).unwrap();
+        for spread in [1.0, 5.0] {
+            let a = run_prior(p.as_ref(), &poses, 60, 9, spread);
+            assert!(a.iter().all(body::is_valid), "{name} at spread {spread} left the limits: {:?}", a.iter().find(|q| !body::is_valid(q)).map(|q| body::check_limits(q)));
+            assert_eq!(a, run_prior(p.as_ref(), &poses, 60, 9, spread), "{name}: the same seed gave other samples");
+            assert_ne!(a, run_prior(p.as_ref(), &poses, 60, 10, spread), "{name}: another seed gave the same samples");
+        }
+    }
+}
+
+#[test]
+fn the_textural_prior_handles_a_short_history() {
+    let models = four_walker_models();
+    let clip = load(WALKERS[4]);
+    let (_, poses) = poses_at(&clip, 30.0).unwrap();
+    let p = models.prior("textural").unwrap();
+    for len in 1..=4 {
+        let next = p.predict(&poses[..len]);
+        assert!(next.iter().all(|v| v.is_finite()) && body::is_valid(&next), "history of {len}");
+    }
+}
+
+#[test]
+fn the_mean_walker_and_silly_walkers() {
+    let w = four_walker_models().walking.as_ref().unwrap();
+    let mean_a = w.generate(0.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1));
+    let mean_b = w.generate(0.0, 80, &mut rand::rngs::StdRng::seed_from_u64(2));
+    assert_eq!(mean_a, mean_b, "ε = 0 is the mean walker whatever the seed");
+    // The mean walker's pose at phase ψ is the mean curve there.
+    let g = w.curve(10.0 / w.period_frames, &[]);
+    for k in 6..body::POSE_DIM {
+        assert!((mean_a[10][k] - g[k].clamp(body::POSE_TABLE[k].lower, body::POSE_TABLE[k].upper)).abs() < 1e-4);
+    }
+    // It walks: a metre or more in 80 frames, forward.
+    let travel = (mean_a[79][2] - mean_a[0][2]).hypot(mean_a[79][0] - mean_a[0][0]);
+    assert!(travel > 1.0, "the mean walker went {travel} m");
+    let silly = w.generate(6.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1));
+    assert!(silly.iter().all(body::is_valid));
+    let dev = |a: &[Pose]| -> f32 { a.iter().zip(&mean_a).map(|(p, q)| (6..body::POSE_DIM).map(|k| (p[k] - q[k]).abs()).sum::<f32>()).sum::<f32>() };
+    let typical = w.generate(1.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1));
+    assert!(dev(&silly) > 2.0 * dev(&typical), "ε = 6 should be sillier than ε = 1");
+    assert_eq!(silly, w.generate(6.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1)));
+}
+
+#[test]
+fn the_walk_command_writes_bvh_that_reads_back() {
+    let dir = std::env::temp_dir().join(format!("sillywalk-walk-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("silly.bvh");
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+        .args(["--quiet", "walk", "--epsilon", "3", "--frames", "50", "--seed", "5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let clip = mocap::load(&out, &Default::default()).unwrap();
+    assert_eq!(clip.frames.len(), 50);
+    let rt = mocap::retarget::retarget(&clip, None).unwrap();
+    assert!(rt.mean_error < 0.005, "read back {} m off", rt.mean_error);
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(["walk", "--epsilon", "-1", "--out"]).arg(dir.join("x.bvh")).output().unwrap();
+    assert!(!bad.status.success() && !dir.join("x.bvh").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_broken_model_file_is_one_line_naming_it() {
+    let dir = std::env::temp_dir().join(format!("sillywalk-prior-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("bad.json");
+    std::fs::write(&f, "{\"format_version\": 2}").unwrap();
+    let e = MotionModels::read(&f).unwrap_err().to_string();
+    assert!(e.contains("bad.json") && !e.contains('\n'), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_bundled_models_load() {
+    let m = MotionModels::read(&MotionModels::bundled_path()).unwrap();
+    assert!(m.walking.as_ref().unwrap().cycles.len() >= 6);
+    for name in ["smooth", "walking", "textural"] {
+        assert_eq!(m.prior(name).unwrap().name(), name);
+    }
+}
