@@ -139,6 +139,9 @@ enum Cmd {
         /// Also time the GPU kernel split one invocation per (particle, limb)
         #[arg(long)]
         both_decompositions: bool,
+        /// Instead: time the textural prior's k-NN search (k-d tree against every window) over these database sizes
+        #[arg(long, value_delimiter = ',')]
+        knn: Vec<usize>,
     },
     /// Inspect and convert motion files
     Mocap {
@@ -418,7 +421,38 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Cmd::LiftEval { motion, seed } => lift_eval(&motion, seed),
-        Cmd::Bench { particles, json, cpu, both_decompositions } => {
+        Cmd::Bench { knn, json, .. } if !knn.is_empty() => {
+            if knn.contains(&0) {
+                anyhow::bail!("--knn needs positive database sizes");
+            }
+            let models = sillywalk::prior::MotionModels::read(&sillywalk::prior::MotionModels::bundled_path())?;
+            let quiet = cli.quiet;
+            let rows = sillywalk::prior::bench::run(&models.textural, &knn, 500, &mut |r| {
+                if !quiet {
+                    eprintln!(
+                        "bench: windows={} tree_us={:.2} brute_us={:.1} recall={:.3} build_s={:.2}",
+                        r.windows, r.tree_us_per_query, r.brute_us_per_query, r.recall, r.build_s
+                    )
+                }
+            });
+            if let Some(path) = &json {
+                sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+            }
+            let (a, b) = (rows.first().unwrap(), rows.last().unwrap());
+            println!(
+                "bench: knn windows={}..{} tree_us={:.2}..{:.2} brute_us={:.1}..{:.1} k={} leaves={}",
+                a.windows,
+                b.windows,
+                a.tree_us_per_query,
+                b.tree_us_per_query,
+                a.brute_us_per_query,
+                b.brute_us_per_query,
+                models.textural.k,
+                sillywalk::prior::textural::SEARCH_LEAVES
+            );
+            Ok(())
+        }
+        Cmd::Bench { particles, json, cpu, both_decompositions, .. } => {
             if particles.is_empty() || particles.contains(&0) {
                 anyhow::bail!("--particles needs positive counts");
             }

@@ -145,15 +145,22 @@ impl KdTree {
     /// The `k` nearest by looking at every point (the reference the tree is
     /// checked and raced against).
     pub fn brute_force(&self, q: &[f32], k: usize) -> Vec<(f32, usize)> {
-        let mut all: Vec<(f32, usize)> = (0..self.len()).map(|i| (self.dist2(i, q), i)).collect();
-        let k = k.min(all.len());
+        let mut best: BinaryHeap<(Key, usize)> = BinaryHeap::with_capacity(k + 1);
         if k == 0 {
             return Vec::new();
         }
-        all.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        all.truncate(k);
-        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        all
+        for i in 0..self.len() {
+            let d = self.dist2(i, q);
+            if best.len() < k {
+                best.push((Key(d), i));
+            } else if d < best.peek().unwrap().0 .0 {
+                best.pop();
+                best.push((Key(d), i));
+            }
+        }
+        let mut out: Vec<(f32, usize)> = best.into_iter().map(|(Key(d), i)| (d, i)).collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        out
     }
 }
 

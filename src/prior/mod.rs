@@ -13,6 +13,7 @@
 //!   what followed the best-matching windows of the capture, found in a
 //!   k-d tree.
 
+pub mod bench;
 pub mod cycles;
 pub mod fourier_svd;
 pub mod kdtree;
