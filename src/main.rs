@@ -32,6 +32,9 @@ enum Cmd {
         /// Use the CPU path only
         #[arg(long)]
         cpu: bool,
+        /// Motion prior: walking (the learned cyclic model), textural or smooth
+        #[arg(long, default_value = "walking")]
+        prior: String,
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
@@ -175,6 +178,9 @@ struct TrackArgs {
     /// Annealing layers per frame
     #[arg(long, default_value_t = 1)]
     layers: usize,
+    /// Annealing layers of the first frame (a search from the initial cloud)
+    #[arg(long, default_value_t = 1)]
+    first_layers: usize,
     /// gpu (falls back to cpu when there is no adapter) or cpu
     #[arg(long, default_value = "gpu")]
     backend: String,
@@ -539,7 +545,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Cmd::Demo { out, particles, cpu, seed } => demo(&out, particles, cpu, seed, cli.quiet),
+        Cmd::Demo { out, particles, cpu, prior, seed } => demo(&out, particles, cpu, &prior, seed, cli.quiet),
     }
 }
 
@@ -734,7 +740,10 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
                 }
             };
             let k2d = sillywalk::lift::keypoints::read(init)?;
-            let hyps = sillywalk::lift::initial_hypotheses(&k2d[0], &shape, &cams[0]);
+            let hyps: Vec<body::Pose> = sillywalk::lift::initial_hypotheses(&k2d[0], &shape, &cams[0])
+                .iter()
+                .map(|h| sillywalk::lift::refine_in_camera(h, &k2d[0], &shape, &cams[0], 30, 20.0))
+                .collect();
             (cams, shape, hyps)
         }
         (None, None) => anyhow::bail!("give --init FILE (2D joints of the first frame) or --truth FILE"),
@@ -746,6 +755,7 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
     let opts = FilterOptions {
         particles: a.particles,
         layers: a.layers.max(1),
+        first_layers: a.first_layers.max(1),
         seed: a.seed,
         prior_spread: a.prior_spread,
         min_ess: a.min_ess.max(0.0),
@@ -806,7 +816,7 @@ fn assets_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
 }
 
-fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyhow::Result<()> {
+fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: bool) -> anyhow::Result<()> {
     let say = |s: String| {
         if !quiet {
             eprintln!("{s}")
@@ -814,7 +824,7 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
     };
     say("demo: renders 60 frames of the bundled DeepMimic walk (three-quarter view, a cluttered real".into());
     say("      background, sensor noise), tracks it from the first frame's 2D joints with the particle".into());
-    say("      filter (smooth prior, learned likelihood), and measures the track against the truth.".into());
+    say("      filter (learned motion prior, learned likelihood), and measures the track against the truth.".into());
     let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
     let params = sillywalk::synth::SynthParams { frames: Some(60), view_deg: 45.0, seed, ..Default::default() };
@@ -836,9 +846,10 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
         truth: None,
         camera: Some(out.join("truth.json")),
         particles,
-        prior: "smooth".into(),
+        prior: prior.into(),
         prior_model: None,
         layers: 1,
+        first_layers: 1,
         backend: if cpu { "cpu".into() } else { "gpu".into() },
         no_likelihood: false,
         model: None,
@@ -854,9 +865,10 @@ fn demo(out: &Path, particles: usize, cpu: bool, seed: u64, quiet: bool) -> anyh
     sillywalk::eval::sequence::plot(&r.per_frame_rel_mm).save(&plot).map_err(|e| anyhow::anyhow!("{}: {e}", plot.display()))?;
     say(format!("      overlays in {}, error plot {}", track_dir.join("overlay").display(), plot.display()));
     println!(
-        "demo: frames={} particles={} backend={} rel_mpjpe_mm={:.1} pa_mpjpe_mm={:.1} mpjpe_mm={:.1} err2d_px={:.1} pck150={:.3} frames_per_s={:.2} mean_ess={:.1} out={}",
+        "demo: frames={} particles={} prior={} backend={} rel_mpjpe_mm={:.1} pa_mpjpe_mm={:.1} mpjpe_mm={:.1} err2d_px={:.1} pck150={:.3} frames_per_s={:.2} mean_ess={:.1} out={}",
         summary.frames,
         particles,
+        prior,
         summary.backend,
         r.rel_mpjpe_mm,
         r.pa_mpjpe_mm,

@@ -70,6 +70,9 @@ pub struct FilterOptions {
     pub particles: usize,
     /// Annealing layers per frame (1 = plain Condensation).
     pub layers: usize,
+    /// Annealing layers of the first frame, where the cloud starts wide (a
+    /// lifted pose and its mirror images): a search before the tracking.
+    pub first_layers: usize,
     /// Diffusion of each further layer relative to the one before.
     pub layer_shrink: f32,
     /// Spread of the initial cloud: σ of the translation (m) and of every angle (rad).
@@ -93,6 +96,7 @@ impl Default for FilterOptions {
         FilterOptions {
             particles: 2000,
             layers: 1,
+            first_layers: 1,
             layer_shrink: 0.5,
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
@@ -122,6 +126,7 @@ pub struct ParticleFilter {
     rng: rand::rngs::StdRng,
     /// The prior has set up every particle's state.
     started: bool,
+    frames_done: usize,
 }
 
 /// The temperature β ∈ (0, 1] at which `exp(β·logw)` keeps about `target`
@@ -173,7 +178,7 @@ impl ParticleFilter {
             }
             particles.push(Particle::new(p, p));
         }
-        ParticleFilter { opts, particles, rng, started: false }
+        ParticleFilter { opts, particles, rng, started: false, frames_done: 0 }
     }
 
     /// A cloud drawn from several starting poses in turn (e.g. a lifted
@@ -232,7 +237,8 @@ impl ParticleFilter {
             let mean = weighted_mean(&self.particles, &w);
             return Ok(FrameEstimate { mean, map: mean, ess: n as f32, log_likelihood: f32::NAN, lost: false });
         };
-        let layers = self.opts.layers.max(1);
+        let layers = if self.frames_done == 0 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
+        self.frames_done += 1;
         let mut logw = vec![0.0f32; n];
         let mut spread = 1.0f32;
         for layer in 0..layers {

@@ -575,3 +575,103 @@ pub fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camer
     }
     out
 }
+
+/// Refines a pose in a known camera so that its joints fall on the 2D
+/// joints: Levenberg–Marquardt on the reprojection error (pixels, each
+/// joint by its confidence) with a weak pull of every angle towards the
+/// start (`pull_px_per_rad`), so that a limb settles where it is rather
+/// than flipping through the image plane to its mirror image. The scaled
+/// orthographic lifting ignores perspective and assumes the generic
+/// lengths; this takes up what that leaves. Stays within the limits.
+pub fn refine_in_camera(start: &Pose, frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera, iterations: usize, pull_px_per_rad: f32) -> Pose {
+    use crate::body::{forward_kinematics, POSE_DIM};
+    let residuals = |p: &Pose| -> Vec<f64> {
+        let j = forward_kinematics(shape, p).joints;
+        let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM);
+        for q in 0..NUM_JOINTS {
+            let c = frame.confidence[q].clamp(0.0, 1.0) as f64;
+            match cam.project(j[q]) {
+                Some(uv) => {
+                    r.push(c * (uv.x - frame.joints[q].x) as f64);
+                    r.push(c * (uv.y - frame.joints[q].y) as f64);
+                }
+                None => {
+                    r.push(c * 1e3);
+                    r.push(c * 1e3);
+                }
+            }
+        }
+        for k in 3..POSE_DIM {
+            let mut d = p[k] - start[k];
+            if k == crate::body::Dof::RootYaw as usize {
+                d = crate::prior::wrap_angle(d);
+            }
+            r.push((pull_px_per_rad * d) as f64);
+        }
+        r
+    };
+    let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
+    let mut p = *start;
+    let mut r = residuals(&p);
+    let mut c = cost(&r);
+    let mut mu = 1e-2f64;
+    for _ in 0..iterations {
+        // Numeric Jacobian (forward differences).
+        let m = r.len();
+        let mut jac = vec![0.0f64; m * POSE_DIM];
+        for k in 0..POSE_DIM {
+            let h = if k < 3 { 1e-3 } else { 1e-3 };
+            let mut q = p;
+            q[k] += h;
+            let rq = residuals(&q);
+            for i in 0..m {
+                jac[i * POSE_DIM + k] = (rq[i] - r[i]) / h as f64;
+            }
+        }
+        let mut jtj = vec![0.0f64; POSE_DIM * POSE_DIM];
+        let mut jtr = vec![0.0f64; POSE_DIM];
+        for i in 0..m {
+            for a in 0..POSE_DIM {
+                let ja = jac[i * POSE_DIM + a];
+                if ja == 0.0 {
+                    continue;
+                }
+                jtr[a] -= ja * r[i];
+                for b in 0..POSE_DIM {
+                    jtj[a * POSE_DIM + b] += ja * jac[i * POSE_DIM + b];
+                }
+            }
+        }
+        let mut improved = false;
+        for _ in 0..6 {
+            let mut a = jtj.clone();
+            for k in 0..POSE_DIM {
+                a[k * POSE_DIM + k] += mu * (1.0 + jtj[k * POSE_DIM + k]);
+            }
+            let Some(step) = crate::prior::linalg::solve_spd(&a, &jtr) else {
+                mu *= 10.0;
+                continue;
+            };
+            let mut q = p;
+            for k in 0..POSE_DIM {
+                q[k] += step[k] as f32;
+            }
+            crate::prior::enforce_limits(&mut q);
+            let rq = residuals(&q);
+            let cq = cost(&rq);
+            if cq < c {
+                p = q;
+                r = rq;
+                c = cq;
+                mu = (mu * 0.3).max(1e-6);
+                improved = true;
+                break;
+            }
+            mu *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    p
+}

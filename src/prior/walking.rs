@@ -277,7 +277,7 @@ impl WalkingModel {
             }
         }
         for k in 0..d {
-            model.rho[k] = if STEP_ENTRIES.contains(&k) || den[k] <= 0.0 { 0.0 } else { (num[k] / den[k]).clamp(0.0, 0.98) as f32 };
+            model.rho[k] = if den[k] <= 0.0 { 0.0 } else { (num[k] / den[k]).clamp(0.0, 0.98) as f32 };
         }
         for k in 0..d {
             let n = pairs.len().max(1) as f32;
@@ -335,7 +335,11 @@ impl WalkingModel {
     /// The pose one frame on from `pose` in state `st` (the state moved
     /// too); with `noise` the slide's Gaussian dynamics at `spread` × the
     /// learned σ, without it the most probable next pose.
-    pub fn advance(&self, pose: &Pose, st: &WalkState, noise: Option<(f32, &mut dyn rand::Rng)>) -> (Pose, WalkState) {
+    ///
+    /// `prev` (the pose before, when known) lets the root's step carry on
+    /// its own departure from the curve's step, as the angles do: a walker
+    /// faster or slower than the mean keeps its speed.
+    pub fn advance(&self, pose: &Pose, prev: Option<&Pose>, st: &WalkState, noise: Option<(f32, &mut dyn rand::Rng)>) -> (Pose, WalkState) {
         let q = self.rank();
         let mut next_st = *st;
         let g = self.curve(st.phase, &st.coeffs[..q]);
@@ -363,9 +367,15 @@ impl WalkingModel {
             }
             p[k] = g1[k] + self.rho[k] * (pose[k] - g[k]) + spread * self.sigma[k] * z[k];
         }
-        let fw = g[F_FORWARD] * st.rate + spread * self.sigma[F_FORWARD] * z[F_FORWARD];
-        let sd = g[F_SIDE] * st.rate + spread * self.sigma[F_SIDE] * z[F_SIDE];
-        let tn = g[F_TURN] * st.rate + spread * self.sigma[F_TURN] * z[F_TURN];
+        // The last step's departure from the curve's step at the phase before.
+        let mut last = [0.0f32; 3];
+        if let Some(pp) = prev {
+            let g0 = self.curve(st.phase - st.rate, &st.coeffs[..q]);
+            let (a, b, c) = cycles::body_step(pp, pose);
+            last = [a - g0[F_FORWARD] * st.rate, b - g0[F_SIDE] * st.rate, c - g0[F_TURN] * st.rate];
+        }
+        let step = |k: usize, i: usize| g[k] * st.rate + self.rho[k] * last[i] + spread * self.sigma[k] * z[k];
+        let (fw, sd, tn) = (step(F_FORWARD, 0), step(F_SIDE, 1), step(F_TURN, 2));
         apply_step(&mut p, fw, sd, tn);
         enforce_limits(&mut p);
         (p, next_st)
@@ -507,18 +517,19 @@ impl WalkingModel {
 }
 
 impl MotionPrior for WalkingModel {
-    /// A new particle's state: its phase drawn by how well each phase of
-    /// the mean walker fits its pose, the rate near the mean cadence, the
-    /// coefficients from their learned spread (halved).
+    /// A new particle's state: the state fitted to its known poses, the
+    /// phase, rate and coefficients then spread (a fifth of the particles
+    /// anywhere in the cycle).
     fn init(&self, p: &mut Particle, rng: &mut dyn rand::Rng) {
-        let hist = p.history();
+        // A first frame's `prev` is a guess (`known` = 1): fit the pose alone then.
+        let hist = if p.known <= 1 { vec![p.pose] } else { p.history() };
         let fitted = self.fit_state(&hist);
         let q = self.rank();
         let mut st = fitted;
         st.phase = (fitted.phase + 0.03 * normal(rng)).rem_euclid(1.0);
         st.rate = fitted.rate * (1.0 + 0.1 * normal(rng));
         for k in 0..q {
-            st.coeffs[k] = fitted.coeffs[k] + 0.5 * self.variances[k].sqrt() * normal(rng);
+            st.coeffs[k] = if p.known <= 1 { 0.0 } else { fitted.coeffs[k] } + 0.5 * self.variances[k].sqrt() * normal(rng);
         }
         // A few particles are thrown anywhere in the cycle, so that a
         // wrong fit of the first frame can be recovered from.
@@ -530,7 +541,8 @@ impl MotionPrior for WalkingModel {
 
     fn propose(&self, p: &Particle, spread: f32, rng: &mut dyn rand::Rng) -> Particle {
         let st = WalkState::from_array(&p.state);
-        let (pose, st) = self.advance(&p.pose, &st, Some((spread, rng)));
+        let prev = (p.known >= 2).then_some(&p.prev);
+        let (pose, st) = self.advance(&p.pose, prev, &st, Some((spread, rng)));
         let mut n = p.advanced(pose);
         n.state = st.to_array();
         n
@@ -538,7 +550,9 @@ impl MotionPrior for WalkingModel {
 
     fn predict(&self, history: &[Pose]) -> Pose {
         let st = self.fit_state(history);
-        self.advance(history.last().expect("a history"), &st, None).0
+        let n = history.len();
+        let prev = (n >= 2).then(|| &history[n - 2]);
+        self.advance(&history[n - 1], prev, &st, None).0
     }
 
     fn name(&self) -> &'static str {
