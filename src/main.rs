@@ -85,10 +85,13 @@ enum Cmd {
     Track(TrackArgs),
     /// Compare poses.json with truth.json
     Eval {
-        #[arg(long)]
-        truth: PathBuf,
+        #[arg(long, required_unless_present = "against")]
+        truth: Option<PathBuf>,
         #[arg(long)]
         poses: PathBuf,
+        /// Instead of the truth: another track of the same frames to compare with (e.g. the other backend's)
+        #[arg(long, conflicts_with = "truth")]
+        against: Option<PathBuf>,
         /// Plot the root-aligned error per frame into this PNG
         #[arg(long)]
         plot: Option<PathBuf>,
@@ -196,6 +199,11 @@ struct TrackArgs {
     /// The prior's noise × this
     #[arg(long, default_value_t = 1.0)]
     prior_spread: f32,
+    /// Extra diffusion at the start: the spread × (1 + B·e^(−t/T)) at frame t (T: --start-frames)
+    #[arg(long, default_value_t = 0.0)]
+    start_boost: f32,
+    #[arg(long, default_value_t = 10.0)]
+    start_frames: f32,
     /// Temper the likelihood so that at least this many particles stay effective (0: plain Condensation)
     #[arg(long, default_value_t = 50.0)]
     min_ess: f32,
@@ -366,7 +374,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Walk { epsilon, frames, seed, model, out } => walk(epsilon, frames, seed, model.as_deref(), &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
         Cmd::Track(a) => track(&a, cli.quiet).map(|_| ()),
-        Cmd::Eval { truth, poses, plot } => {
+        Cmd::Eval { against: Some(other), poses, .. } => {
+            let r = sillywalk::eval::sequence::compare(&poses, &other)?;
+            println!("compare: frames={} mean_mm={:.1} max_mm={:.1} agree_frames={}", r.frames, r.mean_mm, r.max_mm, r.agree_frames);
+            Ok(())
+        }
+        Cmd::Eval { truth, poses, plot, .. } => {
+            let truth = truth.expect("clap requires --truth without --against");
             let t = sillywalk::synth::Truth::read(&truth)?;
             let r = sillywalk::eval::sequence::evaluate(&t, &poses)?;
             if let Some(p) = plot {
@@ -758,6 +772,8 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
         first_layers: a.first_layers.max(1),
         seed: a.seed,
         prior_spread: a.prior_spread,
+        start_boost: a.start_boost,
+        start_frames: a.start_frames,
         min_ess: a.min_ess.max(0.0),
         ..Default::default()
     };
@@ -855,6 +871,8 @@ fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: 
         model: None,
         stature: 1.75,
         prior_spread: 1.0,
+        start_boost: 0.0,
+        start_frames: 10.0,
         min_ess: 50.0,
         out: track_dir.clone(),
         seed,

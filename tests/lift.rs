@@ -113,3 +113,32 @@ fn coco_and_openpose_map_onto_the_15_joints() {
     assert_eq!(fr.joints[J::PELVIS], Vec2::new(8.0, 16.0), "BODY_25 mid-hip");
     assert_eq!(fr.joints[J::R_WRIST], Vec2::new(4.0, 8.0));
 }
+
+#[test]
+fn refinement_in_the_camera_puts_the_joints_on_their_2d_positions() {
+    use sillywalk::camera::PinholeCamera;
+    let shape = BodyShape::from_stature(1.75);
+    let mut truth = body::rest_pose(Vec3::new(0.2, 0.95, 0.0));
+    truth[Dof::LHipSwingX as usize] = -0.4;
+    truth[Dof::RKneeFlex as usize] = 0.6;
+    truth[Dof::LElbowFlex as usize] = 0.8;
+    truth[Dof::RootYaw as usize] = 0.7;
+    let cam = PinholeCamera::look_at(Vec3::new(0.5, 1.4, 4.0), Vec3::new(0.2, 0.9, 0.0), 800.0, 640, 480);
+    let j = body::forward_kinematics(&shape, &truth).joints;
+    let frame = Frame2d { joints: std::array::from_fn(|q| cam.project(j[q]).unwrap()), confidence: [1.0; NUM_JOINTS] };
+    // A start 10 cm and about 0.15 rad off everywhere.
+    let mut start = truth;
+    for (k, v) in start.iter_mut().enumerate() {
+        *v += if k < 3 { 0.1 } else { 0.15 * if k % 2 == 0 { 1.0 } else { -1.0 } };
+    }
+    sillywalk::prior::enforce_limits(&mut start);
+    let reproj = |p: &body::Pose| -> f32 {
+        let jp = body::forward_kinematics(&shape, p).joints;
+        (0..NUM_JOINTS).map(|q| cam.project(jp[q]).unwrap().distance(frame.joints[q])).sum::<f32>() / NUM_JOINTS as f32
+    };
+    let before = reproj(&start);
+    let refined = lift::refine_in_camera(&start, &frame, &shape, &cam, 40, 2.0);
+    let after = reproj(&refined);
+    assert!(before > 10.0 && after < 0.2 * before && after < 3.0, "reprojection {before:.2} px → {after:.2} px");
+    assert!(body::is_valid(&refined));
+}

@@ -245,7 +245,9 @@ fn a_broken_model_file_is_one_line_naming_it() {
 #[test]
 fn the_bundled_models_load() {
     let m = MotionModels::read(&MotionModels::bundled_path()).unwrap();
-    assert!(m.walking.as_ref().unwrap().cycles.len() >= 6);
+    assert!(m.walking.as_ref().unwrap().cycles.len() >= 5);
+    // The demo's walk is never trained on: its track measures a held-out clip.
+    assert!(m.trained_on.iter().chain(&m.walking_trained_on).all(|c| !c.contains("humanoid3d_walk")), "{:?}", m.trained_on);
     for name in ["smooth", "walking", "textural"] {
         assert_eq!(m.prior(name).unwrap().name(), name);
     }

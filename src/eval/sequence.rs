@@ -112,3 +112,48 @@ pub fn plot(per_frame_mm: &[f32]) -> image::RgbImage {
     }
     img
 }
+
+/// How far two tracks of the same frames are apart.
+#[derive(Debug, Clone)]
+pub struct CompareReport {
+    pub frames: usize,
+    /// Mean and largest per-frame mean joint distance, mm.
+    pub mean_mm: f32,
+    pub max_mm: f32,
+    /// Frames from the start over which the tracks stay within 10 mm.
+    pub agree_frames: usize,
+}
+
+fn track_joints(path: &Path) -> Result<Vec<[Vec3; NUM_JOINTS]>> {
+    let text = read_text(path)?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a poses.json: {e}")))?;
+    let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "no \"frames\" array"))?;
+    frames
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let j = joints_of(f, "joints3d_mm", path, k)?;
+            if j.len() != NUM_JOINTS {
+                return Err(Error::file(path, format!("frame {k}: {} joints, not {NUM_JOINTS}", j.len())));
+            }
+            Ok(std::array::from_fn(|q| Vec3::from_array(j[q])))
+        })
+        .collect()
+}
+
+/// Compares two tracks (`poses.json`) frame by frame: the mean distance
+/// between their joints (e.g. the GPU and the CPU backend's tracks).
+pub fn compare(a: &Path, b: &Path) -> Result<CompareReport> {
+    let (ja, jb) = (track_joints(a)?, track_joints(b)?);
+    let n = ja.len().min(jb.len());
+    if n == 0 {
+        return Err(Error::file(a, "no frames to compare"));
+    }
+    let per: Vec<f32> = (0..n).map(|k| (0..NUM_JOINTS).map(|q| ja[k][q].distance(jb[k][q])).sum::<f32>() / NUM_JOINTS as f32).collect();
+    Ok(CompareReport {
+        frames: n,
+        mean_mm: per.iter().sum::<f32>() / n as f32,
+        max_mm: per.iter().copied().fold(0.0, f32::max),
+        agree_frames: per.iter().take_while(|d| **d <= 10.0).count(),
+    })
+}

@@ -83,6 +83,9 @@ pub struct FilterOptions {
     /// The prior's noise × this (Condensation needs more diffusion than
     /// the capture's own accelerations).
     pub prior_spread: f32,
+    /// Extra diffusion at the start: the spread is × (1 + boost·e^(−t/frames)) at frame t.
+    pub start_boost: f32,
+    pub start_frames: f32,
     /// Tempering: where the likelihood would leave fewer than this many
     /// effective particles, its log is scaled down (by bisection) until it
     /// leaves this many; 0 for the plain filter. A count, not a fraction,
@@ -101,6 +104,8 @@ impl Default for FilterOptions {
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
             prior_spread: 1.0,
+            start_boost: 0.0,
+            start_frames: 10.0,
             min_ess: 50.0,
             seed: 1,
         }
@@ -222,14 +227,29 @@ impl ParticleFilter {
         let n = self.particles.len();
         // Prediction from the prior.
         if !self.started {
+            let mut lw = Vec::with_capacity(n);
             for p in self.particles.iter_mut() {
-                prior.init(p, &mut self.rng);
+                lw.push(prior.init(p, &mut self.rng));
             }
             self.started = true;
+            // The prior's opinion of the starting poses (p(x₀) ∝ the prior ×
+            // the initial cloud), tempered to keep a quarter of the cloud.
+            if lw.iter().any(|v| *v != lw[0]) {
+                let beta = anneal_beta(&lw, 0.25);
+                let scaled: Vec<f32> = lw.iter().map(|v| v * beta).collect();
+                if let Some(w) = normalise(&scaled) {
+                    self.resample(&w);
+                }
+            }
         }
+        // More diffusion while the cloud is still finding the person (the
+        // first frames after a rough start), the learned amount after.
+        let t = self.frames_done as f32;
+        let spread_now = self.opts.prior_spread * (1.0 + self.opts.start_boost * (-t / self.opts.start_frames.max(1e-3)).exp());
+        self.frames_done += 1;
         let mut next = Vec::with_capacity(n);
         for p in &self.particles {
-            next.push(prior.propose(p, self.opts.prior_spread, &mut self.rng));
+            next.push(prior.propose(p, spread_now, &mut self.rng));
         }
         self.particles = next;
         let Some(lk) = likelihood else {
@@ -237,8 +257,7 @@ impl ParticleFilter {
             let mean = weighted_mean(&self.particles, &w);
             return Ok(FrameEstimate { mean, map: mean, ess: n as f32, log_likelihood: f32::NAN, lost: false });
         };
-        let layers = if self.frames_done == 0 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
-        self.frames_done += 1;
+        let layers = if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
         let mut logw = vec![0.0f32; n];
         let mut spread = 1.0f32;
         for layer in 0..layers {

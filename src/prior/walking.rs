@@ -25,6 +25,10 @@ use crate::random::normal;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
+/// The residual variance a state fit assumes, in the weighted space (a
+/// pose departs from the curve by half an entry's spread).
+const FIT_NOISE: f64 = 0.25;
+
 /// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
 pub const MAX_RANK: usize = STATE_LEN - 2;
 
@@ -386,12 +390,21 @@ impl WalkingModel {
     /// steps by least squares (a ridge towards the mean walker), over a
     /// grid of phases and rates, then a finer grid around the best.
     pub fn fit_state(&self, history: &[Pose]) -> WalkState {
+        self.fit_state_cost(history).0
+    }
+
+    /// [`fit_state`](Self::fit_state) and its cost: the weighted squared
+    /// misfit of the history to the curve (in units of each entry's spread
+    /// over the training walks) plus the coefficients' ridge.
+    pub fn fit_state_cost(&self, history: &[Pose]) -> (WalkState, f32) {
         let w = history.len().min(12);
         let hist = &history[history.len() - w..];
         let steps: Vec<(f32, f32, f32)> = hist.windows(2).map(|p| cycles::body_step(&p[0], &p[1])).collect();
         let t0 = self.period_frames;
         let mut best = (f32::INFINITY, WalkState { phase: 0.0, rate: 1.0 / t0, coeffs: [0.0; MAX_RANK] });
-        let coarse_rates: Vec<f32> = (0..9).map(|i| (0.8f32 * (1.25f32 / 0.8).powf(i as f32 / 8.0)) / t0).collect();
+        // One pose says nothing of the rate.
+        let rates = if w >= 2 { 9 } else { 1 };
+        let coarse_rates: Vec<f32> = (0..rates).map(|i| if rates == 1 { 1.0 / t0 } else { (0.8f32 * (1.25f32 / 0.8).powf(i as f32 / 8.0)) / t0 }).collect();
         let coarse_phases: Vec<f32> = (0..64).map(|i| i as f32 / 64.0).collect();
         for &r in &coarse_rates {
             for &ph in &coarse_phases {
@@ -402,8 +415,9 @@ impl WalkingModel {
             }
         }
         let (c_ph, c_r) = (best.1.phase, best.1.rate);
+        let js = if w >= 2 { 3 } else { 0 };
         for i in -4..=4 {
-            for j in -3..=3 {
+            for j in -js..=js {
                 let ph = (c_ph + i as f32 / 256.0).rem_euclid(1.0);
                 let r = c_r * (1.0 + 0.02 * j as f32);
                 let (cost, st) = self.state_cost(hist, &steps, ph, r);
@@ -412,7 +426,7 @@ impl WalkingModel {
                 }
             }
         }
-        best.1
+        (best.1, best.0.max(0.0))
     }
 
     /// Cost of phase `ph` (at the newest frame) and rate `r` for a history,
@@ -467,8 +481,8 @@ impl WalkingModel {
                 }
             }
         }
-        // Ridge: the coefficients' prior N(0, λ) against a unit residual in the weighted space.
-        let noise = 0.25f64;
+        // Ridge: the coefficients' prior N(0, λ) against the residual variance.
+        let noise = FIT_NOISE;
         for a in 0..q {
             ata[a * q + a] += noise / (self.variances[a] as f64).max(1e-9);
         }
@@ -519,11 +533,11 @@ impl WalkingModel {
 impl MotionPrior for WalkingModel {
     /// A new particle's state: the state fitted to its known poses, the
     /// phase, rate and coefficients then spread (a fifth of the particles
-    /// anywhere in the cycle).
-    fn init(&self, p: &mut Particle, rng: &mut dyn rand::Rng) {
+    /// anywhere in the cycle); returns how walking-like its pose is.
+    fn init(&self, p: &mut Particle, rng: &mut dyn rand::Rng) -> f32 {
         // A first frame's `prev` is a guess (`known` = 1): fit the pose alone then.
         let hist = if p.known <= 1 { vec![p.pose] } else { p.history() };
-        let fitted = self.fit_state(&hist);
+        let (fitted, cost) = self.fit_state_cost(&hist);
         let q = self.rank();
         let mut st = fitted;
         st.phase = (fitted.phase + 0.03 * normal(rng)).rem_euclid(1.0);
@@ -537,6 +551,11 @@ impl MotionPrior for WalkingModel {
             st.phase = rng.random::<f32>();
         }
         p.state = st.to_array();
+        // How walking-like the pose is: the fit's misfit as a Gaussian log
+        // density, with the residual variance the fit assumes (¼ of an
+        // entry's spread squared). A limb mirrored through the image plane
+        // breaks the arms' and legs' counter-swing and scores low.
+        -0.5 * cost / FIT_NOISE as f32
     }
 
     fn propose(&self, p: &Particle, spread: f32, rng: &mut dyn rand::Rng) -> Particle {
