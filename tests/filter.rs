@@ -103,17 +103,21 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
         cue_params: model.cues.clone(),
         fps: 30.0,
     };
-    let prior = SmoothPrior::bundled().unwrap();
-    let r = track::run(&setup, &FilterOptions { particles: 200, ..Default::default() }, &prior, Some(&mut lk), &mut |_, _| {}).unwrap();
-    assert_eq!(r.estimates.len(), 4);
-    assert!(r.estimates.iter().all(|e| !e.lost && e.ess >= 1.0 && e.log_likelihood.is_finite()));
-    let dir = out.join("track");
-    track::write_outputs(&dir, &setup, &r, &lk.backend(), 200).unwrap();
-    let rep = sillywalk::eval::sequence::evaluate(&truth, &dir.join("poses.json")).unwrap();
-    assert_eq!(rep.frames, 4);
-    // Four frames from the true start: the estimate stays on the person.
-    assert!(rep.err2d_px < 40.0, "2D error {} px", rep.err2d_px);
-    assert!(dir.join("track.bvh").exists() && dir.join("overlay/000003.png").exists());
+    let models = sillywalk::prior::MotionModels::read(&sillywalk::prior::MotionModels::bundled_path()).unwrap();
+    for name in ["smooth", "walking", "textural"] {
+        let prior = models.prior(name).unwrap();
+        let r = track::run(&setup, &FilterOptions { particles: 200, ..Default::default() }, prior.as_ref(), Some(&mut lk), &mut |_, _| {}).unwrap();
+        assert_eq!(r.estimates.len(), 4);
+        assert!(r.estimates.iter().all(|e| !e.lost && e.ess >= 1.0 && e.log_likelihood.is_finite()), "{name}");
+        let dir = out.join(format!("track-{name}"));
+        track::write_outputs(&dir, &setup, &r, &lk.backend(), 200).unwrap();
+        let rep = sillywalk::eval::sequence::evaluate(&truth, &dir.join("poses.json")).unwrap();
+        assert_eq!(rep.frames, 4);
+        // Four frames from the true start: the estimate stays on the person.
+        assert!(rep.err2d_px < 40.0, "{name}: 2D error {} px", rep.err2d_px);
+        assert!(dir.join("track.bvh").exists() && dir.join("overlay/000003.png").exists());
+    }
+    std::fs::remove_dir_all(&out).ok();
 }
 
 fn one_line_error(args: &[&str], needle: &str) {

@@ -226,6 +226,16 @@ fn the_walk_command_writes_bvh_that_reads_back() {
     assert_eq!(clip.frames.len(), 50);
     let rt = mocap::retarget::retarget(&clip, None).unwrap();
     assert!(rt.mean_error < 0.005, "read back {} m off", rt.mean_error);
+    // And it renders.
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+        .args(["--quiet", "synth", "--frames", "2", "--width", "160", "--height", "120", "--motion"])
+        .arg(&out)
+        .arg("--out")
+        .arg(dir.join("render"))
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(dir.join("render/frames/000001.png").exists());
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(["walk", "--epsilon", "-1", "--out"]).arg(dir.join("x.bvh")).output().unwrap();
     assert!(!bad.status.success() && !dir.join("x.bvh").exists());
     std::fs::remove_dir_all(&dir).ok();
