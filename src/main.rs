@@ -927,7 +927,10 @@ fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, in
             lengths.join(",")
         );
     }
-    let models = MotionModels::learn(&LearnInput { clips: &clips, walking: &widx }, fps, inflate)?;
+    let models = MotionModels::learn(&LearnInput { clips: &clips, walking: &widx, walking_optional: walking.is_empty() }, fps, inflate)?;
+    if models.walking.is_none() {
+        eprintln!("learn: no walking model (the clips hold fewer than two walking cycles); give the walking clips with --walking");
+    }
     models.write(out)?;
     let w = models.walking.as_ref();
     println!(
@@ -980,10 +983,11 @@ fn mocap_cycles(src: &SourceArgs, fps: f32) -> anyhow::Result<()> {
         println!("cycle {i}: start={} frames={} seconds={:.2} mismatch={:.3}", c.start, c.frames, c.frames as f32 / fps, c.mismatch);
     }
     println!(
-        "cycles: clip={} frames={} looped={} period_frames={:.2} score={:.3} cycles={}",
+        "cycles: clip={} frames={} looped={} searched_frames={} period_frames={:.2} score={:.3} cycles={}",
         clip.path.display(),
-        cc.features.len() + 1,
+        poses.len(),
         clip.looped,
+        cc.features.len() + 1,
         p.frames,
         p.score,
         cc.cycles.len()

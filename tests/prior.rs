@@ -34,7 +34,7 @@ fn four_walker_models() -> &'static MotionModels {
     M.get_or_init(|| {
         let mut clips: Vec<mocap::Clip> = WALKERS[..4].iter().map(|p| load(p)).collect();
         clips.push(load("cmu/01_01.amc"));
-        MotionModels::learn(&LearnInput { clips: &clips, walking: &[0, 1, 2, 3] }, 30.0, 1.5).unwrap()
+        MotionModels::learn(&LearnInput { clips: &clips, walking: &[0, 1, 2, 3], walking_optional: false }, 30.0, 1.5).unwrap()
     })
 }
 

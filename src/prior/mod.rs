@@ -324,6 +324,8 @@ pub struct LearnInput<'a> {
     pub clips: &'a [Clip],
     /// Indices into `clips` of the walking clips (the walking model's).
     pub walking: &'a [usize],
+    /// Learn the others when the walking clips hold too few cycles (rather than fail).
+    pub walking_optional: bool,
 }
 
 impl MotionModels {
@@ -351,8 +353,13 @@ impl MotionModels {
         let walking = if wclips.is_empty() {
             None
         } else {
-            Some(walking::WalkingModel::learn(&wclips, &walking::WalkingOptions { fps, inflate, ..Default::default() })?)
+            match walking::WalkingModel::learn(&wclips, &walking::WalkingOptions { fps, inflate, ..Default::default() }) {
+                Ok(w) => Some(w),
+                Err(_) if input.walking_optional => None,
+                Err(e) => return Err(e),
+            }
         };
+        let walking_trained_on = if walking.is_some() { wclips.iter().map(|c| c.name.clone()).collect() } else { Vec::new() };
         Ok(MotionModels {
             format_version: MODELS_VERSION,
             fps,
@@ -360,7 +367,7 @@ impl MotionModels {
             walking,
             textural,
             trained_on: input.clips.iter().map(|c| c.path.display().to_string()).collect(),
-            walking_trained_on: wclips.iter().map(|c| c.name.clone()).collect(),
+            walking_trained_on,
         })
     }
 
