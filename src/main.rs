@@ -373,7 +373,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Mocap { cmd: MocapCmd::Cycles { src, sample_fps } } => mocap_cycles(&src, sample_fps),
         Cmd::Walk { epsilon, frames, seed, model, out } => walk(epsilon, frames, seed, model.as_deref(), &out),
         Cmd::Synth(a) => synth(&a, cli.quiet),
-        Cmd::Track(a) => track(&a, cli.quiet).map(|_| ()),
+        Cmd::Track(a) => track(&a, cli.quiet).map(|s| println!("{}", s.line)),
         Cmd::Eval { against: Some(other), poses, .. } => {
             let r = sillywalk::eval::sequence::compare(&poses, &other)?;
             println!("compare: frames={} mean_mm={:.1} max_mm={:.1} agree_frames={}", r.frames, r.mean_mm, r.max_mm, r.agree_frames);
@@ -719,6 +719,8 @@ struct TrackSummary {
     backend: String,
     frames_per_s: f64,
     mean_ess: f32,
+    /// The summary line `track` prints.
+    line: String,
 }
 
 fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
@@ -809,7 +811,7 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
     track::write_outputs(&a.out, &setup, &r, &backend, a.particles)?;
     let mean_ess = r.estimates.iter().map(|e| e.ess).sum::<f32>() / r.estimates.len() as f32;
     let fps = r.estimates.len() as f64 / r.seconds;
-    println!(
+    let line = format!(
         "track: frames={} particles={} layers={} prior={} backend={} adapter=\"{}\" frames_per_s={:.2} mean_ess={:.1} lost_frames={} out={}",
         r.estimates.len(),
         a.particles,
@@ -822,7 +824,7 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
         lost,
         a.out.display()
     );
-    Ok(TrackSummary { frames: r.estimates.len(), backend, frames_per_s: fps, mean_ess })
+    Ok(TrackSummary { frames: r.estimates.len(), backend, frames_per_s: fps, mean_ess, line })
 }
 
 /// Where the bundled data lives: `SILLYWALK_ASSETS`, or the crate's `assets/`.
@@ -878,6 +880,7 @@ fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: 
         seed,
     };
     let summary = track(&args, quiet)?;
+    say(format!("      {}", summary.line));
     let r = sillywalk::eval::sequence::evaluate(&truth, &track_dir.join("poses.json"))?;
     let plot = track_dir.join("error.png");
     sillywalk::eval::sequence::plot(&r.per_frame_rel_mm).save(&plot).map_err(|e| anyhow::anyhow!("{}: {e}", plot.display()))?;
