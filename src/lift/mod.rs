@@ -620,7 +620,7 @@ pub fn refine_in_camera(start: &Pose, frame: &Frame2d, shape: &BodyShape, cam: &
         let m = r.len();
         let mut jac = vec![0.0f64; m * POSE_DIM];
         for k in 0..POSE_DIM {
-            let h = if k < 3 { 1e-3 } else { 1e-3 };
+            let h = 1e-3;
             let mut q = p;
             q[k] += h;
             let rq = residuals(&q);
