@@ -129,8 +129,7 @@ pub struct ParticleFilter {
     pub opts: FilterOptions,
     pub particles: Vec<Particle>,
     rng: rand::rngs::StdRng,
-    /// The prior has set up every particle's state.
-    started: bool,
+    /// Frames stepped so far (0: the prior has not set up the particles yet).
     frames_done: usize,
 }
 
@@ -183,7 +182,7 @@ impl ParticleFilter {
             }
             particles.push(Particle::new(p, p));
         }
-        ParticleFilter { opts, particles, rng, started: false, frames_done: 0 }
+        ParticleFilter { opts, particles, rng, frames_done: 0 }
     }
 
     /// A cloud drawn from several starting poses in turn (e.g. a lifted
@@ -226,12 +225,11 @@ impl ParticleFilter {
     ) -> Result<FrameEstimate> {
         let n = self.particles.len();
         // Prediction from the prior.
-        if !self.started {
+        if self.frames_done == 0 {
             let mut lw = Vec::with_capacity(n);
             for p in self.particles.iter_mut() {
                 lw.push(prior.init(p, &mut self.rng));
             }
-            self.started = true;
             // The prior's opinion of the starting poses (p(x₀) ∝ the prior ×
             // the initial cloud), tempered to keep a quarter of the cloud.
             if lw.iter().any(|v| *v != lw[0]) {

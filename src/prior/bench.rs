@@ -48,8 +48,9 @@ pub fn replicated_windows(model: &TexturalModel, size: usize, seed: u64) -> (Vec
 
 /// Queries: real windows moved by 10% noise (a particle near, not on, the capture).
 pub fn queries(model: &TexturalModel, count: usize, seed: u64) -> Vec<Vec<f32>> {
-    let (base, dim) = replicated_windows(model, model.levels.last().unwrap().next.len(), 0);
-    let n = base.len() / dim;
+    let lvl = model.levels.last().expect("a level");
+    let (base, dim) = (&lvl.coords, lvl.components.len());
+    let n = lvl.next.len();
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     (0..count)
         .map(|_| {

@@ -97,29 +97,27 @@ pub fn iterative_svd(cycles: &[CycleCurve], m: usize, d: usize, harmonics: usize
         basis_at(j as f64 / m as f64, harmonics, m, &mut table[j * h..(j + 1) * h]);
     }
     // Start values for the missing entries: the mean of the observed
-    // values at that phase and dimension, else of that dimension.
-    let mean_of = |sel: &dyn Fn(usize) -> bool| -> Option<f64> {
-        let (mut s, mut k) = (0.0, 0usize);
-        for c in cycles {
-            for e in 0..m * d {
-                if c.observed[e] && sel(e) {
-                    s += c.values[e];
-                    k += 1;
-                }
+    // values at that phase and dimension, else of that dimension (one pass).
+    let (mut sum, mut cnt) = (vec![0.0f64; m * d], vec![0usize; m * d]);
+    for c in cycles {
+        for e in 0..m * d {
+            if c.observed[e] {
+                sum[e] += c.values[e];
+                cnt[e] += 1;
             }
         }
-        (k > 0).then(|| s / k as f64)
-    };
-    let dim_mean: Vec<f64> = (0..d).map(|k| mean_of(&|e| e % d == k).unwrap_or(0.0)).collect();
+    }
+    let dim_mean: Vec<f64> = (0..d)
+        .map(|k| {
+            let (s, n) = (0..m).fold((0.0, 0usize), |(s, n), j| (s + sum[j * d + k], n + cnt[j * d + k]));
+            if n > 0 { s / n as f64 } else { 0.0 }
+        })
+        .collect();
     let mut x: Vec<Vec<f64>> = cycles.iter().map(|c| c.values.clone()).collect();
-    for e in 0..m * d {
-        if cycles.iter().all(|c| c.observed[e]) {
-            continue;
-        }
-        let fill = mean_of(&|i| i == e).unwrap_or(dim_mean[e % d]);
-        for (xi, c) in x.iter_mut().zip(cycles) {
+    for (xi, c) in x.iter_mut().zip(cycles) {
+        for e in 0..m * d {
             if !c.observed[e] {
-                xi[e] = fill;
+                xi[e] = if cnt[e] > 0 { sum[e] / cnt[e] as f64 } else { dim_mean[e % d] };
             }
         }
     }

@@ -33,6 +33,43 @@ impl Ord for Key {
     }
 }
 
+/// The `k` nearest seen so far: a max-heap on distance, capped at `k`.
+struct Nearest {
+    k: usize,
+    heap: BinaryHeap<(Key, usize)>,
+}
+
+impl Nearest {
+    fn new(k: usize) -> Nearest {
+        Nearest { k, heap: BinaryHeap::with_capacity(k + 1) }
+    }
+
+    fn full(&self) -> bool {
+        self.heap.len() == self.k
+    }
+
+    /// The distance a point must beat to get in (∞ until `k` are held).
+    fn worst(&self) -> f32 {
+        if self.full() { self.heap.peek().map_or(f32::INFINITY, |b| b.0 .0) } else { f32::INFINITY }
+    }
+
+    fn offer(&mut self, d: f32, i: usize) {
+        if !self.full() {
+            self.heap.push((Key(d), i));
+        } else if d < self.worst() {
+            self.heap.pop();
+            self.heap.push((Key(d), i));
+        }
+    }
+
+    /// Nearest first (ties by index).
+    fn into_sorted(self) -> Vec<(f32, usize)> {
+        let mut out: Vec<(f32, usize)> = self.heap.into_iter().map(|(Key(d), i)| (d, i)).collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        out
+    }
+}
+
 impl KdTree {
     /// Builds the tree: each node splits its points at the median of the
     /// coordinate where they spread most.
@@ -101,15 +138,12 @@ impl KdTree {
         if self.nodes.is_empty() || k == 0 {
             return Vec::new();
         }
-        let mut best: BinaryHeap<(Key, usize)> = BinaryHeap::new();
+        let mut best = Nearest::new(k);
         let mut queue: BinaryHeap<Reverse<(Key, usize)>> = BinaryHeap::new();
         queue.push(Reverse((Key(0.0), 0)));
         let mut leaves = 0usize;
         while let Some(Reverse((Key(bound), mut node))) = queue.pop() {
-            if best.len() == k && bound >= best.peek().unwrap().0 .0 {
-                break;
-            }
-            if max_leaves.is_some_and(|m| leaves >= m) && best.len() == k {
+            if bound >= best.worst() || (best.full() && max_leaves.is_some_and(|m| leaves >= m)) {
                 break;
             }
             // Descend to a leaf, queueing the far sides with their bounds.
@@ -123,13 +157,7 @@ impl KdTree {
                     }
                     Node::Leaf { start, end } => {
                         for &i in &self.order[start..end] {
-                            let d = self.dist2(i, q);
-                            if best.len() < k {
-                                best.push((Key(d), i));
-                            } else if d < best.peek().unwrap().0 .0 {
-                                best.pop();
-                                best.push((Key(d), i));
-                            }
+                            best.offer(self.dist2(i, q), i);
                         }
                         leaves += 1;
                         break;
@@ -137,30 +165,20 @@ impl KdTree {
                 }
             }
         }
-        let mut out: Vec<(f32, usize)> = best.into_iter().map(|(Key(d), i)| (d, i)).collect();
-        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        out
+        best.into_sorted()
     }
 
     /// The `k` nearest by looking at every point (the reference the tree is
     /// checked and raced against).
     pub fn brute_force(&self, q: &[f32], k: usize) -> Vec<(f32, usize)> {
-        let mut best: BinaryHeap<(Key, usize)> = BinaryHeap::with_capacity(k + 1);
         if k == 0 {
             return Vec::new();
         }
+        let mut best = Nearest::new(k);
         for i in 0..self.len() {
-            let d = self.dist2(i, q);
-            if best.len() < k {
-                best.push((Key(d), i));
-            } else if d < best.peek().unwrap().0 .0 {
-                best.pop();
-                best.push((Key(d), i));
-            }
+            best.offer(self.dist2(i, q), i);
         }
-        let mut out: Vec<(f32, usize)> = best.into_iter().map(|(Key(d), i)| (d, i)).collect();
-        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        out
+        best.into_sorted()
     }
 }
 

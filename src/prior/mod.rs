@@ -171,13 +171,19 @@ impl SmoothPrior {
     /// second difference (its acceleration per frame²), × `inflate`, with
     /// floors (5 mm, 0.005 rad).
     pub fn learn(clips: &[Clip], fps: f32, inflate: f32) -> Result<SmoothPrior> {
+        let mut seqs = Vec::with_capacity(clips.len());
+        for clip in clips {
+            seqs.push((clip.path.display().to_string(), poses_at(clip, fps)?.1));
+        }
+        SmoothPrior::learn_from_poses(&seqs, fps, inflate)
+    }
+
+    /// [`learn`](Self::learn) from named sequences of poses already at `fps`.
+    pub fn learn_from_poses(seqs: &[(String, Vec<Pose>)], fps: f32, inflate: f32) -> Result<SmoothPrior> {
         let mut sums = vec![0.0f64; POSE_DIM];
         let mut n = 0usize;
         let mut names = Vec::new();
-        for clip in clips {
-            let rt = retarget::retarget(clip, None)?;
-            let step = (clip.fps / fps).round().max(1.0) as usize;
-            let poses: Vec<&Pose> = rt.poses.iter().step_by(step).collect();
+        for (name, poses) in seqs {
             for w in poses.windows(3) {
                 for k in 0..POSE_DIM {
                     let mut a = w[2][k] - 2.0 * w[1][k] + w[0][k];
@@ -188,7 +194,7 @@ impl SmoothPrior {
                 }
                 n += 1;
             }
-            names.push(clip.path.display().to_string());
+            names.push(name.clone());
         }
         if n == 0 {
             return Err(Error::Invalid("the clips are too short to learn a prior (3 frames at least)".into()));
@@ -331,7 +337,7 @@ pub struct LearnInput<'a> {
 impl MotionModels {
     /// Learns all three priors at `fps`.
     pub fn learn(input: &LearnInput, fps: f32, inflate: f32) -> Result<MotionModels> {
-        let smooth = SmoothPrior::learn(input.clips, fps, inflate)?;
+        // Each clip retargeted once, for all three priors.
         let mut seqs = Vec::new();
         let mut retargeted = Vec::new();
         for c in input.clips {
@@ -339,6 +345,8 @@ impl MotionModels {
             seqs.push(if c.looped { cycles::unroll_loop(&poses, 2) } else { poses.clone() });
             retargeted.push((rt, poses));
         }
+        let named: Vec<(String, Vec<Pose>)> = input.clips.iter().zip(&retargeted).map(|(c, (_, p))| (c.path.display().to_string(), p.clone())).collect();
+        let smooth = SmoothPrior::learn_from_poses(&named, fps, inflate)?;
         let textural = textural::TexturalModel::learn(&seqs, &textural::TexturalOptions { fps, inflate, ..Default::default() })?;
         let wclips: Vec<walking::WalkingClip> = input
             .walking
