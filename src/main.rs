@@ -38,6 +38,22 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// GPU against CPU on the demo's sequence: the likelihoods on the same particles, and the two tracks against what a perturbation of that size does to a CPU track
+    Agreement {
+        /// Output folder (each seed's sequence and tracks)
+        #[arg(long, default_value = "agreement-out")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 2000)]
+        particles: usize,
+        /// Seeds 1..=N (each its own rendering and filter draws)
+        #[arg(long, default_value_t = 3)]
+        seeds: u64,
+        /// Frames of each sequence
+        #[arg(long, default_value_t = 60)]
+        frames: usize,
+        #[arg(long, default_value = "walking")]
+        prior: String,
+    },
     /// Render a motion file into frames and truth.json
     Synth(SynthArgs),
     /// Sample a (silly) walk from the learned walking model into BVH
@@ -560,6 +576,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Cmd::Demo { out, particles, cpu, prior, seed } => demo(&out, particles, cpu, &prior, seed, cli.quiet),
+        Cmd::Agreement { out, particles, seeds, frames, prior } => agreement(&out, particles, seeds, frames, &prior, cli.quiet),
     }
 }
 
@@ -723,9 +740,14 @@ struct TrackSummary {
     line: String,
 }
 
-fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
+/// What `track` runs on, read from its arguments: the frames, cameras,
+/// body and starting hypotheses, the filter's options, the prior and the
+/// likelihood model.
+type TrackInputs = (sillywalk::filter::track::TrackSetup, sillywalk::filter::FilterOptions, Box<dyn sillywalk::prior::MotionPrior>, sillywalk::likelihood::LikelihoodModel);
+
+fn track_inputs(a: &TrackArgs) -> anyhow::Result<TrackInputs> {
     use sillywalk::filter::{track, FilterOptions};
-    use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood, LikelihoodModel};
+    use sillywalk::likelihood::LikelihoodModel;
     if a.particles == 0 {
         anyhow::bail!("--particles must be at least 1");
     }
@@ -779,6 +801,13 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
         min_ess: a.min_ess.max(0.0),
         ..Default::default()
     };
+    Ok((setup, opts, prior, model))
+}
+
+fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
+    use sillywalk::filter::track;
+    use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
+    let (setup, opts, prior, model) = track_inputs(a)?;
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
     let mut gpu = None;
     if !a.no_likelihood && a.backend == "gpu" {
@@ -834,30 +863,22 @@ fn assets_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
 }
 
-fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: bool) -> anyhow::Result<()> {
-    let say = |s: String| {
-        if !quiet {
-            eprintln!("{s}")
-        }
-    };
-    say("demo: renders 60 frames of the bundled DeepMimic walk (three-quarter view, a cluttered real".into());
-    say("      background, sensor noise), tracks it from the first frame's 2D joints with the particle".into());
-    say("      filter (learned motion prior, learned likelihood), and measures the track against the truth.".into());
+/// The demo's sequence: `frames` frames of the bundled DeepMimic walk
+/// rendered into `out` (three-quarter view, cluttered background, noise),
+/// the first frame's 2D joints written as a 2D pose detector would give
+/// them, and the `track` arguments that follow it from there.
+fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: bool) -> anyhow::Result<(sillywalk::synth::Truth, TrackArgs)> {
     let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
-    let params = sillywalk::synth::SynthParams { frames: Some(60), view_deg: 45.0, seed, ..Default::default() };
-    let pb = progress_bar(60, quiet, "synth");
-    let t = Instant::now();
+    let params = sillywalk::synth::SynthParams { frames: Some(frames), view_deg: 45.0, seed, ..Default::default() };
+    let pb = progress_bar(frames as u64, quiet, "synth");
     let truth = sillywalk::synth::synthesize(&walk, out, &params, &mut |k, _| pb.set_position(k as u64))?;
     pb.finish_and_clear();
-    let synth_s = t.elapsed().as_secs_f64();
-    say(format!("      rendered {} frames with truth into {} in {synth_s:.2} s", truth.frames.len(), out.display()));
     // The first frame's 2D joints, as a 2D pose detector would give them.
     let j2d: Vec<[glam::Vec2; body::NUM_JOINTS]> =
         vec![std::array::from_fn(|j| glam::Vec2::new(truth.frames[0].joints2d_px[j][0], truth.frames[0].joints2d_px[j][1]))];
     let init = out.join("joints2d.json");
     sillywalk::error::write_atomic(&init, sillywalk::lift::keypoints::joints2d_json(&j2d).as_bytes())?;
-    let track_dir = out.join("track");
     let args = TrackArgs {
         frames: out.join("frames"),
         init: Some(init),
@@ -876,11 +897,128 @@ fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: 
         start_boost: 0.0,
         start_frames: 10.0,
         min_ess: 50.0,
-        out: track_dir.clone(),
+        out: out.join("track"),
         seed,
     };
-    let summary = track(&args, quiet)?;
-    say(format!("      {}", summary.line));
+    Ok((truth, args))
+}
+
+/// `sillywalk agreement`: per filter seed, the demo's sequence tracked on the GPU
+/// (every frame's likelihoods also computed on the CPU, on the same
+/// particles), on the CPU, on the CPU with its likelihood perturbed by the
+/// GPU–CPU difference just measured (and by a hundredth of it), and on the
+/// CPU with other filter draws; the tracks compared pairwise.
+fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &str, quiet: bool) -> anyhow::Result<()> {
+    use sillywalk::eval::agreement::{rel_mpjpe_mm, track_distance, Paired, Perturbed};
+    use sillywalk::filter::{track, FilterOptions};
+    use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
+    if seeds == 0 || frames < 2 || particles == 0 {
+        anyhow::bail!("agreement needs --seeds ≥ 1, --frames ≥ 2 and --particles ≥ 1");
+    }
+    let mut rows = Vec::new();
+    let mut totals = [0.0f32; 4];
+    let mut rel_totals = [0.0f32; 4];
+    let mut errs = [0.0f32; 2];
+    let (mut rel_rms_all, mut rel_max_all, mut est_max_all) = (0.0f64, 0.0f32, 0.0f32);
+    let mut counted = 0usize;
+    let mut adapter = String::new();
+    // The demo's sequence (its rendering of seed 1), tracked with each seed's filter draws.
+    let (truth, mut args) = demo_sequence(out, frames, particles, false, prior, 1, quiet)?;
+    for seed in 1..=seeds {
+        let dir = out.join(format!("seed{seed}"));
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
+        args.seed = seed;
+        let (setup, opts, motion, model) = track_inputs(&args)?;
+        let ctx = GpuContext::new().map_err(|e| anyhow::anyhow!("agreement: needs a GPU adapter to compare with ({e})"))?;
+        let mut gpu = sillywalk::gpu::likelihood::GpuLikelihood::new(ctx, model.clone(), CueSet::ALL)?;
+        adapter = gpu.backend();
+        let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
+        let pb = progress_bar(5 * setup.frames.len() as u64, quiet, &format!("seed {seed}"));
+        let mut done = 0u64;
+        let mut run = |lk: &mut dyn Likelihood, opts: &FilterOptions, name: &str| -> anyhow::Result<track::TrackResult> {
+            let r = track::run(&setup, opts, motion.as_ref(), Some(lk), &mut |k, _| pb.set_position(done + k as u64))?;
+            done += setup.frames.len() as u64;
+            let json = track::poses_json(&setup, &r, name, opts.particles);
+            sillywalk::error::write_atomic(&dir.join(format!("poses-{name}.json")), json.to_string().as_bytes())?;
+            Ok(r)
+        };
+        let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess: opts.min_ess, frames: vec![] };
+        let g = run(&mut paired, &opts, "gpu")?;
+        let checked = std::mem::take(&mut paired.frames);
+        let rel_rms = (checked.iter().map(|f| (f.rel_rms as f64).powi(2)).sum::<f64>() / checked.len().max(1) as f64).sqrt() as f32;
+        let rel_max = checked.iter().map(|f| f.rel_max).fold(0.0, f32::max);
+        let est_max = checked.iter().map(|f| f.estimate_mm).fold(0.0, f32::max);
+        rel_rms_all += (rel_rms as f64).powi(2);
+        rel_max_all = rel_max_all.max(rel_max);
+        est_max_all = est_max_all.max(est_max);
+        counted += 1;
+        let c = run(&mut cpu, &opts, "cpu")?;
+        let p1 = run(&mut Perturbed::new(&mut cpu, rel_rms, 1000 + seed), &opts, "cpu-perturbed")?;
+        let p2 = run(&mut Perturbed::new(&mut cpu, rel_rms / 100.0, 2000 + seed), &opts, "cpu-perturbed-small")?;
+        let other = FilterOptions { seed: opts.seed + 1000, ..opts.clone() };
+        let o = run(&mut cpu, &other, "cpu-other-seed")?;
+        pb.finish_and_clear();
+        let err = |r: &track::TrackResult| rel_mpjpe_mm(&r.estimates, &setup.shape, &truth);
+        let pairs = [
+            ("GPU vs CPU", &g, format!("{rel_rms:.1e}")),
+            ("CPU vs CPU, likelihood × (1 + ε·z)", &p1, format!("{rel_rms:.1e}")),
+            ("CPU vs CPU, likelihood × (1 + ε/100·z)", &p2, format!("{:.1e}", rel_rms / 100.0)),
+            ("CPU vs CPU, other filter seed", &o, "–".to_string()),
+        ];
+        for (i, (name, r, eps)) in pairs.iter().enumerate() {
+            let d = track_distance(&r.estimates, &c.estimates, &setup.shape);
+            totals[i] += d.mean_mm;
+            rel_totals[i] += d.rel_mean_mm;
+            if i == 0 {
+                errs[0] += err(r);
+                errs[1] += err(&c);
+            }
+            rows.push(format!("| {seed} | {name} | {eps} | {:.1} | {:.1} | {:.1} | {} | {:.1} | {:.1} |", d.mean_mm, d.rel_mean_mm, d.max_mm, d.frames_within_10mm, err(r), err(&c)));
+        }
+        if !quiet {
+            eprintln!(
+                "agreement: seed {seed}: GPU vs CPU likelihood on the same particles: relative difference rms {rel_rms:.2e}, max {rel_max:.2e}; the frame's estimate from the same cloud differs by at most {est_max:.3} mm"
+            );
+        }
+    }
+    println!("| seed | tracks | ε | distance mm | root-aligned mm | max mm | frames within 10 mm | rel. MPJPE mm (first) | rel. MPJPE mm (CPU) |");
+    println!("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for r in &rows {
+        println!("{r}");
+    }
+    let n = counted.max(1) as f32;
+    println!(
+        "agreement: seeds={seeds} frames={frames} particles={particles} prior={prior} adapter=\"{adapter}\" likelihood_rel_rms={:.2e} likelihood_rel_max={rel_max_all:.2e} same_cloud_estimate_mm_max={est_max_all:.3} gpu_cpu_mm={:.1} cpu_perturbed_mm={:.1} cpu_perturbed_small_mm={:.1} cpu_other_seed_mm={:.1} gpu_cpu_rel_mm={:.1} cpu_perturbed_rel_mm={:.1} cpu_perturbed_small_rel_mm={:.1} cpu_other_seed_rel_mm={:.1} gpu_rel_mpjpe_mm={:.1} cpu_rel_mpjpe_mm={:.1}",
+        (rel_rms_all / counted.max(1) as f64).sqrt(),
+        totals[0] / n,
+        totals[1] / n,
+        totals[2] / n,
+        totals[3] / n,
+        rel_totals[0] / n,
+        rel_totals[1] / n,
+        rel_totals[2] / n,
+        rel_totals[3] / n,
+        errs[0] / n,
+        errs[1] / n
+    );
+    Ok(())
+}
+
+fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: bool) -> anyhow::Result<()> {
+    let say = |s: String| {
+        if !quiet {
+            eprintln!("{s}")
+        }
+    };
+    say("demo: renders 60 frames of the bundled DeepMimic walk (three-quarter view, a cluttered real".into());
+    say("      background, sensor noise), tracks it from the first frame's 2D joints with the particle".into());
+    say("      filter (learned motion prior, learned likelihood), and measures the track against the truth.".into());
+    let t = Instant::now();
+    let (truth, args) = demo_sequence(out, 60, particles, cpu, prior, seed, quiet)?;
+    let synth_s = t.elapsed().as_secs_f64();
+    say(format!("      rendered {} frames with truth into {} in {synth_s:.2} s", truth.frames.len(), out.display()));
+    let track_dir = args.out.clone();
+    let summary = track(&args, quiet)?;    say(format!("      {}", summary.line));
     let r = sillywalk::eval::sequence::evaluate(&truth, &track_dir.join("poses.json"))?;
     let plot = track_dir.join("error.png");
     sillywalk::eval::sequence::plot(&r.per_frame_rel_mm).save(&plot).map_err(|e| anyhow::anyhow!("{}: {e}", plot.display()))?;

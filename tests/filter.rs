@@ -152,3 +152,80 @@ fn bad_track_input_is_one_line() {
     one_line_error(&["track", "--frames", &s(&empty), "--truth", &s(&d.join("a/truth.json")), "--out", &s(&out)], "no frames");
     assert!(!out.join("poses.json").exists());
 }
+
+/// A likelihood that gives every particle the same value.
+struct Constant(f32);
+impl Likelihood for Constant {
+    fn log_likelihood(&mut self, _: &FrameObs, _: &BodyShape, _: &[Pose], _: &[Pose], out: &mut [f32]) -> sillywalk::Result<()> {
+        out.fill(self.0);
+        Ok(())
+    }
+    fn backend(&self) -> String {
+        "constant".into()
+    }
+}
+
+#[test]
+fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
+    use sillywalk::eval::agreement::Perturbed;
+    let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
+    let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
+    let cam = sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
+    let poses = vec![body::rest_pose(Vec3::ZERO); 4000];
+    let mut out = vec![0.0f32; poses.len()];
+    let mut c = Constant(-200.0);
+    Perturbed::new(&mut c, 0.0, 5).log_likelihood(&obs, &BodyShape::default(), &poses, &poses, &mut out).unwrap();
+    assert!(out.iter().all(|v| *v == -200.0));
+    Perturbed::new(&mut c, 1e-3, 5).log_likelihood(&obs, &BodyShape::default(), &poses, &poses, &mut out).unwrap();
+    let rel: Vec<f32> = out.iter().map(|v| v / -200.0 - 1.0).collect();
+    let rms = (rel.iter().map(|r| r * r).sum::<f32>() / rel.len() as f32).sqrt();
+    assert!((rms - 1e-3).abs() < 1e-4, "relative rms {rms}");
+    assert!(rel.iter().all(|r| r.abs() < 6e-3));
+    // An impossible particle stays impossible.
+    let mut i = Impossible;
+    Perturbed::new(&mut i, 1e-3, 5).log_likelihood(&obs, &BodyShape::default(), &poses, &poses, &mut out).unwrap();
+    assert!(out.iter().all(|v| *v == f32::NEG_INFINITY));
+}
+
+#[test]
+fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
+    use sillywalk::eval::agreement::{track_distance, Paired};
+    use sillywalk::likelihood::CpuLikelihood;
+    let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("sillywalk-agree-{}", std::process::id()));
+    let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed: 5, ..Default::default() };
+    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
+    let model = LikelihoodModel::bundled().unwrap();
+    let mut gpu = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
+    let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
+    let mut init = [0.0f32; body::POSE_DIM];
+    init.copy_from_slice(&truth.frames[0].pose);
+    let setup = track::TrackSetup {
+        frames: sillywalk::cues::read_frame_dir(&out.join("frames")).unwrap(),
+        cameras: truth.frames.iter().map(|f| f.camera).collect(),
+        shape: truth.shape.clone(),
+        init: vec![init],
+        cue_params: model.cues.clone(),
+        fps: 30.0,
+    };
+    let prior = SmoothPrior::bundled().unwrap();
+    let opts = FilterOptions { particles: 300, ..Default::default() };
+    let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess: opts.min_ess, frames: vec![] };
+    let g = track::run(&setup, &opts, &prior, Some(&mut paired), &mut |_, _| {}).unwrap();
+    assert_eq!(paired.frames.len(), 4);
+    for (k, f) in paired.frames.iter().enumerate() {
+        // The kernel and its mirror agree on every particle, and the frame's
+        // estimate from one cloud is the same under either's weights.
+        assert!(f.rel_max < 1e-3 && f.rel_rms < 1e-4, "frame {k}: relative difference rms {} max {}", f.rel_rms, f.rel_max);
+        assert!(f.estimate_mm < 0.1, "frame {k}: estimates {} mm apart", f.estimate_mm);
+    }
+    // The first frame's cloud is the same on both paths (same seed, same draws), so its estimate is too.
+    let c = track::run(&setup, &opts, &prior, Some(&mut cpu), &mut |_, _| {}).unwrap();
+    let first = track_distance(&g.estimates[..1], &c.estimates[..1], &setup.shape);
+    assert!(first.mean_mm < 0.1, "first frame {} mm apart", first.mean_mm);
+    let same = track_distance(&c.estimates, &c.estimates, &setup.shape);
+    assert!(same.mean_mm == 0.0 && same.frames_within_10mm == 4);
+    std::fs::remove_dir_all(&out).ok();
+}

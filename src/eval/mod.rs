@@ -104,5 +104,6 @@ pub fn procrustes_align(a: &[Vec3; NUM_JOINTS], b: &[Vec3; NUM_JOINTS]) -> [Vec3
 pub fn procrustes_mpjpe(a: &[Vec3; NUM_JOINTS], b: &[Vec3; NUM_JOINTS]) -> f32 {
     mpjpe(&procrustes_align(a, b), b)
 }
+pub mod agreement;
 pub mod lift_experiment;
 pub mod sequence;
