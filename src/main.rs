@@ -689,6 +689,7 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
     println!("| --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |");
     let mut worst_true = 0.0f32;
     let mut worst_sign = 1.0f32;
+    let mut sign_notes = Vec::new();
     // The pose prior for each clip is learned from the other bundled clips (never the one lifted).
     let bundled: Vec<PathBuf> = [
         "mocap/deepmimic/walker/0walk_forward.txt",
@@ -715,6 +716,12 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
                 worst_true = worst_true.max(r.rel_mpjpe_mm);
             } else {
                 worst_sign = worst_sign.min(r.sign_accuracy);
+                // Where the automatic signs go wrong: the segments wrong in over 10% of their frames.
+                let worst: Vec<String> = (1..body::NUM_JOINTS)
+                    .filter(|&q| r.sign_counted[q] > 0 && r.sign_wrong[q] * 10 > r.sign_counted[q])
+                    .map(|q| format!("{}={}/{}", body::JOINT_NAMES[q], r.sign_wrong[q], r.sign_counted[q]))
+                    .collect();
+                sign_notes.push(format!("lift_eval_signs: clip={name} accuracy={:.3} wrong_over_10pct: {}", r.sign_accuracy, if worst.is_empty() { "none".to_string() } else { worst.join(" ") }));
             }
             println!("| {name} | orthographic | fitted | {signs} | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
         }
@@ -725,6 +732,9 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
             let r = run(&clip, persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, pp, seed)?;
             println!("| {name} | perspective 4 m | generic 1.75 m | auto | {noise} | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
         }
+    }
+    for l in &sign_notes {
+        println!("{l}");
     }
     println!("lift_eval: clips={} ortho_true_sign_rel_mpjpe_mm_max={worst_true:.2} ortho_auto_sign_accuracy_min={worst_sign:.3}", files.len());
     Ok(())

@@ -29,6 +29,9 @@ pub struct LiftResult {
     pub pa_mpjpe_mm: f32,
     /// Fraction of segments (with over 2 cm of depth between their ends) whose sign was right.
     pub sign_accuracy: f32,
+    /// Per segment (index = child joint): frames whose sign was wrong, and frames counted.
+    pub sign_wrong: [usize; NUM_JOINTS],
+    pub sign_counted: [usize; NUM_JOINTS],
     pub ambiguous_frames: usize,
 }
 
@@ -76,6 +79,7 @@ pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, tru
     let n = truth.len();
     let (mut rel, mut pa) = (0.0f64, 0.0f64);
     let (mut right, mut counted) = (0usize, 0usize);
+    let (mut sign_wrong, mut sign_counted) = ([0usize; NUM_JOINTS], [0usize; NUM_JOINTS]);
     for k in 0..n {
         rel += root_aligned_mpjpe(&lifted.joints[k], &truth[k]) as f64;
         pa += procrustes_mpjpe(&lifted.joints[k], &truth[k]) as f64;
@@ -84,7 +88,12 @@ pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, tru
             let p = body::JOINT_PARENT[q].unwrap();
             if (truth[k][q].z - truth[k][p].z).abs() > 0.02 {
                 counted += 1;
-                right += (lifted.signs[k][q] == ts[q]) as usize;
+                sign_counted[q] += 1;
+                if lifted.signs[k][q] == ts[q] {
+                    right += 1;
+                } else {
+                    sign_wrong[q] += 1;
+                }
             }
         }
     }
@@ -93,6 +102,8 @@ pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, tru
         rel_mpjpe_mm: (rel / n as f64 * 1000.0) as f32,
         pa_mpjpe_mm: (pa / n as f64 * 1000.0) as f32,
         sign_accuracy: right as f32 / counted.max(1) as f32,
+        sign_wrong,
+        sign_counted,
         ambiguous_frames: lifted.ambiguous.iter().filter(|a| **a).count(),
     })
 }
