@@ -138,6 +138,9 @@ enum Cmd {
         /// Pose distribution to choose depth signs by (default: assets/models/pose_prior.json)
         #[arg(long)]
         pose_prior: Option<PathBuf>,
+        /// Rounds of adapting the pose prior to the sequence's own clear frames (0: the learned prior as it is)
+        #[arg(long, default_value_t = 5)]
+        adapt_rounds: usize,
     },
     /// The lifting experiment: real capture projected, noised, lifted back; a table of errors
     LiftEval {
@@ -409,7 +412,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Cmd::Lift { joints2d, out, bvh: bvh_out, keyframe_step, stature, fps, smooth, pose_prior } => {
+        Cmd::Lift { joints2d, out, bvh: bvh_out, keyframe_step, stature, fps, smooth, pose_prior, adapt_rounds } => {
             if !(stature > 0.5 && stature < 3.0) || !(fps > 0.0) {
                 anyhow::bail!("--stature must be 0.5..3 m and --fps positive");
             }
@@ -425,6 +428,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 keyframe_step,
                 smooth,
                 pose_prior: Some(pp),
+                adapt_rounds,
                 ..Default::default()
             };
             let lifted = sillywalk::lift::lift(&frames, &opts);
@@ -448,10 +452,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 bvh::write(b, &opts.shape, &lifted.poses, fps)?;
             }
             println!(
-                "lift: frames={} ambiguous_signs={} clamped_segments={} out={}",
+                "lift: frames={} ambiguous_signs={} clamped_segments={} prior_adapt_rounds={} out={}",
                 lifted.joints.len(),
                 lifted.ambiguous.iter().filter(|a| **a).count(),
                 lifted.clamped,
+                lifted.adapt_rounds,
                 out.display()
             );
             Ok(())
@@ -678,7 +683,7 @@ fn synth(a: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
 }
 
 fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
-    use sillywalk::eval::lift_experiment::{run, View};
+    use sillywalk::eval::lift_experiment::{run, Setting, View};
     use sillywalk::lift::ScaleRule;
     let files: Vec<PathBuf> = if motion.is_empty() {
         vec![assets_dir().join("mocap/cmu/01_01.amc"), assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt")]
@@ -689,6 +694,7 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
     println!("| --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |");
     let mut worst_true = 0.0f32;
     let mut worst_sign = 1.0f32;
+    let mut worst_unadapted = 1.0f32;
     let mut sign_notes = Vec::new();
     // The pose prior for each clip is learned from the other bundled clips (never the one lifted).
     let bundled: Vec<PathBuf> = [
@@ -710,33 +716,50 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
         let pp = sillywalk::prior::PosePrior::learn(&others)?;
         let pp = Some(&pp);
         let ortho = View::Orthographic { s: 200.0, yaw_deg: 30.0 };
-        for (signs, true_signs) in [("true", true), ("auto", false)] {
-            let r = run(&clip, ortho, 0.0, None, true_signs, ScaleRule::Max, pp, seed)?;
-            if true_signs {
-                worst_true = worst_true.max(r.rel_mpjpe_mm);
-            } else {
-                worst_sign = worst_sign.min(r.sign_accuracy);
-                // Where the automatic signs go wrong: the segments wrong in over 10% of their frames.
-                let worst: Vec<String> = (1..body::NUM_JOINTS)
-                    .filter(|&q| r.sign_counted[q] > 0 && r.sign_wrong[q] * 10 > r.sign_counted[q])
-                    .map(|q| format!("{}={}/{}", body::JOINT_NAMES[q], r.sign_wrong[q], r.sign_counted[q]))
-                    .collect();
-                sign_notes.push(format!("lift_eval_signs: clip={name} accuracy={:.3} wrong_over_10pct: {}", r.sign_accuracy, if worst.is_empty() { "none".to_string() } else { worst.join(" ") }));
-            }
-            println!("| {name} | orthographic | fitted | {signs} | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
-        }
-        let r = run(&clip, ortho, 0.0, None, true, ScaleRule::Median, pp, seed)?;
-        println!("| {name} | orthographic, eq. 4 median scale | fitted | true | 0 | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
         let persp = View::Perspective { distance: 4.0, yaw_deg: 30.0, figure_px: 400.0 };
+        let rounds = sillywalk::lift::LiftOptions::default().adapt_rounds;
+        let row = |camera: &str, lengths: &str, signs: &str, noise: f32, r: &sillywalk::eval::lift_experiment::LiftResult| {
+            println!("| {name} | {camera} | {lengths} | {signs} | {noise} | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
+        };
+        let set = |view: View, noise_px: f32, shape: Option<BodyShape>, true_signs: bool, scale_rule: ScaleRule, adapt_rounds: usize| Setting { view, noise_px, shape, true_signs, scale_rule, adapt_rounds };
+        let r = run(&clip, &set(ortho, 0.0, None, true, ScaleRule::Max, rounds), pp, seed)?;
+        worst_true = worst_true.max(r.rel_mpjpe_mm);
+        row("orthographic", "fitted", "true", 0.0, &r);
+        for (signs, adapt) in [("auto", rounds), ("auto, prior as learned", 0)] {
+            let r = run(&clip, &set(ortho, 0.0, None, false, ScaleRule::Max, adapt), pp, seed)?;
+            if adapt > 0 {
+                worst_sign = worst_sign.min(r.sign_accuracy);
+            } else {
+                worst_unadapted = worst_unadapted.min(r.sign_accuracy);
+            }
+            // Where the automatic signs go wrong: the segments wrong in over 10% of their frames.
+            let worst: Vec<String> = (1..body::NUM_JOINTS)
+                .filter(|&q| r.sign_counted[q] > 0 && r.sign_wrong[q] * 10 > r.sign_counted[q])
+                .map(|q| format!("{}={}/{}", body::JOINT_NAMES[q], r.sign_wrong[q], r.sign_counted[q]))
+                .collect();
+            sign_notes.push(format!(
+                "lift_eval_signs: clip={name} adapt_rounds={adapt} accuracy={:.3} wrong_over_10pct: {}",
+                r.sign_accuracy,
+                if worst.is_empty() { "none".to_string() } else { worst.join(" ") }
+            ));
+            row("orthographic", "fitted", signs, 0.0, &r);
+        }
+        let r = run(&clip, &set(ortho, 0.0, None, true, ScaleRule::Median, rounds), pp, seed)?;
+        row("orthographic, eq. 4 median scale", "fitted", "true", 0.0, &r);
         for noise in [0.0f32, 1.0, 2.0, 4.0] {
-            let r = run(&clip, persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, pp, seed)?;
-            println!("| {name} | perspective 4 m | generic 1.75 m | auto | {noise} | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
+            for (signs, adapt) in [("auto", rounds), ("auto, prior as learned", 0)] {
+                let r = run(&clip, &set(persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, adapt), pp, seed)?;
+                row("perspective 4 m", "generic 1.75 m", signs, noise, &r);
+            }
         }
     }
     for l in &sign_notes {
         println!("{l}");
     }
-    println!("lift_eval: clips={} ortho_true_sign_rel_mpjpe_mm_max={worst_true:.2} ortho_auto_sign_accuracy_min={worst_sign:.3}", files.len());
+    println!(
+        "lift_eval: clips={} ortho_true_sign_rel_mpjpe_mm_max={worst_true:.2} ortho_auto_sign_accuracy_min={worst_sign:.3} ortho_auto_unadapted_sign_accuracy_min={worst_unadapted:.3}",
+        files.len()
+    );
     Ok(())
 }
 

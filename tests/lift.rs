@@ -142,3 +142,45 @@ fn refinement_in_the_camera_puts_the_joints_on_their_2d_positions() {
     assert!(before > 10.0 && after < 0.2 * before && after < 3.0, "reprojection {before:.2} px → {after:.2} px");
     assert!(body::is_valid(&refined));
 }
+
+#[test]
+fn signs_of_real_capture_come_out_right_once_the_prior_adapts_to_the_subject() {
+    use sillywalk::eval::lift_experiment::{run, Setting, View};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap");
+    let load = |p: &str| sillywalk::mocap::load(&root.join(p), &Default::default()).unwrap();
+    // A prior learned from the DeepMimic walkers only: never the clip lifted.
+    let walkers: Vec<_> = ["0walk_forward", "turn_left0", "turn_left1", "turn_right0", "turn_right1"].iter().map(|n| load(&format!("deepmimic/walker/{n}.txt"))).collect();
+    let prior = sillywalk::prior::PosePrior::learn(&walkers).unwrap();
+    let cmu = load("cmu/01_01.amc");
+    let set = |adapt_rounds| Setting {
+        view: View::Orthographic { s: 200.0, yaw_deg: 30.0 },
+        noise_px: 0.0,
+        shape: None,
+        true_signs: false,
+        scale_rule: lift::ScaleRule::Max,
+        adapt_rounds,
+    };
+    let learned = run(&cmu, &set(0), Some(&prior), 1).unwrap();
+    let adapted = run(&cmu, &set(5), Some(&prior), 1).unwrap();
+    // The walkers' posture misleads the signs of the CMU subject's spine and
+    // arms; the subject's own clear frames set them right.
+    assert!(adapted.sign_accuracy >= 0.95, "adapted: {:.3} of the signs right", adapted.sign_accuracy);
+    assert!(adapted.sign_accuracy > learned.sign_accuracy + 0.03, "adapted {:.3}, as learned {:.3}", adapted.sign_accuracy, learned.sign_accuracy);
+    assert!(adapted.rel_mpjpe_mm < 15.0, "{} mm", adapted.rel_mpjpe_mm);
+}
+
+#[test]
+fn an_adapted_pose_prior_follows_the_sequence_as_far_as_its_length_allows() {
+    let mut learned = sillywalk::prior::PosePrior { format_version: 1, mean: vec![0.0; body::POSE_DIM], sigma: vec![0.1; body::POSE_DIM], trained_on: vec![] };
+    learned.mean[6] = 0.2;
+    let mut pose = body::rest_pose(Vec3::ZERO);
+    pose[6] = -0.1;
+    // Ten frames against ten pseudo-frames: halfway.
+    let a = learned.adapted(&vec![pose; 10], 10.0);
+    assert!((a.mean[6] - 0.05).abs() < 1e-5, "{}", a.mean[6]);
+    // σ² pooled about the pooled mean: ½(0.1² + 0.15²) + ½(0 + 0.15²).
+    assert!((a.sigma[6] - (0.5f32 * (0.01 + 0.0225) + 0.5 * 0.0225).sqrt()).abs() < 1e-5, "{}", a.sigma[6]);
+    // A long sequence speaks for itself; no frames leave the prior as it was.
+    assert!((learned.adapted(&vec![pose; 100_000], 10.0).mean[6] + 0.1).abs() < 1e-3);
+    assert_eq!(learned.adapted(&[], 10.0).mean, learned.mean);
+}

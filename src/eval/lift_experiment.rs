@@ -35,10 +35,24 @@ pub struct LiftResult {
     pub ambiguous_frames: usize,
 }
 
-/// Lifts a clip seen by `view` with Gaussian pixel noise `noise_px`.
-/// `shape`: the lengths to lift with (None: the subject's own, fitted);
-/// `true_signs`: give the lifter the true depth signs.
-pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, true_signs: bool, scale_rule: ScaleRule, pose_prior: Option<&crate::prior::PosePrior>, seed: u64) -> Result<LiftResult> {
+/// One row's setting.
+#[derive(Debug, Clone)]
+pub struct Setting {
+    pub view: View,
+    /// σ of the Gaussian pixel noise.
+    pub noise_px: f32,
+    /// The lengths to lift with (None: the subject's own, fitted).
+    pub shape: Option<BodyShape>,
+    /// Give the lifter the true depth signs.
+    pub true_signs: bool,
+    pub scale_rule: ScaleRule,
+    /// Rounds of adapting the pose prior to the sequence (LiftOptions::adapt_rounds).
+    pub adapt_rounds: usize,
+}
+
+/// Lifts a clip as `setting` says.
+pub fn run(clip: &Clip, setting: &Setting, pose_prior: Option<&crate::prior::PosePrior>, seed: u64) -> Result<LiftResult> {
+    let Setting { view, noise_px, ref shape, true_signs, scale_rule, adapt_rounds } = *setting;
     let rt = retarget::retarget(clip, None)?;
     // The truth: the subject's fitted skeleton moving as captured.
     let truth_world: Vec<[Vec3; NUM_JOINTS]> = rt.poses.iter().map(|p| body::forward_kinematics(&rt.shape, p).joints).collect();
@@ -74,7 +88,7 @@ pub fn run(clip: &Clip, view: View, noise_px: f32, shape: Option<BodyShape>, tru
         truth.push(<[Vec3; NUM_JOINTS]>::try_from(cam3).expect("15 joints"));
     }
     let hint = if true_signs { Some(truth.iter().map(lift::true_signs).collect()) } else { None };
-    let opts = LiftOptions { shape: shape.unwrap_or_else(|| rt.shape.clone()), scale_rule, sign_hint: hint, pose_prior: pose_prior.cloned(), ..Default::default() };
+    let opts = LiftOptions { shape: shape.clone().unwrap_or_else(|| rt.shape.clone()), scale_rule, sign_hint: hint, pose_prior: pose_prior.cloned(), adapt_rounds, ..Default::default() };
     let lifted = lift::lift(&frames, &opts);
     let n = truth.len();
     let (mut rel, mut pa) = (0.0f64, 0.0f64);

@@ -42,11 +42,21 @@ pub struct LiftOptions {
     /// A learned pose distribution to score sign hypotheses by (instead of
     /// the generic pull toward unsplayed poses).
     pub pose_prior: Option<crate::prior::PosePrior>,
+    /// With a pose prior: rounds of adapting it to the sequence (the signs
+    /// chosen; the prior re-estimated from the poses of the frames whose
+    /// signs were clear, pooled with the learned one; the signs chosen
+    /// again), until the signs no longer change. 0 keeps the learned prior
+    /// as it is.
+    pub adapt_rounds: usize,
 }
+
+/// Weight of the learned pose prior against the sequence's own poses when
+/// it is adapted, in frames.
+pub const ADAPT_PSEUDO_FRAMES: f32 = 10.0;
 
 impl Default for LiftOptions {
     fn default() -> Self {
-        LiftOptions { shape: BodyShape::default(), scale_rule: ScaleRule::Max, scale_window: 15, keyframe_step: 1, smooth: 0, sign_hint: None, pose_prior: None }
+        LiftOptions { shape: BodyShape::default(), scale_rule: ScaleRule::Max, scale_window: 15, keyframe_step: 1, smooth: 0, sign_hint: None, pose_prior: None, adapt_rounds: 5 }
     }
 }
 
@@ -72,6 +82,8 @@ pub struct Lifted {
     pub ambiguous: Vec<bool>,
     /// Segments whose eq. 2 came out negative (projected longer than the segment allows), clamped to 0.
     pub clamped: usize,
+    /// Rounds the pose prior was adapted to the sequence (0: none).
+    pub adapt_rounds: usize,
 }
 
 /// The length of the segment ending at each joint (`len[0]` unused).
@@ -446,9 +458,31 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
             dz
         })
         .collect();
+    let mut rounds = 0;
     let (key_signs, key_amb) = match &opts.sign_hint {
         Some(h) => (keys.iter().map(|&k| h.get(k).copied().unwrap_or([1; NUM_JOINTS])).collect(), vec![false; keys.len()]),
-        None => choose_all_signs(&key_frames, &key_scale, &key_dz, opts.pose_prior.as_ref()),
+        None => {
+            let mut chosen = choose_all_signs(&key_frames, &key_scale, &key_dz, opts.pose_prior.as_ref());
+            if let Some(learned) = &opts.pose_prior {
+                // The learned prior describes other people; the sequence's
+                // own poses (most of whose signs are right) say how this
+                // person stands and moves.
+                let mut solver = Retargeter::default();
+                for _ in 0..opts.adapt_rounds {
+                    // From the frames whose signs were clear (no close alternative).
+                    let poses: Vec<Pose> = (0..keys.len()).filter(|&i| !chosen.1[i]).map(|i| solver.solve(&build(&key_frames[i], key_scale[i], &key_dz[i], &chosen.0[i]))).collect();
+                    rounds += 1;
+                    let adapted = learned.adapted(&poses, ADAPT_PSEUDO_FRAMES);
+                    let next = choose_all_signs(&key_frames, &key_scale, &key_dz, Some(&adapted));
+                    let settled = next.0 == chosen.0;
+                    chosen = next;
+                    if settled {
+                        break;
+                    }
+                }
+            }
+            chosen
+        }
     };
     for (i, &k) in keys.iter().enumerate() {
         joints[k] = build(&frames[k], scale[k], &key_dz[i], &key_signs[i]);
@@ -475,7 +509,7 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
     }
     let mut solver = Retargeter::default();
     let poses = joints.iter().map(|j| solver.solve(j)).collect();
-    Lifted { joints, poses, scale, signs, ambiguous, clamped }
+    Lifted { joints, poses, scale, signs, ambiguous, clamped, adapt_rounds: rounds }
 }
 
 /// Binomial smoothing of every joint's trajectory (half-width `h` frames).

@@ -296,6 +296,29 @@ impl PosePrior {
         Ok(PosePrior { format_version: FORMAT_VERSION, mean, sigma, trained_on: names })
     }
 
+    /// This distribution updated by a sequence's own poses: every angle's
+    /// mean and variance are the sequence's, pooled with this prior's as if
+    /// it were `pseudo_frames` frames (so that a long sequence speaks for
+    /// itself and one frame barely moves it). σ floored as in [`learn`](Self::learn).
+    pub fn adapted(&self, poses: &[Pose], pseudo_frames: f32) -> PosePrior {
+        let n = poses.len() as f32;
+        if n == 0.0 {
+            return self.clone();
+        }
+        let a = n / (n + pseudo_frames.max(0.0));
+        let mut out = self.clone();
+        for k in 6..POSE_DIM {
+            let m = poses.iter().map(|p| p[k]).sum::<f32>() / n;
+            let v = poses.iter().map(|p| (p[k] - m).powi(2)).sum::<f32>() / n;
+            let mean = (1.0 - a) * self.mean[k] + a * m;
+            // The pooled second moment about the pooled mean.
+            let var = (1.0 - a) * (self.sigma[k].powi(2) + (self.mean[k] - mean).powi(2)) + a * (v + (m - mean).powi(2));
+            out.mean[k] = mean;
+            out.sigma[k] = var.sqrt().max(0.05);
+        }
+        out
+    }
+
     /// ½ Σ ((v − μ)/σ)² over the entries `dofs` (all angles when empty).
     pub fn cost(&self, pose: &Pose, dofs: &[usize]) -> f32 {
         let one = |k: usize| 0.5 * ((pose[k] - self.mean[k]) / self.sigma[k]).powi(2);
