@@ -84,15 +84,14 @@ fn an_impossible_frame_is_reported_not_nan() {
     assert!(e.mean.iter().all(|v| v.is_finite()));
 }
 
-#[test]
-fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
-    let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
+/// Four frames of the walk rendered into a fresh folder `name`, and the
+/// set-up that tracks them from the true first pose.
+fn short_sequence(name: &str, seed: u64) -> (std::path::PathBuf, synth::Truth, track::TrackSetup, LikelihoodModel) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = std::env::temp_dir().join(format!("sillywalk-track-{}", std::process::id()));
-    let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed: 3, ..Default::default() };
+    let out = std::env::temp_dir().join(format!("sillywalk-{name}-{}", std::process::id()));
+    let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed, ..Default::default() };
     let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
     let model = LikelihoodModel::bundled().unwrap();
-    let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let mut init = [0.0f32; body::POSE_DIM];
     init.copy_from_slice(&truth.frames[0].pose);
     let setup = track::TrackSetup {
@@ -103,6 +102,14 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
         cue_params: model.cues.clone(),
         fps: 30.0,
     };
+    (out, truth, setup, model)
+}
+
+#[test]
+fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
+    let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
+    let (out, truth, setup, model) = short_sequence("track", 3);
+    let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let models = sillywalk::prior::MotionModels::read(&sillywalk::prior::MotionModels::bundled_path()).unwrap();
     for name in ["smooth", "walking", "textural"] {
         let prior = models.prior(name).unwrap();
@@ -193,23 +200,9 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
     use sillywalk::eval::agreement::{track_distance, Paired};
     use sillywalk::likelihood::CpuLikelihood;
     let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = std::env::temp_dir().join(format!("sillywalk-agree-{}", std::process::id()));
-    let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed: 5, ..Default::default() };
-    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
-    let model = LikelihoodModel::bundled().unwrap();
+    let (out, _, setup, model) = short_sequence("agree", 5);
     let mut gpu = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
-    let mut init = [0.0f32; body::POSE_DIM];
-    init.copy_from_slice(&truth.frames[0].pose);
-    let setup = track::TrackSetup {
-        frames: sillywalk::cues::read_frame_dir(&out.join("frames")).unwrap(),
-        cameras: truth.frames.iter().map(|f| f.camera).collect(),
-        shape: truth.shape.clone(),
-        init: vec![init],
-        cue_params: model.cues.clone(),
-        fps: 30.0,
-    };
     let prior = SmoothPrior::bundled().unwrap();
     let opts = FilterOptions { particles: 300, ..Default::default() };
     let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess: opts.min_ess, frames: vec![] };
