@@ -6,8 +6,8 @@
 # annealing (3 layers), from the truth's first pose and from the first
 # frame's 2D joints (as the demo does); and the CMU clip. Every row is the
 # mean over seeds 1–6 (1–3 for the slow 8000-particle runs), on the CPU
-# path so that it repeats. Then the GPU backend against the CPU one on the
-# same seed. Writes Markdown to stdout (about 30 minutes on 2 cores).
+# path so that it repeats (the GPU backend against the CPU one is
+# `sillywalk agreement`). Writes Markdown to stdout (15–30 minutes on 2 cores).
 #   usage: bash assets/track-figures.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -59,11 +59,3 @@ row "CMU 01_01 (jumps) from frame 600, from truth, smooth prior, 2000" "$c/cmu" 
 row "CMU 01_01 (jumps) from frame 600, from truth, textural prior, 2000" "$c/cmu" --truth "$c/cmu/truth.json" --prior textural --particles 2000
 echo
 echo "demo (seed 1, --cpu): \`$demo_line\`"
-# The two backends on the same seed: one track each, compared frame by frame.
-for b in gpu cpu; do
-  "$bin" track --quiet --frames "$seq/frames" "${truth[@]}" --prior walking --particles 2000 --backend "$b" --seed 1 --out "$c/$b" >"$c/$b.txt"
-done
-echo
-echo "gpu: \`$(cat "$c/gpu.txt")\` — $("$bin" eval --truth "$seq/truth.json" --poses "$c/gpu/poses.json")"
-echo "cpu: \`$(cat "$c/cpu.txt")\` — $("$bin" eval --truth "$seq/truth.json" --poses "$c/cpu/poses.json")"
-echo "gpu against cpu: $("$bin" eval --poses "$c/gpu/poses.json" --against "$c/cpu/poses.json")"

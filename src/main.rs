@@ -45,7 +45,7 @@ enum Cmd {
         out: PathBuf,
         #[arg(long, default_value_t = 2000)]
         particles: usize,
-        /// Seeds 1..=N (each its own rendering and filter draws)
+        /// Filter seeds 1..=N, on the one rendering of the demo (its seed 1)
         #[arg(long, default_value_t = 3)]
         seeds: u64,
         /// Frames of each sequence
@@ -53,6 +53,9 @@ enum Cmd {
         frames: usize,
         #[arg(long, default_value = "walking")]
         prior: String,
+        /// The filter's tempering floor (as track's)
+        #[arg(long, default_value_t = 0.2)]
+        min_ess_fraction: f32,
     },
     /// Render a motion file into frames and truth.json
     Synth(SynthArgs),
@@ -223,9 +226,9 @@ struct TrackArgs {
     start_boost: f32,
     #[arg(long, default_value_t = 10.0)]
     start_frames: f32,
-    /// Temper the likelihood so that at least this many particles stay effective (0: plain Condensation)
-    #[arg(long, default_value_t = 50.0)]
-    min_ess: f32,
+    /// Temper the likelihood so that at least this fraction of the particles stays effective (0: plain Condensation)
+    #[arg(long, default_value_t = 0.2)]
+    min_ess_fraction: f32,
     #[arg(long)]
     out: PathBuf,
     #[arg(long, default_value_t = 1)]
@@ -581,7 +584,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Cmd::Demo { out, particles, cpu, prior, seed } => demo(&out, particles, cpu, &prior, seed, cli.quiet),
-        Cmd::Agreement { out, particles, seeds, frames, prior } => agreement(&out, particles, seeds, frames, &prior, cli.quiet),
+        Cmd::Agreement { out, particles, seeds, frames, prior, min_ess_fraction } => agreement(&out, particles, seeds, frames, &prior, min_ess_fraction, cli.quiet),
     }
 }
 
@@ -784,6 +787,9 @@ fn track_inputs(a: &TrackArgs) -> anyhow::Result<TrackInputs> {
     if a.particles == 0 {
         anyhow::bail!("--particles must be at least 1");
     }
+    if !(0.0..1.0).contains(&a.min_ess_fraction) {
+        anyhow::bail!("--min-ess-fraction must be at least 0 and below 1");
+    }
     let frames = sillywalk::cues::read_frame_dir(&a.frames)?;
     let model = match &a.model {
         Some(m) => LikelihoodModel::read(m)?,
@@ -831,7 +837,7 @@ fn track_inputs(a: &TrackArgs) -> anyhow::Result<TrackInputs> {
         prior_spread: a.prior_spread,
         start_boost: a.start_boost,
         start_frames: a.start_frames,
-        min_ess: a.min_ess.max(0.0),
+        min_ess_fraction: a.min_ess_fraction,
         ..Default::default()
     };
     Ok((setup, opts, prior, model))
@@ -929,7 +935,7 @@ fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: 
         prior_spread: 1.0,
         start_boost: 0.0,
         start_frames: 10.0,
-        min_ess: 50.0,
+        min_ess_fraction: 0.2,
         out: out.join("track"),
         seed,
     };
@@ -941,7 +947,7 @@ fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: 
 /// particles), on the CPU, on the CPU with its likelihood perturbed by the
 /// GPU–CPU difference just measured (and by a hundredth of it), and on the
 /// CPU with other filter draws; the tracks compared pairwise.
-fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &str, quiet: bool) -> anyhow::Result<()> {
+fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &str, min_ess_fraction: f32, quiet: bool) -> anyhow::Result<()> {
     use sillywalk::eval::agreement::{rel_mpjpe_mm, track_distance, Paired, Perturbed};
     use sillywalk::filter::{track, FilterOptions};
     use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
@@ -957,6 +963,7 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
     let mut adapter = String::new();
     // The demo's sequence (its rendering of seed 1), tracked with each seed's filter draws.
     let (truth, mut args) = demo_sequence(out, frames, particles, false, prior, 1, quiet)?;
+    args.min_ess_fraction = min_ess_fraction;
     for seed in 1..=seeds {
         let dir = out.join(format!("seed{seed}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
@@ -975,7 +982,7 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
             sillywalk::error::write_atomic(&dir.join(format!("poses-{name}.json")), json.to_string().as_bytes())?;
             Ok(r)
         };
-        let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess: opts.min_ess, frames: vec![] };
+        let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
         let g = run(&mut paired, &opts, "gpu")?;
         let checked = std::mem::take(&mut paired.frames);
         let rel_rms = (checked.iter().map(|f| (f.rel_rms as f64).powi(2)).sum::<f64>() / checked.len().max(1) as f64).sqrt() as f32;

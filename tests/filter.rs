@@ -205,7 +205,7 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
     let prior = SmoothPrior::bundled().unwrap();
     let opts = FilterOptions { particles: 300, ..Default::default() };
-    let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess: opts.min_ess, frames: vec![] };
+    let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
     let g = track::run(&setup, &opts, &prior, Some(&mut paired), &mut |_, _| {}).unwrap();
     assert_eq!(paired.frames.len(), 4);
     for (k, f) in paired.frames.iter().enumerate() {

@@ -39,8 +39,8 @@ pub struct PairedFrame {
 pub struct Paired<'a> {
     pub primary: &'a mut dyn Likelihood,
     pub other: &'a mut dyn Likelihood,
-    /// The filter's tempering floor, effective particles (its `min_ess`).
-    pub min_ess: f32,
+    /// The filter's tempering floor, a fraction of the particles (its `min_ess_fraction`).
+    pub min_ess_fraction: f32,
     pub frames: Vec<PairedFrame>,
 }
 
@@ -59,7 +59,7 @@ impl Likelihood for Paired<'_> {
             }
         }
         let particles: Vec<Particle> = poses.iter().zip(prev).map(|(p, q)| Particle::new(*p, *q)).collect();
-        let floor = (self.min_ess / out.len() as f32).clamp(0.0, 1.0);
+        let floor = self.min_ess_fraction.clamp(0.0, 1.0);
         let estimate = |lw: &[f32]| -> Option<Pose> {
             let beta = anneal_beta(lw, floor);
             let w = normalise(&lw.iter().map(|v| v * beta).collect::<Vec<_>>())?;

@@ -86,11 +86,10 @@ pub struct FilterOptions {
     /// Extra diffusion at the start: the spread is × (1 + boost·e^(−t/frames)) at frame t.
     pub start_boost: f32,
     pub start_frames: f32,
-    /// Tempering: where the likelihood would leave fewer than this many
-    /// effective particles, its log is scaled down (by bisection) until it
-    /// leaves this many; 0 for the plain filter. A count, not a fraction,
-    /// so that more particles also mean sharper selection.
-    pub min_ess: f32,
+    /// Tempering: where the likelihood would leave fewer than this
+    /// fraction of the particles effective, its log is scaled down (by
+    /// bisection) until it leaves that many; 0 for the plain filter.
+    pub min_ess_fraction: f32,
     pub seed: u64,
 }
 
@@ -106,7 +105,7 @@ impl Default for FilterOptions {
             prior_spread: 1.0,
             start_boost: 0.0,
             start_frames: 10.0,
-            min_ess: 50.0,
+            min_ess_fraction: 0.2,
             seed: 1,
         }
     }
@@ -268,7 +267,7 @@ impl ParticleFilter {
                 return Ok(FrameEstimate { mean, map: mean, ess: 0.0, log_likelihood: f32::NEG_INFINITY, lost: true });
             }
             let last = layer + 1 == layers;
-            let floor = (self.opts.min_ess / n as f32).clamp(0.0, 1.0);
+            let floor = self.opts.min_ess_fraction.clamp(0.0, 1.0);
             let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, 0.5) };
             let scaled: Vec<f32> = logw.iter().map(|v| v * beta).collect();
             let w = normalise(&scaled).ok_or_else(|| Error::Invalid("no finite log-weight".into()))?;
