@@ -12,8 +12,10 @@ fn asset(p: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap").join(p).to_string_lossy().into_owned()
 }
 
-fn tmpdir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sillywalk-cli-{}", std::process::id()));
+/// A folder of the test's own: the tests run in parallel, and one checks
+/// that a failed write left no temporary file beside its output.
+fn tmpdir(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sillywalk-cli-{test}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -49,7 +51,7 @@ fn mocap_info_reports_the_bundled_clips() {
 
 #[test]
 fn mocap_convert_reads_back() {
-    let out_bvh = tmpdir().join("conv.bvh");
+    let out_bvh = tmpdir("convert").join("conv.bvh");
     let o = sillywalk(&["mocap", "convert", &asset("cmu/01_01.amc"), "--out", out_bvh.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let back = sillywalk(&["mocap", "info", out_bvh.to_str().unwrap()]);
@@ -78,7 +80,7 @@ fn assert_clean_failure(o: &Output, file: &str, what: &str, out: Option<&Path>) 
 
 #[test]
 fn bad_input_fails_cleanly() {
-    let d = tmpdir();
+    let d = tmpdir("bad-input");
     let out = d.join("never.bvh");
     let o = out.to_str().unwrap();
 
