@@ -948,7 +948,8 @@ fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: 
 /// GPU–CPU difference just measured (and by a hundredth of it), and on the
 /// CPU with other filter draws; the tracks compared pairwise.
 fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &str, min_ess_fraction: f32, quiet: bool) -> anyhow::Result<()> {
-    use sillywalk::eval::agreement::{rel_mpjpe_mm, track_distance, Paired, Perturbed};
+    use sillywalk::eval::agreement::{Paired, Perturbed};
+    use sillywalk::eval::sequence::{compare, evaluate};
     use sillywalk::filter::{track, FilterOptions};
     use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
     if seeds == 0 || frames < 2 || particles == 0 {
@@ -957,7 +958,8 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
     let mut rows = Vec::new();
     let mut totals = [0.0f32; 4];
     let mut rel_totals = [0.0f32; 4];
-    let mut errs = [0.0f32; 2];
+    let mut errs = [0.0f32; 4];
+    let mut cpu_errs = 0.0f32;
     let (mut rel_rms_all, mut rel_max_all, mut est_max_all) = (0.0f64, 0.0f32, 0.0f32);
     let mut counted = 0usize;
     let mut adapter = String::new();
@@ -975,12 +977,14 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
         let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
         let pb = progress_bar(5 * setup.frames.len() as u64, quiet, &format!("seed {seed}"));
         let mut done = 0u64;
-        let mut run = |lk: &mut dyn Likelihood, opts: &FilterOptions, name: &str| -> anyhow::Result<track::TrackResult> {
+        // Each track is written as a poses.json, which eval reads.
+        let mut run = |lk: &mut dyn Likelihood, opts: &FilterOptions, name: &str| -> anyhow::Result<PathBuf> {
             let r = track::run(&setup, opts, motion.as_ref(), Some(lk), &mut |k, _| pb.set_position(done + k as u64))?;
             done += setup.frames.len() as u64;
             let json = track::poses_json(&setup, &r, name, opts.particles);
-            sillywalk::error::write_atomic(&dir.join(format!("poses-{name}.json")), json.to_string().as_bytes())?;
-            Ok(r)
+            let path = dir.join(format!("poses-{name}.json"));
+            sillywalk::error::write_atomic(&path, json.to_string().as_bytes())?;
+            Ok(path)
         };
         let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
         let g = run(&mut paired, &opts, "gpu")?;
@@ -998,7 +1002,8 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
         let other = FilterOptions { seed: opts.seed + 1000, ..opts.clone() };
         let o = run(&mut cpu, &other, "cpu-other-seed")?;
         pb.finish_and_clear();
-        let err = |r: &track::TrackResult| rel_mpjpe_mm(&r.estimates, &setup.shape, &truth);
+        let cpu_err = evaluate(&truth, &c)?.rel_mpjpe_mm;
+        cpu_errs += cpu_err;
         let pairs = [
             ("GPU vs CPU", &g, format!("{rel_rms:.1e}")),
             ("CPU vs CPU, likelihood × (1 + ε·z)", &p1, format!("{rel_rms:.1e}")),
@@ -1006,14 +1011,12 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
             ("CPU vs CPU, other filter seed", &o, "–".to_string()),
         ];
         for (i, (name, r, eps)) in pairs.iter().enumerate() {
-            let d = track_distance(&r.estimates, &c.estimates, &setup.shape);
+            let d = compare(r, &c)?;
+            let first_err = evaluate(&truth, r)?.rel_mpjpe_mm;
             totals[i] += d.mean_mm;
             rel_totals[i] += d.rel_mean_mm;
-            if i == 0 {
-                errs[0] += err(r);
-                errs[1] += err(&c);
-            }
-            rows.push(format!("| {seed} | {name} | {eps} | {:.1} | {:.1} | {:.1} | {} | {:.1} | {:.1} |", d.mean_mm, d.rel_mean_mm, d.max_mm, d.frames_within_10mm, err(r), err(&c)));
+            errs[i] += first_err;
+            rows.push(format!("| {seed} | {name} | {eps} | {:.1} | {:.1} | {:.1} | {} | {:.1} | {cpu_err:.1} |", d.mean_mm, d.rel_mean_mm, d.max_mm, d.agree_frames, first_err));
         }
         if !quiet {
             eprintln!(
@@ -1039,7 +1042,7 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
         rel_totals[2] / n,
         rel_totals[3] / n,
         errs[0] / n,
-        errs[1] / n
+        cpu_errs / n
     );
     Ok(())
 }

@@ -197,7 +197,8 @@ fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
 
 #[test]
 fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
-    use sillywalk::eval::agreement::{track_distance, Paired};
+    use sillywalk::eval::agreement::Paired;
+    use sillywalk::eval::sequence::compare;
     use sillywalk::likelihood::CpuLikelihood;
     let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
     let (out, _, setup, model) = short_sequence("agree", 5);
@@ -216,9 +217,16 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
     }
     // The first frame's cloud is the same on both paths (same seed, same draws), so its estimate is too.
     let c = track::run(&setup, &opts, &prior, Some(&mut cpu), &mut |_, _| {}).unwrap();
-    let first = track_distance(&g.estimates[..1], &c.estimates[..1], &setup.shape);
+    let write = |name: &str, r: &track::TrackResult, frames: usize| {
+        let part = track::TrackResult { estimates: r.estimates[..frames].to_vec(), clouds: vec![], seconds: r.seconds };
+        let path = out.join(format!("{name}.json"));
+        std::fs::write(&path, track::poses_json(&setup, &part, name, opts.particles).to_string()).unwrap();
+        path
+    };
+    let first = compare(&write("gpu-first", &g, 1), &write("cpu-first", &c, 1)).unwrap();
     assert!(first.mean_mm < 0.1, "first frame {} mm apart", first.mean_mm);
-    let same = track_distance(&c.estimates, &c.estimates, &setup.shape);
-    assert!(same.mean_mm == 0.0 && same.frames_within_10mm == 4);
+    let all = write("cpu", &c, 4);
+    let same = compare(&all, &all).unwrap();
+    assert!(same.mean_mm == 0.0 && same.rel_mean_mm == 0.0 && same.agree_frames == 4);
     std::fs::remove_dir_all(&out).ok();
 }

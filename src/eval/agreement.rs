@@ -1,9 +1,9 @@
 //! Do the GPU and CPU backends give the same track? The pieces of
 //! `sillywalk agreement`: a likelihood that runs both backends on the same
 //! particles and records how far they differ (and what that does to the
-//! frame's estimate), a likelihood perturbed by a relative amount (to ask
-//! what a difference of that size does to a whole track), and the distance
-//! between two tracks.
+//! frame's estimate), and a likelihood perturbed by a relative amount (to
+//! ask what a difference of that size does to a whole track). The tracks
+//! are compared by [`super::sequence::compare`].
 //!
 //! A particle filter's resampling is a threshold on cumulative weights:
 //! two backends whose log-likelihoods differ in the fifth digit choose a
@@ -17,7 +17,7 @@
 use super::mpjpe;
 use crate::body::{forward_kinematics, BodyShape, Pose};
 use crate::error::Result;
-use crate::filter::{anneal_beta, normalise, weighted_mean, FrameEstimate, Particle};
+use crate::filter::{anneal_beta, normalise, weighted_mean, Particle};
 use crate::likelihood::{FrameObs, Likelihood};
 use rand::SeedableRng;
 
@@ -108,52 +108,4 @@ impl Likelihood for Perturbed<'_> {
     fn backend(&self) -> String {
         format!("{} ×(1 + {:e}·z)", self.inner.backend(), self.rel)
     }
-}
-
-/// How far apart two tracks are.
-#[derive(Debug, Clone, Copy)]
-pub struct TrackDistance {
-    /// Mean over frames of the joints' mean distance, mm.
-    pub mean_mm: f32,
-    pub max_mm: f32,
-    /// The same with both skeletons' pelvises put together (the pose
-    /// without the depth along the viewing ray, which one camera
-    /// determines least).
-    pub rel_mean_mm: f32,
-    /// Frames from the start during which the tracks stay within 10 mm.
-    pub frames_within_10mm: usize,
-}
-
-/// The distance, frame by frame, between two tracks' weighted-mean poses.
-pub fn track_distance(a: &[FrameEstimate], b: &[FrameEstimate], shape: &BodyShape) -> TrackDistance {
-    let d: Vec<f32> = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| 1000.0 * mpjpe(&forward_kinematics(shape, &x.mean).joints, &forward_kinematics(shape, &y.mean).joints))
-        .collect();
-    let rel: f32 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| 1000.0 * super::root_aligned_mpjpe(&forward_kinematics(shape, &x.mean).joints, &forward_kinematics(shape, &y.mean).joints))
-        .sum();
-    let n = d.len().max(1) as f32;
-    TrackDistance {
-        mean_mm: d.iter().sum::<f32>() / n,
-        rel_mean_mm: rel / n,
-        max_mm: d.iter().copied().fold(0.0, f32::max),
-        frames_within_10mm: d.iter().take_while(|v| **v <= 10.0).count(),
-    }
-}
-
-/// Root-aligned MPJPE (mm) of a track's weighted-mean poses against the truth.
-pub fn rel_mpjpe_mm(estimates: &[FrameEstimate], shape: &BodyShape, truth: &crate::synth::Truth) -> f32 {
-    use glam::Vec3;
-    let n = estimates.len().min(truth.frames.len());
-    let sum: f32 = (0..n)
-        .map(|k| {
-            let t: [Vec3; crate::body::NUM_JOINTS] = std::array::from_fn(|j| Vec3::from_array(truth.frames[k].joints3d_mm[j]) / 1000.0);
-            super::root_aligned_mpjpe(&forward_kinematics(shape, &estimates[k].mean).joints, &t)
-        })
-        .sum();
-    1000.0 * sum / n.max(1) as f32
 }

@@ -122,6 +122,10 @@ pub struct CompareReport {
     pub max_mm: f32,
     /// Frames from the start over which the tracks stay within 10 mm.
     pub agree_frames: usize,
+    /// The mean with both skeletons' pelvises put together (the poses
+    /// without the depth along the viewing ray, which one camera
+    /// determines least), mm.
+    pub rel_mean_mm: f32,
 }
 
 fn track_joints(path: &Path) -> Result<Vec<[Vec3; NUM_JOINTS]>> {
@@ -150,7 +154,9 @@ pub fn compare(a: &Path, b: &Path) -> Result<CompareReport> {
         return Err(Error::file(a, "no frames to compare"));
     }
     let per: Vec<f32> = (0..n).map(|k| (0..NUM_JOINTS).map(|q| ja[k][q].distance(jb[k][q])).sum::<f32>() / NUM_JOINTS as f32).collect();
+    let rel: f32 = (0..n).map(|k| root_aligned_mpjpe(&ja[k], &jb[k])).sum();
     Ok(CompareReport {
+        rel_mean_mm: rel / n as f32,
         frames: n,
         mean_mm: per.iter().sum::<f32>() / n as f32,
         max_mm: per.iter().copied().fold(0.0, f32::max),
