@@ -19,7 +19,9 @@ fn bench(c: &mut Criterion) {
     eprintln!("threads: {}", rayon::current_num_threads());
     c.bench_function("cues/640x480/4-scales", |b| b.iter(|| FrameCues::compute(&img, &params).data.len()));
     let raw = CueParams::unnormalised(params.scales.clone());
-    c.bench_function("cues/640x480/4-scales-no-contrast-norm", |b| b.iter(|| FrameCues::compute(&img, &raw).data.len()));
+    c.bench_function("cues/640x480/4-scales-no-contrast-norm", |b| {
+        b.iter(|| FrameCues::compute(&img, &raw).data.len())
+    });
 }
 
 criterion_group! {

@@ -37,7 +37,9 @@ fn bench(c: &mut Criterion) {
         if let Some(ctx) = &gpu {
             let mut fk = GpuForwardKinematics::new(ctx).expect("pipeline");
             fk.run(ctx, &shape, &ps).expect("warm-up");
-            g.bench_with_input(BenchmarkId::new("gpu", n), &ps, |b, ps| b.iter(|| fk.run(ctx, &shape, ps).expect("runs").len()));
+            g.bench_with_input(BenchmarkId::new("gpu", n), &ps, |b, ps| {
+                b.iter(|| fk.run(ctx, &shape, ps).expect("runs").len())
+            });
         }
     }
     g.finish();

@@ -15,8 +15,12 @@ fn bench(c: &mut Criterion) {
     for size in [1_000usize, 10_000, 100_000, 1_000_000] {
         let (pts, dim) = replicated_windows(&model, size, 3);
         let tree = KdTree::build(pts, dim);
-        g.bench_with_input(BenchmarkId::new("kdtree", size), &tree, |b, t| b.iter(|| qs.iter().map(|q| t.knn(q, model.k, Some(SEARCH_LEAVES)).len()).sum::<usize>()));
-        g.bench_with_input(BenchmarkId::new("brute-force", size), &tree, |b, t| b.iter(|| qs.iter().map(|q| t.brute_force(q, model.k).len()).sum::<usize>()));
+        g.bench_with_input(BenchmarkId::new("kdtree", size), &tree, |b, t| {
+            b.iter(|| qs.iter().map(|q| t.knn(q, model.k, Some(SEARCH_LEAVES)).len()).sum::<usize>())
+        });
+        g.bench_with_input(BenchmarkId::new("brute-force", size), &tree, |b, t| {
+            b.iter(|| qs.iter().map(|q| t.brute_force(q, model.k).len()).sum::<usize>())
+        });
     }
     g.finish();
 }

@@ -15,11 +15,13 @@ fn bench(c: &mut Criterion) {
     let model = LikelihoodModel::bundled().expect("bundled model");
     let out = std::env::temp_dir().join(format!("sillywalk-bench-lk-{}", std::process::id()));
     let walk = synth::assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
-    let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {}).expect("renders");
+    let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {})
+        .expect("renders");
     let frames = cues::read_frame_dir(&out.join("frames")).expect("frames");
     let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
-    let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let obs =
+        FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let mut around = |p: &[f32]| -> Pose { sillywalk::random::pose_around(p, 0.05, 0.15, &mut rng) };
     let n = 4096;
@@ -29,11 +31,15 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("likelihood");
     g.throughput(Throughput::Elements(n as u64));
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
-    g.bench_with_input(BenchmarkId::new("cpu", n), &n, |b, _| b.iter(|| cpu.log_likelihood(&obs, &truth.shape, &poses, &before, &mut outv).unwrap()));
+    g.bench_with_input(BenchmarkId::new("cpu", n), &n, |b, _| {
+        b.iter(|| cpu.log_likelihood(&obs, &truth.shape, &poses, &before, &mut outv).unwrap())
+    });
     match GpuContext::new().and_then(|ctx| GpuLikelihood::new(ctx, model, CueSet::ALL)) {
         Ok(mut gpu) => {
             eprintln!("adapter: {}", gpu.backend());
-            g.bench_with_input(BenchmarkId::new("gpu", n), &n, |b, _| b.iter(|| gpu.log_likelihood(&obs, &truth.shape, &poses, &before, &mut outv).unwrap()));
+            g.bench_with_input(BenchmarkId::new("gpu", n), &n, |b, _| {
+                b.iter(|| gpu.log_likelihood(&obs, &truth.shape, &poses, &before, &mut outv).unwrap())
+            });
         }
         Err(e) => eprintln!("GPU case skipped: {e}"),
     }

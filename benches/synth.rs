@@ -14,7 +14,9 @@ fn bench(c: &mut Criterion) {
     g.throughput(Throughput::Elements(frames as u64));
     for (name, blur) in [("no-blur", 1), ("blur-4", 4)] {
         let p = SynthParams { frames: Some(frames), blur_samples: blur, ..Default::default() };
-        g.bench_function(name, |b| b.iter(|| synthesize(&walk, &out, &p, &mut |_, _| {}).expect("renders").frames.len()));
+        g.bench_function(name, |b| {
+            b.iter(|| synthesize(&walk, &out, &p, &mut |_, _| {}).expect("renders").frames.len())
+        });
     }
     g.finish();
     let _ = std::fs::remove_dir_all(&out);

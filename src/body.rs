@@ -317,10 +317,7 @@ impl BodyShape {
             thigh: [p::THIGH * h; 2],
             shin: [p::SHIN * h; 2],
             hip_offset: [[p::HIP_HALF_WIDTH * h, 0.0, 0.0], [-p::HIP_HALF_WIDTH * h, 0.0, 0.0]],
-            shoulder_offset: [
-                [p::SHOULDER_HALF_WIDTH * h, 0.0, 0.0],
-                [-p::SHOULDER_HALF_WIDTH * h, 0.0, 0.0],
-            ],
+            shoulder_offset: [[p::SHOULDER_HALF_WIDTH * h, 0.0, 0.0], [-p::SHOULDER_HALF_WIDTH * h, 0.0, 0.0]],
             radii,
         }
     }

@@ -9,13 +9,13 @@ pub mod camera;
 pub mod cues;
 pub mod error;
 pub mod eval;
-pub mod lift;
+pub mod filter;
 pub mod gpu;
+pub mod lift;
 pub mod likelihood;
 pub mod mocap;
 pub mod prior;
 pub mod random;
-pub mod filter;
 pub mod synth;
 
 pub use error::{Error, Result};

@@ -2,11 +2,11 @@
 
 use anyhow::Context as _;
 use clap::{Args, Parser, Subcommand};
+use rand::SeedableRng;
 use sillywalk::body::{self, BodyShape};
 use sillywalk::gpu::GpuContext;
 use sillywalk::mocap::{self, bvh, retarget};
 use std::path::{Path, PathBuf};
-use rand::SeedableRng;
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -398,7 +398,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Track(a) => track(&a, cli.quiet).map(|s| println!("{}", s.line)),
         Cmd::Eval { against: Some(other), poses, .. } => {
             let r = sillywalk::eval::sequence::compare(&poses, &other)?;
-            println!("compare: frames={} mean_mm={:.1} max_mm={:.1} agree_frames={}", r.frames, r.mean_mm, r.max_mm, r.agree_frames);
+            println!(
+                "compare: frames={} mean_mm={:.1} max_mm={:.1} agree_frames={}",
+                r.frames, r.mean_mm, r.max_mm, r.agree_frames
+            );
             Ok(())
         }
         Cmd::Eval { truth, poses, plot, .. } => {
@@ -514,8 +517,21 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             for row in &r.rows {
                 match row.gpu_per_s {
                     Some(g) => match row.gpu_per_limb_per_s {
-                        Some(gl) => println!("| {} | {:.0} | {:.0} (per limb: {:.0}) | {:.2} |", row.particles, row.cpu_per_s, g, gl, g / row.cpu_per_s),
-                        None => println!("| {} | {:.0} | {:.0} | {:.2} |", row.particles, row.cpu_per_s, g, g / row.cpu_per_s),
+                        Some(gl) => println!(
+                            "| {} | {:.0} | {:.0} (per limb: {:.0}) | {:.2} |",
+                            row.particles,
+                            row.cpu_per_s,
+                            g,
+                            gl,
+                            g / row.cpu_per_s
+                        ),
+                        None => println!(
+                            "| {} | {:.0} | {:.0} | {:.2} |",
+                            row.particles,
+                            row.cpu_per_s,
+                            g,
+                            g / row.cpu_per_s
+                        ),
                     },
                     None => println!("| {} | {:.0} | - | - |", row.particles, row.cpu_per_s),
                 }
@@ -550,7 +566,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("learn: model=pose_prior clips={} out={}", clips.len(), out.display());
             Ok(())
         }
-        Cmd::Learn { cmd: LearnCmd::Prior { motion, walking, out, fps, inflate, holdout } } => learn_prior(&motion, &walking, &out, fps, inflate, &holdout),
+        Cmd::Learn { cmd: LearnCmd::Prior { motion, walking, out, fps, inflate, holdout } } => {
+            learn_prior(&motion, &walking, &out, fps, inflate, &holdout)
+        }
         Cmd::Learn { cmd: LearnCmd::Likelihood { train, out, frames_per_seq, seed } } => {
             let opts = sillywalk::likelihood::train::TrainOptions { frames_per_seq, seed, ..Default::default() };
             let quiet = cli.quiet;
@@ -561,7 +579,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             })?;
             model.write(&out)?;
-            println!("learn: model=likelihood sequences={} seconds={:.1} out={}", train.len(), t.elapsed().as_secs_f64(), out.display());
+            println!(
+                "learn: model=likelihood sequences={} seconds={:.1} out={}",
+                train.len(),
+                t.elapsed().as_secs_f64(),
+                out.display()
+            );
             Ok(())
         }
         Cmd::Probe { frames, truth, model, cues, probe_frames, seed } => {
@@ -584,7 +607,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Cmd::Demo { out, particles, cpu, prior, seed } => demo(&out, particles, cpu, &prior, seed, cli.quiet),
-        Cmd::Agreement { out, particles, seeds, frames, prior, min_ess_fraction } => agreement(&out, particles, seeds, frames, &prior, min_ess_fraction, cli.quiet),
+        Cmd::Agreement { out, particles, seeds, frames, prior, min_ess_fraction } => {
+            agreement(&out, particles, seeds, frames, &prior, min_ess_fraction, cli.quiet)
+        }
     }
 }
 
@@ -693,7 +718,9 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
     } else {
         motion.to_vec()
     };
-    println!("| clip | camera | lengths | signs | noise px | rel. MPJPE mm | PA-MPJPE mm | signs right | ambiguous frames |");
+    println!(
+        "| clip | camera | lengths | signs | noise px | rel. MPJPE mm | PA-MPJPE mm | signs right | ambiguous frames |"
+    );
     println!("| --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |");
     let mut worst_true = 0.0f32;
     let mut worst_sign = 1.0f32;
@@ -715,16 +742,30 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
     for f in &files {
         let clip = mocap::load(f, &Default::default())?;
         let name = f.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-        let others = bundled.iter().filter(|b| b.file_name() != f.file_name()).map(|b| mocap::load(b, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+        let others = bundled
+            .iter()
+            .filter(|b| b.file_name() != f.file_name())
+            .map(|b| mocap::load(b, &Default::default()))
+            .collect::<Result<Vec<_>, _>>()?;
         let pp = sillywalk::prior::PosePrior::learn(&others)?;
         let pp = Some(&pp);
         let ortho = View::Orthographic { s: 200.0, yaw_deg: 30.0 };
         let persp = View::Perspective { distance: 4.0, yaw_deg: 30.0, figure_px: 400.0 };
         let rounds = sillywalk::lift::LiftOptions::default().adapt_rounds;
-        let row = |camera: &str, lengths: &str, signs: &str, noise: f32, r: &sillywalk::eval::lift_experiment::LiftResult| {
-            println!("| {name} | {camera} | {lengths} | {signs} | {noise} | {:.1} | {:.1} | {:.3} | {} |", r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames);
-        };
-        let set = |view: View, noise_px: f32, shape: Option<BodyShape>, true_signs: bool, scale_rule: ScaleRule, adapt_rounds: usize| Setting { view, noise_px, shape, true_signs, scale_rule, adapt_rounds };
+        let row =
+            |camera: &str, lengths: &str, signs: &str, noise: f32, r: &sillywalk::eval::lift_experiment::LiftResult| {
+                println!(
+                    "| {name} | {camera} | {lengths} | {signs} | {noise} | {:.1} | {:.1} | {:.3} | {} |",
+                    r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames
+                );
+            };
+        let set =
+            |view: View,
+             noise_px: f32,
+             shape: Option<BodyShape>,
+             true_signs: bool,
+             scale_rule: ScaleRule,
+             adapt_rounds: usize| Setting { view, noise_px, shape, true_signs, scale_rule, adapt_rounds };
         let r = run(&clip, &set(ortho, 0.0, None, true, ScaleRule::Max, rounds), pp, seed)?;
         worst_true = worst_true.max(r.rel_mpjpe_mm);
         row("orthographic", "fitted", "true", 0.0, &r);
@@ -751,7 +792,8 @@ fn lift_eval(motion: &[PathBuf], seed: u64) -> anyhow::Result<()> {
         row("orthographic, eq. 4 median scale", "fitted", "true", 0.0, &r);
         for noise in [0.0f32, 1.0, 2.0, 4.0] {
             for (signs, adapt) in [("auto", rounds), ("auto, prior as learned", 0)] {
-                let r = run(&clip, &set(persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, adapt), pp, seed)?;
+                let r =
+                    run(&clip, &set(persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, adapt), pp, seed)?;
                 row("perspective 4 m", "generic 1.75 m", signs, noise, &r);
             }
         }
@@ -779,7 +821,12 @@ struct TrackSummary {
 /// What `track` runs on, read from its arguments: the frames, cameras,
 /// body and starting hypotheses, the filter's options, the prior and the
 /// likelihood model.
-type TrackInputs = (sillywalk::filter::track::TrackSetup, sillywalk::filter::FilterOptions, Box<dyn sillywalk::prior::MotionPrior>, sillywalk::likelihood::LikelihoodModel);
+type TrackInputs = (
+    sillywalk::filter::track::TrackSetup,
+    sillywalk::filter::FilterOptions,
+    Box<dyn sillywalk::prior::MotionPrior>,
+    sillywalk::likelihood::LikelihoodModel,
+);
 
 fn track_inputs(a: &TrackArgs) -> anyhow::Result<TrackInputs> {
     use sillywalk::filter::{track, FilterOptions};
@@ -812,7 +859,13 @@ fn track_inputs(a: &TrackArgs) -> anyhow::Result<TrackInputs> {
                     (truth.frames.iter().map(|f| f.camera).collect::<Vec<_>>(), BodyShape::from_stature(a.stature))
                 }
                 None => {
-                    let cam = sillywalk::camera::PinholeCamera::look_at(glam::Vec3::ZERO, glam::Vec3::Z, 1.25 * w as f32, w, h);
+                    let cam = sillywalk::camera::PinholeCamera::look_at(
+                        glam::Vec3::ZERO,
+                        glam::Vec3::Z,
+                        1.25 * w as f32,
+                        w,
+                        h,
+                    );
                     (vec![cam], BodyShape::from_stature(a.stature))
                 }
             };
@@ -826,7 +879,12 @@ fn track_inputs(a: &TrackArgs) -> anyhow::Result<TrackInputs> {
         (None, None) => anyhow::bail!("give --init FILE (2D joints of the first frame) or --truth FILE"),
     };
     if (cameras[0].width, cameras[0].height) != (w, h) {
-        anyhow::bail!("{}: frames are {w}×{h} but the camera's image is {}×{}", frames[0].display(), cameras[0].width, cameras[0].height);
+        anyhow::bail!(
+            "{}: frames are {w}×{h} but the camera's image is {}×{}",
+            frames[0].display(),
+            cameras[0].width,
+            cameras[0].height
+        );
     }
     let setup = track::TrackSetup { frames, cameras, shape, init, cue_params: model.cues.clone(), fps: 30.0 };
     let opts = FilterOptions {
@@ -850,7 +908,9 @@ fn track(a: &TrackArgs, quiet: bool) -> anyhow::Result<TrackSummary> {
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
     let mut gpu = None;
     if !a.no_likelihood && a.backend == "gpu" {
-        match GpuContext::new().and_then(|ctx| sillywalk::gpu::likelihood::GpuLikelihood::new(ctx, model.clone(), CueSet::ALL)) {
+        match GpuContext::new()
+            .and_then(|ctx| sillywalk::gpu::likelihood::GpuLikelihood::new(ctx, model.clone(), CueSet::ALL))
+        {
             Ok(g) => gpu = Some(g),
             Err(e) => eprintln!("track: no GPU ({e}); using the CPU path"),
         }
@@ -906,7 +966,15 @@ fn assets_dir() -> PathBuf {
 /// rendered into `out` (three-quarter view, cluttered background, noise),
 /// the first frame's 2D joints written as a 2D pose detector would give
 /// them, and the `track` arguments that follow it from there.
-fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: bool) -> anyhow::Result<(sillywalk::synth::Truth, TrackArgs)> {
+fn demo_sequence(
+    out: &Path,
+    frames: usize,
+    particles: usize,
+    cpu: bool,
+    prior: &str,
+    seed: u64,
+    quiet: bool,
+) -> anyhow::Result<(sillywalk::synth::Truth, TrackArgs)> {
     let walk = assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
     let params = sillywalk::synth::SynthParams { frames: Some(frames), view_deg: 45.0, seed, ..Default::default() };
@@ -914,8 +982,9 @@ fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: 
     let truth = sillywalk::synth::synthesize(&walk, out, &params, &mut |k, _| pb.set_position(k as u64))?;
     pb.finish_and_clear();
     // The first frame's 2D joints, as a 2D pose detector would give them.
-    let j2d: Vec<[glam::Vec2; body::NUM_JOINTS]> =
-        vec![std::array::from_fn(|j| glam::Vec2::new(truth.frames[0].joints2d_px[j][0], truth.frames[0].joints2d_px[j][1]))];
+    let j2d: Vec<[glam::Vec2; body::NUM_JOINTS]> = vec![std::array::from_fn(|j| {
+        glam::Vec2::new(truth.frames[0].joints2d_px[j][0], truth.frames[0].joints2d_px[j][1])
+    })];
     let init = out.join("joints2d.json");
     sillywalk::error::write_atomic(&init, sillywalk::lift::keypoints::joints2d_json(&j2d).as_bytes())?;
     let args = TrackArgs {
@@ -947,7 +1016,15 @@ fn demo_sequence(out: &Path, frames: usize, particles: usize, cpu: bool, prior: 
 /// particles), on the CPU, on the CPU with its likelihood perturbed by the
 /// GPU–CPU difference just measured (and by a hundredth of it), and on the
 /// CPU with other filter draws; the tracks compared pairwise.
-fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &str, min_ess_fraction: f32, quiet: bool) -> anyhow::Result<()> {
+fn agreement(
+    out: &Path,
+    particles: usize,
+    seeds: u64,
+    frames: usize,
+    prior: &str,
+    min_ess_fraction: f32,
+    quiet: bool,
+) -> anyhow::Result<()> {
     use sillywalk::eval::agreement::{Paired, Perturbed};
     use sillywalk::eval::sequence::{compare, evaluate};
     use sillywalk::filter::{track, FilterOptions};
@@ -971,7 +1048,8 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
         std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
         args.seed = seed;
         let (setup, opts, motion, model) = track_inputs(&args)?;
-        let ctx = GpuContext::new().map_err(|e| anyhow::anyhow!("agreement: needs a GPU adapter to compare with ({e})"))?;
+        let ctx =
+            GpuContext::new().map_err(|e| anyhow::anyhow!("agreement: needs a GPU adapter to compare with ({e})"))?;
         let mut gpu = sillywalk::gpu::likelihood::GpuLikelihood::new(ctx, model.clone(), CueSet::ALL)?;
         adapter = gpu.backend();
         let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
@@ -986,10 +1064,12 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
             sillywalk::error::write_atomic(&path, json.to_string().as_bytes())?;
             Ok(path)
         };
-        let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
+        let mut paired =
+            Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
         let g = run(&mut paired, &opts, "gpu")?;
         let checked = std::mem::take(&mut paired.frames);
-        let rel_rms = (checked.iter().map(|f| (f.rel_rms as f64).powi(2)).sum::<f64>() / checked.len().max(1) as f64).sqrt() as f32;
+        let rel_rms = (checked.iter().map(|f| (f.rel_rms as f64).powi(2)).sum::<f64>() / checked.len().max(1) as f64)
+            .sqrt() as f32;
         let rel_max = checked.iter().map(|f| f.rel_max).fold(0.0, f32::max);
         let est_max = checked.iter().map(|f| f.estimate_mm).fold(0.0, f32::max);
         rel_rms_all += (rel_rms as f64).powi(2);
@@ -1016,7 +1096,10 @@ fn agreement(out: &Path, particles: usize, seeds: u64, frames: usize, prior: &st
             totals[i] += d.mean_mm;
             rel_totals[i] += d.rel_mean_mm;
             errs[i] += first_err;
-            rows.push(format!("| {seed} | {name} | {eps} | {:.1} | {:.1} | {:.1} | {} | {:.1} | {cpu_err:.1} |", d.mean_mm, d.rel_mean_mm, d.max_mm, d.agree_frames, first_err));
+            rows.push(format!(
+                "| {seed} | {name} | {eps} | {:.1} | {:.1} | {:.1} | {} | {:.1} | {cpu_err:.1} |",
+                d.mean_mm, d.rel_mean_mm, d.max_mm, d.agree_frames, first_err
+            ));
         }
         if !quiet {
             eprintln!(
@@ -1061,10 +1144,13 @@ fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: 
     let synth_s = t.elapsed().as_secs_f64();
     say(format!("      rendered {} frames with truth into {} in {synth_s:.2} s", truth.frames.len(), out.display()));
     let track_dir = args.out.clone();
-    let summary = track(&args, quiet)?;    say(format!("      {}", summary.line));
+    let summary = track(&args, quiet)?;
+    say(format!("      {}", summary.line));
     let r = sillywalk::eval::sequence::evaluate(&truth, &track_dir.join("poses.json"))?;
     let plot = track_dir.join("error.png");
-    sillywalk::eval::sequence::plot(&r.per_frame_rel_mm).save(&plot).map_err(|e| anyhow::anyhow!("{}: {e}", plot.display()))?;
+    sillywalk::eval::sequence::plot(&r.per_frame_rel_mm)
+        .save(&plot)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", plot.display()))?;
     say(format!("      overlays in {}, error plot {}", track_dir.join("overlay").display(), plot.display()));
     println!(
         "demo: frames={} particles={} prior={} backend={} rel_mpjpe_mm={:.1} pa_mpjpe_mm={:.1} mpjpe_mm={:.1} err2d_px={:.1} pck150={:.3} frames_per_s={:.2} mean_ess={:.1} out={}",
@@ -1084,7 +1170,14 @@ fn demo(out: &Path, particles: usize, cpu: bool, prior: &str, seed: u64, quiet: 
     Ok(())
 }
 
-fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, inflate: f32, holdout: &[PathBuf]) -> anyhow::Result<()> {
+fn learn_prior(
+    motion: &[PathBuf],
+    walking: &[PathBuf],
+    out: &Path,
+    fps: f32,
+    inflate: f32,
+    holdout: &[PathBuf],
+) -> anyhow::Result<()> {
     use sillywalk::prior::{one_step_error, poses_at, walking::find_cycles, LearnInput, MotionModels};
     if !(fps > 0.0) || !(inflate > 0.0) {
         anyhow::bail!("--fps and --inflate must be positive");
@@ -1092,7 +1185,10 @@ fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, in
     let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
     let mut widx = Vec::new();
     for w in walking {
-        let i = motion.iter().position(|m| m == w).ok_or_else(|| anyhow::anyhow!("{}: a --walking clip must also be given to --motion", w.display()))?;
+        let i = motion
+            .iter()
+            .position(|m| m == w)
+            .ok_or_else(|| anyhow::anyhow!("{}: a --walking clip must also be given to --motion", w.display()))?;
         widx.push(i);
     }
     if walking.is_empty() {
@@ -1100,7 +1196,8 @@ fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, in
     }
     for &i in &widx {
         let (_, poses) = poses_at(&clips[i], fps)?;
-        let cc = find_cycles(&poses, clips[i].looped, fps, sillywalk::prior::walking::WalkingOptions::default().period_s);
+        let cc =
+            find_cycles(&poses, clips[i].looped, fps, sillywalk::prior::walking::WalkingOptions::default().period_s);
         let lengths: Vec<String> = cc.cycles.iter().map(|c| c.frames.to_string()).collect();
         println!(
             "cycles: clip={} looped={} period_frames={} cycles={} lengths=[{}]",
@@ -1111,7 +1208,11 @@ fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, in
             lengths.join(",")
         );
     }
-    let models = MotionModels::learn(&LearnInput { clips: &clips, walking: &widx, walking_optional: walking.is_empty() }, fps, inflate)?;
+    let models = MotionModels::learn(
+        &LearnInput { clips: &clips, walking: &widx, walking_optional: walking.is_empty() },
+        fps,
+        inflate,
+    )?;
     if models.walking.is_none() {
         eprintln!("learn: no walking model (the clips hold fewer than two walking cycles); give the walking clips with --walking");
     }
@@ -1155,16 +1256,29 @@ fn learn_prior(motion: &[PathBuf], walking: &[PathBuf], out: &Path, fps: f32, in
 }
 
 fn mocap_cycles(src: &SourceArgs, fps: f32) -> anyhow::Result<()> {
-    use sillywalk::prior::{poses_at, walking::{find_cycles, WalkingOptions}};
+    use sillywalk::prior::{
+        poses_at,
+        walking::{find_cycles, WalkingOptions},
+    };
     let (clip, _) = load(src)?;
     let (_, poses) = poses_at(&clip, fps)?;
     let cc = find_cycles(&poses, clip.looped, fps, WalkingOptions::default().period_s);
     let Some(p) = cc.period else {
-        println!("cycles: clip={} frames={} period_frames=none cycles=0 (nothing repeats at a walking cadence)", clip.path.display(), poses.len());
+        println!(
+            "cycles: clip={} frames={} period_frames=none cycles=0 (nothing repeats at a walking cadence)",
+            clip.path.display(),
+            poses.len()
+        );
         return Ok(());
     };
     for (i, c) in cc.cycles.iter().enumerate() {
-        println!("cycle {i}: start={} frames={} seconds={:.2} mismatch={:.3}", c.start, c.frames, c.frames as f32 / fps, c.mismatch);
+        println!(
+            "cycle {i}: start={} frames={} seconds={:.2} mismatch={:.3}",
+            c.start,
+            c.frames,
+            c.frames as f32 / fps,
+            c.mismatch
+        );
     }
     println!(
         "cycles: clip={} frames={} looped={} searched_frames={} period_frames={:.2} score={:.3} cycles={}",
@@ -1188,11 +1302,17 @@ fn walk(epsilon: f32, frames: usize, seed: u64, model: Option<&Path>, out: &Path
     }
     let path = model.map(Path::to_path_buf).unwrap_or_else(sillywalk::prior::MotionModels::bundled_path);
     let models = sillywalk::prior::MotionModels::read(&path)?;
-    let w = models.walking.as_ref().ok_or_else(|| anyhow::anyhow!("{}: the file has no walking model", path.display()))?;
+    let w =
+        models.walking.as_ref().ok_or_else(|| anyhow::anyhow!("{}: the file has no walking model", path.display()))?;
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     let poses = w.generate(epsilon, frames, &mut rng);
     bvh::write(out, &w.shape, &poses, w.fps)?;
-    let travel = glam::Vec2::new(poses.last().unwrap()[0] - poses[0][0], poses.last().unwrap()[2] - poses[0][2]).length();
-    println!("walk: epsilon={epsilon} frames={frames} seed={seed} fps={} travel_m={travel:.2} out={}", w.fps, out.display());
+    let travel =
+        glam::Vec2::new(poses.last().unwrap()[0] - poses[0][0], poses.last().unwrap()[2] - poses[0][2]).length();
+    println!(
+        "walk: epsilon={epsilon} frames={frames} seed={seed} fps={} travel_m={travel:.2} out={}",
+        w.fps,
+        out.display()
+    );
     Ok(())
 }

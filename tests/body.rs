@@ -114,7 +114,9 @@ fn limits_are_checked() {
 
 #[test]
 fn swing_twist_round_trips() {
-    for &(sx, sz, tw) in &[(0.3f32, -0.4f32, 0.7f32), (-1.2, 0.9, -1.1), (0.0, 0.0, 0.5), (1e-5, 2e-5, -0.2), (-2.5, 1.0, 1.5)] {
+    for &(sx, sz, tw) in
+        &[(0.3f32, -0.4f32, 0.7f32), (-1.2, 0.9, -1.1), (0.0, 0.0, 0.5), (1e-5, 2e-5, -0.2), (-2.5, 1.0, 1.5)]
+    {
         let r = body::swing_twist(sx, sz, tw);
         for rest in [Vec3::Y, Vec3::NEG_Y] {
             let (a, b, c) = body::swing_twist_angles(r, rest);

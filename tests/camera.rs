@@ -29,10 +29,13 @@ fn a_cylinder_across_the_view_has_its_true_outline() {
     let cone = Cone { a: Vec3::new(-0.3, 0.0, 0.0), b: Vec3::new(0.3, 0.0, 0.0), ra: r, rb: r };
     let lines = c.project_cone(&cone).unwrap();
     let want = 800.0 * r / (d * d - r * r).sqrt();
-    let mut offs: Vec<f32> = lines.iter().map(|(p, q)| {
-        assert!((p.y - q.y).abs() < 1e-3, "the outline is horizontal");
-        p.y - 240.0
-    }).collect();
+    let mut offs: Vec<f32> = lines
+        .iter()
+        .map(|(p, q)| {
+            assert!((p.y - q.y).abs() < 1e-3, "the outline is horizontal");
+            p.y - 240.0
+        })
+        .collect();
     offs.sort_by(f32::total_cmp);
     assert!((offs[0] + want).abs() < 1e-2 && (offs[1] - want).abs() < 1e-2, "{offs:?} vs ±{want}");
     assert!((want - 800.0 * r / d).abs() > 5.0, "the test tells the true outline from the naive one");

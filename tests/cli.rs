@@ -73,7 +73,9 @@ fn assert_clean_failure(o: &Output, file: &str, what: &str, out: Option<&Path>) 
     assert!(!err.contains("panicked"));
     if let Some(p) = out {
         assert!(!p.exists(), "{} was written", p.display());
-        let tmp_left = std::fs::read_dir(p.parent().unwrap()).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".tmp"));
+        let tmp_left = std::fs::read_dir(p.parent().unwrap())
+            .unwrap()
+            .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".tmp"));
         assert!(!tmp_left, "a temporary file was left behind");
     }
 }
@@ -91,7 +93,9 @@ fn bad_input_fails_cleanly() {
 
     // Truncated BVH: cut our own output in the middle of the motion.
     let good = d.join("good.bvh");
-    assert!(sillywalk(&["mocap", "convert", &asset("deepmimic/humanoid3d_walk.txt"), "--out", good.to_str().unwrap()]).status.success());
+    assert!(sillywalk(&["mocap", "convert", &asset("deepmimic/humanoid3d_walk.txt"), "--out", good.to_str().unwrap()])
+        .status
+        .success());
     let text = std::fs::read_to_string(&good).unwrap();
     let cut = d.join("cut.bvh");
     std::fs::write(&cut, &text[..text.len() * 2 / 3]).unwrap();

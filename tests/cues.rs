@@ -114,7 +114,8 @@ fn a_bar_peaks_at_the_scale_its_width_predicts() {
         let scales: Vec<f32> = (4..=56).map(|k| k as f32 * 0.25).collect();
         let cues = FrameCues::compute(&img, &CueParams::unnormalised(scales.clone()));
         let centre = (x0 + w / 2) as f32; // the bar's centre line u = x0 + w/2
-        let resp: Vec<f32> = (0..scales.len()).map(|s| steer_ridge(&cues.basis(s, centre, 80.0).unwrap(), FRAC_PI_2)).collect();
+        let resp: Vec<f32> =
+            (0..scales.len()).map(|s| steer_ridge(&cues.basis(s, centre, 80.0).unwrap(), FRAC_PI_2)).collect();
         let best = (0..scales.len()).max_by(|&a, &b| resp[a].total_cmp(&resp[b])).unwrap();
         let want = w as f32 / 6f32.sqrt();
         assert!((scales[best] - want).abs() <= 0.3, "w={w}: peak at σ={} want {want}", scales[best]);
@@ -154,12 +155,15 @@ fn contrast_normalisation_divides_strong_edges_by_their_contrast() {
     // nearly the same normalised response, though the raw ones differ 5:3;
     // a faint one (0.08) is damped by the tanh rather than blown up.
     let p = CueParams { scales: vec![2.0], ..Default::default() };
-    let e = |lo: f32, hi: f32| steer_edge(&FrameCues::compute(&step_image(64, 32, lo, hi), &p).basis(0, 32.0, 32.0).unwrap(), FRAC_PI_2);
+    let e = |lo: f32, hi: f32| {
+        steer_edge(&FrameCues::compute(&step_image(64, 32, lo, hi), &p).basis(0, 32.0, 32.0).unwrap(), FRAC_PI_2)
+    };
     let (ea, eb, ec) = (e(0.2, 0.7), e(0.3, 0.6), e(0.4, 0.48));
     assert!((ea / eb - 1.0).abs() < 0.1, "{ea} vs {eb}");
     assert!(ec < 0.5 * eb, "faint edge {ec} vs {eb}");
     // And a flat image stays at zero rather than blowing up noise.
-    let flat = FrameCues::compute(&GrayImage::filled(32, 32, 0.5), &CueParams { scales: vec![2.0], ..Default::default() });
+    let flat =
+        FrameCues::compute(&GrayImage::filled(32, 32, 0.5), &CueParams { scales: vec![2.0], ..Default::default() });
     assert!(flat.data.iter().all(|v| v.is_finite()));
 }
 

@@ -60,7 +60,14 @@ fn the_mean_of_angles_across_pi() {
 /// A likelihood under which every particle is impossible.
 struct Impossible;
 impl Likelihood for Impossible {
-    fn log_likelihood(&mut self, _: &FrameObs, _: &BodyShape, _: &[Pose], _: &[Pose], out: &mut [f32]) -> sillywalk::Result<()> {
+    fn log_likelihood(
+        &mut self,
+        _: &FrameObs,
+        _: &BodyShape,
+        _: &[Pose],
+        _: &[Pose],
+        out: &mut [f32],
+    ) -> sillywalk::Result<()> {
         out.fill(f32::NEG_INFINITY);
         Ok(())
     }
@@ -76,7 +83,8 @@ fn an_impossible_frame_is_reported_not_nan() {
     let mut f = ParticleFilter::new(&pose, FilterOptions { particles: 64, ..Default::default() });
     let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
-    let cam = sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    let cam =
+        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
     let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
     let mut lk = Impossible;
     let e = f.step(&prior, Some(&mut lk), &obs, &BodyShape::default()).unwrap();
@@ -90,7 +98,8 @@ fn short_sequence(name: &str, seed: u64) -> (std::path::PathBuf, synth::Truth, t
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("sillywalk-{name}-{}", std::process::id()));
     let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed, ..Default::default() };
-    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
+    let truth =
+        synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
     let model = LikelihoodModel::bundled().unwrap();
     let mut init = [0.0f32; body::POSE_DIM];
     init.copy_from_slice(&truth.frames[0].pose);
@@ -113,7 +122,14 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
     let models = sillywalk::prior::MotionModels::read(&sillywalk::prior::MotionModels::bundled_path()).unwrap();
     for name in ["smooth", "walking", "textural"] {
         let prior = models.prior(name).unwrap();
-        let r = track::run(&setup, &FilterOptions { particles: 200, ..Default::default() }, prior.as_ref(), Some(&mut lk), &mut |_, _| {}).unwrap();
+        let r = track::run(
+            &setup,
+            &FilterOptions { particles: 200, ..Default::default() },
+            prior.as_ref(),
+            Some(&mut lk),
+            &mut |_, _| {},
+        )
+        .unwrap();
         assert_eq!(r.estimates.len(), 4);
         assert!(r.estimates.iter().all(|e| !e.lost && e.ess >= 1.0 && e.log_likelihood.is_finite()), "{name}");
         let dir = out.join(format!("track-{name}"));
@@ -141,29 +157,58 @@ fn bad_track_input_is_one_line() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let d = std::env::temp_dir().join(format!("sillywalk-track-bad-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
-    let p = SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed: 3, ..Default::default() };
-    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("a"), &p, &mut |_, _| {}).unwrap();
+    let p =
+        SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed: 3, ..Default::default() };
+    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("a"), &p, &mut |_, _| {})
+        .unwrap();
     let p2 = SynthParams { width: 200, height: 120, ..p.clone() };
-    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("b"), &p2, &mut |_, _| {}).unwrap();
+    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("b"), &p2, &mut |_, _| {})
+        .unwrap();
     let s = |x: &std::path::PathBuf| x.to_str().unwrap().to_string();
     let out = d.join("out");
     // Frames that do not match the camera's image size.
-    one_line_error(&["track", "--frames", &s(&d.join("a/frames")), "--truth", &s(&d.join("b/truth.json")), "--backend", "cpu", "--out", &s(&out)], "160×120");
+    one_line_error(
+        &[
+            "track",
+            "--frames",
+            &s(&d.join("a/frames")),
+            "--truth",
+            &s(&d.join("b/truth.json")),
+            "--backend",
+            "cpu",
+            "--out",
+            &s(&out),
+        ],
+        "160×120",
+    );
     // An init file without the needed joints.
     let init = d.join("init.json");
     std::fs::write(&init, r#"{"frames": [{"index": 0, "joints2d_px": [[1, 2], [3, 4]]}]}"#).unwrap();
-    one_line_error(&["track", "--frames", &s(&d.join("a/frames")), "--init", &s(&init), "--backend", "cpu", "--out", &s(&out)], "2 joints");
+    one_line_error(
+        &["track", "--frames", &s(&d.join("a/frames")), "--init", &s(&init), "--backend", "cpu", "--out", &s(&out)],
+        "2 joints",
+    );
     // An empty frames folder.
     let empty = d.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
-    one_line_error(&["track", "--frames", &s(&empty), "--truth", &s(&d.join("a/truth.json")), "--out", &s(&out)], "no frames");
+    one_line_error(
+        &["track", "--frames", &s(&empty), "--truth", &s(&d.join("a/truth.json")), "--out", &s(&out)],
+        "no frames",
+    );
     assert!(!out.join("poses.json").exists());
 }
 
 /// A likelihood that gives every particle the same value.
 struct Constant(f32);
 impl Likelihood for Constant {
-    fn log_likelihood(&mut self, _: &FrameObs, _: &BodyShape, _: &[Pose], _: &[Pose], out: &mut [f32]) -> sillywalk::Result<()> {
+    fn log_likelihood(
+        &mut self,
+        _: &FrameObs,
+        _: &BodyShape,
+        _: &[Pose],
+        _: &[Pose],
+        out: &mut [f32],
+    ) -> sillywalk::Result<()> {
         out.fill(self.0);
         Ok(())
     }
@@ -177,7 +222,8 @@ fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
     use sillywalk::eval::agreement::Perturbed;
     let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
-    let cam = sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    let cam =
+        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
     let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
     let poses = vec![body::rest_pose(Vec3::ZERO); 4000];
     let mut out = vec![0.0f32; poses.len()];
@@ -206,13 +252,19 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
     let prior = SmoothPrior::bundled().unwrap();
     let opts = FilterOptions { particles: 300, ..Default::default() };
-    let mut paired = Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
+    let mut paired =
+        Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
     let g = track::run(&setup, &opts, &prior, Some(&mut paired), &mut |_, _| {}).unwrap();
     assert_eq!(paired.frames.len(), 4);
     for (k, f) in paired.frames.iter().enumerate() {
         // The kernel and its mirror agree on every particle, and the frame's
         // estimate from one cloud is the same under either's weights.
-        assert!(f.rel_max < 1e-3 && f.rel_rms < 1e-4, "frame {k}: relative difference rms {} max {}", f.rel_rms, f.rel_max);
+        assert!(
+            f.rel_max < 1e-3 && f.rel_rms < 1e-4,
+            "frame {k}: relative difference rms {} max {}",
+            f.rel_rms,
+            f.rel_max
+        );
         assert!(f.estimate_mm < 0.1, "frame {k}: estimates {} mm apart", f.estimate_mm);
     }
     // The first frame's cloud is the same on both paths (same seed, same draws), so its estimate is too.

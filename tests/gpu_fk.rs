@@ -1,7 +1,7 @@
 //! Forward kinematics on the GPU (lavapipe in CI) against its CPU mirror.
 
 use rand::{RngExt, SeedableRng};
-use sillywalk::body::{self, BodyShape, Pose, LIMB_NAMES, JOINT_NAMES, POSE_DIM, POSE_TABLE};
+use sillywalk::body::{self, BodyShape, Pose, JOINT_NAMES, LIMB_NAMES, POSE_DIM, POSE_TABLE};
 use sillywalk::gpu::forward_kinematics::{GpuBody, GpuForwardKinematics};
 use sillywalk::gpu::{mirror, GpuContext};
 
@@ -35,14 +35,21 @@ fn gpu_and_cpu_forward_kinematics_agree() {
     let poses = random_poses(4096, 7);
     let mut fk = GpuForwardKinematics::new(&ctx).unwrap();
     let gpu = fk.run(&ctx, &shape, &poses).unwrap();
-    let cpu = mirror::forward_kinematics::forward_kinematics(&GpuBody::from_shape(&shape), bytemuck::cast_slice(&poses));
+    let cpu =
+        mirror::forward_kinematics::forward_kinematics(&GpuBody::from_shape(&shape), bytemuck::cast_slice(&poses));
     assert_eq!(gpu.len(), poses.len());
     let mut worst = 0.0f32;
     for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
         for j in 0..15 {
             let d = (0..3).map(|k| (g.joints[j][k] - c.joints[j][k]).powi(2)).sum::<f32>().sqrt();
             worst = worst.max(d);
-            assert!(d <= 1e-5, "pose {i}, joint {}: GPU {:?} CPU {:?} ({d} m)", JOINT_NAMES[j], g.joints[j], c.joints[j]);
+            assert!(
+                d <= 1e-5,
+                "pose {i}, joint {}: GPU {:?} CPU {:?} ({d} m)",
+                JOINT_NAMES[j],
+                g.joints[j],
+                c.joints[j]
+            );
         }
         for (l, name) in LIMB_NAMES.iter().enumerate() {
             for a in 0..3 {

@@ -26,8 +26,11 @@ fn gpu_and_cpu_likelihoods_agree() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
     let out = std::env::temp_dir().join(format!("sillywalk-gpu-lk-{}", std::process::id()));
-    let params = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(6), seed: 21, ..Default::default() };
-    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {}).unwrap();
+    let params =
+        SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(6), seed: 21, ..Default::default() };
+    let truth =
+        synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {})
+            .unwrap();
     let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
     let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
@@ -38,18 +41,26 @@ fn gpu_and_cpu_likelihoods_agree() {
     for k in [1usize, 3, 5] {
         let now = FrameCues::compute(&cues::load_gray(&frames[k]).unwrap(), &model.cues);
         let prev = FrameCues::compute(&cues::load_gray(&frames[k - 1]).unwrap(), &model.cues);
-        let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[k].camera, prev_camera: truth.frames[k - 1].camera };
+        let obs = FrameObs {
+            cues: &now,
+            prev: Some(&prev),
+            camera: truth.frames[k].camera,
+            prev_camera: truth.frames[k - 1].camera,
+        };
         let poses: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k].pose, &mut rng)).collect();
         let before: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k - 1].pose, &mut rng)).collect();
         let mut both: Vec<f32> = bytemuck::cast_slice(&poses).to_vec();
         both.extend_from_slice(bytemuck::cast_slice(&before));
-        for (name, cueset) in [("edge", CueSet::EDGE), ("ridge", CueSet::RIDGE), ("motion", CueSet::MOTION), ("all", CueSet::ALL)] {
+        for (name, cueset) in
+            [("edge", CueSet::EDGE), ("ridge", CueSet::RIDGE), ("motion", CueSet::MOTION), ("all", CueSet::ALL)]
+        {
             lk.cues = cueset;
             let (g_total, g_limb) = lk.run(&obs, shape, &poses, &before, true).unwrap();
             let p = params_for(&model, cueset, &obs, poses.len(), true).unwrap();
             let (c_total, c_limb) = mirror::likelihood::likelihood(&p, &body, &tables, &now.data, &prev.data, &both);
             for i in 0..poses.len() {
-                let tol = std::env::var("LK_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-3f32) * (1.0 + c_total[i].abs());
+                let tol = std::env::var("LK_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-3f32)
+                    * (1.0 + c_total[i].abs());
                 let d = (g_total[i] - c_total[i]).abs();
                 worst = worst.max(d / (1.0 + c_total[i].abs()));
                 if d > tol {
@@ -62,7 +73,11 @@ fn gpu_and_cpu_likelihoods_agree() {
                         .unwrap();
                     panic!(
                         "frame {k}, cues {name}, particle {i}: GPU {} CPU {} (limb {}: GPU {} CPU {}) on {adapter}",
-                        g_total[i], c_total[i], LIMB_NAMES[l], g_limb[i * NUM_LIMBS + l], c_limb[i * NUM_LIMBS + l]
+                        g_total[i],
+                        c_total[i],
+                        LIMB_NAMES[l],
+                        g_limb[i * NUM_LIMBS + l],
+                        c_limb[i * NUM_LIMBS + l]
                     );
                 }
             }
@@ -79,16 +94,21 @@ fn the_per_limb_decomposition_gives_the_same_numbers() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
     let out = std::env::temp_dir().join(format!("sillywalk-gpu-split-{}", std::process::id()));
-    let params = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(2), seed: 22, ..Default::default() };
-    let truth = synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {}).unwrap();
+    let params =
+        SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(2), seed: 22, ..Default::default() };
+    let truth =
+        synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {})
+            .unwrap();
     let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
     let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
-    let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let obs =
+        FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
     let mut rng = rand::rngs::StdRng::seed_from_u64(6);
     let poses: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
     let before: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();
-    let ctx2 = GpuContext { device: ctx.device.clone(), queue: ctx.queue.clone(), adapter_info: ctx.adapter_info.clone() };
+    let ctx2 =
+        GpuContext { device: ctx.device.clone(), queue: ctx.queue.clone(), adapter_info: ctx.adapter_info.clone() };
     let mut a = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let mut b = GpuLikelihood::with_decomposition(ctx2, model, CueSet::ALL, Decomposition::PerLimb).unwrap();
     let (ta, la) = a.run(&obs, &truth.shape, &poses, &before, true).unwrap();

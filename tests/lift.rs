@@ -23,14 +23,22 @@ fn a_hand_made_pose_lifts_to_its_depths() {
     let j = body::forward_kinematics(&shape, &p).joints;
     let f = project(&j);
     let len = lift::segment_lengths(&shape);
-    assert!((lift::frame_scale(&f, &len, ScaleRule::Max) - 100.0).abs() < 1e-3, "straight segments in the image plane give s exactly");
+    assert!(
+        (lift::frame_scale(&f, &len, ScaleRule::Max) - 100.0).abs() < 1e-3,
+        "straight segments in the image plane give s exactly"
+    );
     let (dz, clamped) = lift::relative_depths(&f, &len, 100.0);
     assert_eq!(clamped, 0);
     assert!((dz[J::L_ANKLE] - 0.246 * 1.75).abs() < 1e-4, "the shin, end-on: {}", dz[J::L_ANKLE]);
     assert!((dz[J::R_ELBOW] - 0.186 * 1.75).abs() < 1e-4, "the upper arm, end-on: {}", dz[J::R_ELBOW]);
     assert!(dz[J::L_KNEE] < 1e-3, "the thigh lies in the image plane");
     // With the true signs the skeleton comes back.
-    let opts = LiftOptions { shape: shape.clone(), sign_hint: Some(vec![lift::true_signs(&j)]), scale_window: 0, ..Default::default() };
+    let opts = LiftOptions {
+        shape: shape.clone(),
+        sign_hint: Some(vec![lift::true_signs(&j)]),
+        scale_window: 0,
+        ..Default::default()
+    };
     let l = lift::lift(&[f.clone()], &opts);
     for (a, b) in l.joints[0].iter().zip(&j) {
         assert!((*a - l.joints[0][0]).distance(*b - j[0]) < 1e-3, "{a} vs {b}");
@@ -76,7 +84,10 @@ fn one_line(file_text: &str, needle: &str) {
     let f = d.join("kp.json");
     std::fs::write(&f, file_text).unwrap();
     let out = d.join("poses.json");
-    let o = Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(["lift", "--joints2d", f.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+        .args(["lift", "--joints2d", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(e.lines().count(), 1, "{e}");
@@ -99,7 +110,8 @@ fn bad_keypoint_files_are_one_line() {
 fn coco_and_openpose_map_onto_the_15_joints() {
     let d = std::env::temp_dir().join(format!("sillywalk-kp-ok-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
-    let coco: Vec<String> = (0..17).flat_map(|k| [format!("{}", 100 + k), format!("{}", 200 + 10 * k), "0.9".into()]).collect();
+    let coco: Vec<String> =
+        (0..17).flat_map(|k| [format!("{}", 100 + k), format!("{}", 200 + 10 * k), "0.9".into()]).collect();
     let f = d.join("coco.json");
     std::fs::write(&f, format!(r#"[{{"keypoints": [{}]}}]"#, coco.join(","))).unwrap();
     let fr = &lift::keypoints::read(&f).unwrap()[0];
@@ -149,7 +161,10 @@ fn signs_of_real_capture_come_out_right_once_the_prior_adapts_to_the_subject() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap");
     let load = |p: &str| sillywalk::mocap::load(&root.join(p), &Default::default()).unwrap();
     // A prior learned from the DeepMimic walkers only: never the clip lifted.
-    let walkers: Vec<_> = ["0walk_forward", "turn_left0", "turn_left1", "turn_right0", "turn_right1"].iter().map(|n| load(&format!("deepmimic/walker/{n}.txt"))).collect();
+    let walkers: Vec<_> = ["0walk_forward", "turn_left0", "turn_left1", "turn_right0", "turn_right1"]
+        .iter()
+        .map(|n| load(&format!("deepmimic/walker/{n}.txt")))
+        .collect();
     let prior = sillywalk::prior::PosePrior::learn(&walkers).unwrap();
     let cmu = load("cmu/01_01.amc");
     let set = |adapt_rounds| Setting {
@@ -165,13 +180,23 @@ fn signs_of_real_capture_come_out_right_once_the_prior_adapts_to_the_subject() {
     // The walkers' posture misleads the signs of the CMU subject's spine and
     // arms; the subject's own clear frames set them right.
     assert!(adapted.sign_accuracy >= 0.95, "adapted: {:.3} of the signs right", adapted.sign_accuracy);
-    assert!(adapted.sign_accuracy > learned.sign_accuracy + 0.03, "adapted {:.3}, as learned {:.3}", adapted.sign_accuracy, learned.sign_accuracy);
+    assert!(
+        adapted.sign_accuracy > learned.sign_accuracy + 0.03,
+        "adapted {:.3}, as learned {:.3}",
+        adapted.sign_accuracy,
+        learned.sign_accuracy
+    );
     assert!(adapted.rel_mpjpe_mm < 15.0, "{} mm", adapted.rel_mpjpe_mm);
 }
 
 #[test]
 fn an_adapted_pose_prior_follows_the_sequence_as_far_as_its_length_allows() {
-    let mut learned = sillywalk::prior::PosePrior { format_version: 1, mean: vec![0.0; body::POSE_DIM], sigma: vec![0.1; body::POSE_DIM], trained_on: vec![] };
+    let mut learned = sillywalk::prior::PosePrior {
+        format_version: 1,
+        mean: vec![0.0; body::POSE_DIM],
+        sigma: vec![0.1; body::POSE_DIM],
+        trained_on: vec![],
+    };
     learned.mean[6] = 0.2;
     let mut pose = body::rest_pose(Vec3::ZERO);
     pose[6] = -0.1;

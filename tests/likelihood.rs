@@ -57,7 +57,9 @@ fn a_drawn_limb_scores_best_in_its_place() {
     let (m, shape, cam, p, cues) = drawn_thigh();
     let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
     // (cues, the margin by which the true place must win)
-    for (cueset, margin) in [(CueSet::EDGE, 1.0), (CueSet::RIDGE, 0.2), (CueSet { edge: true, ridge: true, motion: false }, 1.0)] {
+    for (cueset, margin) in
+        [(CueSet::EDGE, 1.0), (CueSet::RIDGE, 0.2), (CueSet { edge: true, ridge: true, motion: false }, 1.0)]
+    {
         let here = evaluate(&m, &obs, &shape, &p, &p, cueset).limb(limb::L_THIGH);
         // Moved sideways by the limb's own width (two mean radii).
         let width = shape.radii[limb::L_THIGH][0] + shape.radii[limb::L_THIGH][1];
@@ -127,7 +129,8 @@ fn a_bad_model_file_is_one_line() {
     std::fs::create_dir_all(&d).unwrap();
     let e = LikelihoodModel::read(&d.join("missing.json")).unwrap_err().to_string();
     assert!(e.contains("missing.json") && e.contains("no such file"), "{e}");
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/likelihood.json")).unwrap();
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/likelihood.json")).unwrap();
     let old = d.join("old.json");
     std::fs::write(&old, text.replacen("\"format_version\": 1", "\"format_version\": 99", 1)).unwrap();
     let e = LikelihoodModel::read(&old).unwrap_err().to_string();

@@ -105,7 +105,8 @@ const BVH_STYLE: [(&str, &str); 16] = [
 #[test]
 fn lafan1_and_mixamo_names_are_recognised() {
     let lafan = renamed_bvh(&BVH_STYLE, "lafan.bvh");
-    let mixamo_names: Vec<(String, String)> = BVH_STYLE.iter().map(|(a, b)| (a.to_string(), format!("mixamorig:{b}"))).collect();
+    let mixamo_names: Vec<(String, String)> =
+        BVH_STYLE.iter().map(|(a, b)| (a.to_string(), format!("mixamorig:{b}"))).collect();
     let m: Vec<(&str, &str)> = mixamo_names.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
     let mixamo = renamed_bvh(&m, "mixamo.bvh");
     for p in [lafan, mixamo] {
@@ -146,7 +147,22 @@ fn retargeting_recovers_a_known_pose() {
     // Joints made by our own forward kinematics retarget back to the same joints.
     let shape = body::BodyShape::from_stature(1.8);
     let mut p = body::rest_pose(Vec3::new(0.2, 1.0, 0.5));
-    let vals = [(3, 0.7), (6, 0.2), (7, -0.1), (8, 0.3), (9, 0.2), (12, -0.8), (13, 0.4), (14, 0.3), (15, 1.1), (20, -0.6), (22, 0.2), (23, 0.9), (26, -0.3), (27, 0.4)];
+    let vals = [
+        (3, 0.7),
+        (6, 0.2),
+        (7, -0.1),
+        (8, 0.3),
+        (9, 0.2),
+        (12, -0.8),
+        (13, 0.4),
+        (14, 0.3),
+        (15, 1.1),
+        (20, -0.6),
+        (22, 0.2),
+        (23, 0.9),
+        (26, -0.3),
+        (27, 0.4),
+    ];
     for (k, v) in vals {
         p[k] = v;
     }

@@ -34,7 +34,8 @@ fn four_walker_models() -> &'static MotionModels {
     M.get_or_init(|| {
         let mut clips: Vec<mocap::Clip> = WALKERS[..4].iter().map(|p| load(p)).collect();
         clips.push(load("cmu/01_01.amc"));
-        MotionModels::learn(&LearnInput { clips: &clips, walking: &[0, 1, 2, 3], walking_optional: false }, 30.0, 1.5).unwrap()
+        MotionModels::learn(&LearnInput { clips: &clips, walking: &[0, 1, 2, 3], walking_optional: false }, 30.0, 1.5)
+            .unwrap()
     })
 }
 
@@ -88,12 +89,23 @@ fn planted(n: usize, m: usize, d: usize, rng: &mut rand::rngs::StdRng) -> Vec<Ve
     let curves: Vec<Vec<(usize, f64, f64)>> = (0..3).map(|_| harm(rng)).collect();
     let value = |c: &[(usize, f64, f64)], j: usize, k: usize| -> f64 {
         let psi = j as f64 / m as f64;
-        c[k * 3..k * 3 + 3].iter().map(|&(h, a, b)| a * (std::f64::consts::TAU * h as f64 * psi).cos() + b * (std::f64::consts::TAU * h as f64 * psi).sin()).sum()
+        c[k * 3..k * 3 + 3]
+            .iter()
+            .map(|&(h, a, b)| {
+                a * (std::f64::consts::TAU * h as f64 * psi).cos() + b * (std::f64::consts::TAU * h as f64 * psi).sin()
+            })
+            .sum()
     };
     (0..n)
         .map(|_| {
             let (a1, a2) = (2.0 * (rng.random::<f64>() - 0.5), 2.0 * (rng.random::<f64>() - 0.5));
-            (0..m * d).map(|e| value(&curves[0], e / d, e % d) + a1 * value(&curves[1], e / d, e % d) + a2 * value(&curves[2], e / d, e % d)).collect()
+            (0..m * d)
+                .map(|e| {
+                    value(&curves[0], e / d, e % d)
+                        + a1 * value(&curves[1], e / d, e % d)
+                        + a2 * value(&curves[2], e / d, e % d)
+                })
+                .collect()
         })
         .collect()
 }
@@ -143,7 +155,8 @@ fn walking_and_textural_priors_predict_held_out_walking_better_than_smooth() {
         let clip = load(held);
         let (rt, poses) = poses_at(&clip, 30.0).unwrap();
         let poses = prior::cycles::unroll_loop(&poses, 2);
-        let err = |name: &str| one_step_error(models.prior(name).unwrap().as_ref(), &rt.shape, &poses).unwrap() * 1000.0;
+        let err =
+            |name: &str| one_step_error(models.prior(name).unwrap().as_ref(), &rt.shape, &poses).unwrap() * 1000.0;
         let (s, w, t) = (err("smooth"), err("walking"), err("textural"));
         assert!(w < s && t < s, "{held}: smooth {s:.1} mm, walking {w:.1} mm, textural {t:.1} mm");
     }
@@ -170,7 +183,11 @@ fn every_sampled_pose_is_within_the_limits_and_seeds_repeat() {
         let p = models.prior(name).unwrap();
         for spread in [1.0, 5.0] {
             let a = run_prior(p.as_ref(), &poses, 60, 9, spread);
-            assert!(a.iter().all(body::is_valid), "{name} at spread {spread} left the limits: {:?}", a.iter().find(|q| !body::is_valid(q)).map(|q| body::check_limits(q)));
+            assert!(
+                a.iter().all(body::is_valid),
+                "{name} at spread {spread} left the limits: {:?}",
+                a.iter().find(|q| !body::is_valid(q)).map(|q| body::check_limits(q))
+            );
             assert_eq!(a, run_prior(p.as_ref(), &poses, 60, 9, spread), "{name}: the same seed gave other samples");
             assert_ne!(a, run_prior(p.as_ref(), &poses, 60, 10, spread), "{name}: another seed gave the same samples");
         }
@@ -205,7 +222,9 @@ fn the_mean_walker_and_silly_walkers() {
     assert!(travel > 1.0, "the mean walker went {travel} m");
     let silly = w.generate(6.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1));
     assert!(silly.iter().all(body::is_valid));
-    let dev = |a: &[Pose]| -> f32 { a.iter().zip(&mean_a).map(|(p, q)| (6..body::POSE_DIM).map(|k| (p[k] - q[k]).abs()).sum::<f32>()).sum::<f32>() };
+    let dev = |a: &[Pose]| -> f32 {
+        a.iter().zip(&mean_a).map(|(p, q)| (6..body::POSE_DIM).map(|k| (p[k] - q[k]).abs()).sum::<f32>()).sum::<f32>()
+    };
     let typical = w.generate(1.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1));
     assert!(dev(&silly) > 2.0 * dev(&typical), "ε = 6 should be sillier than ε = 1");
     assert_eq!(silly, w.generate(6.0, 80, &mut rand::rngs::StdRng::seed_from_u64(1)));
@@ -236,7 +255,11 @@ fn the_walk_command_writes_bvh_that_reads_back() {
         .unwrap();
     assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     assert!(dir.join("render/frames/000001.png").exists());
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(["walk", "--epsilon", "-1", "--out"]).arg(dir.join("x.bvh")).output().unwrap();
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+        .args(["walk", "--epsilon", "-1", "--out"])
+        .arg(dir.join("x.bvh"))
+        .output()
+        .unwrap();
     assert!(!bad.status.success() && !dir.join("x.bvh").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -257,7 +280,11 @@ fn the_bundled_models_load() {
     let m = MotionModels::read(&MotionModels::bundled_path()).unwrap();
     assert!(m.walking.as_ref().unwrap().cycles.len() >= 5);
     // The demo's walk is never trained on: its track measures a held-out clip.
-    assert!(m.trained_on.iter().chain(&m.walking_trained_on).all(|c| !c.contains("humanoid3d_walk")), "{:?}", m.trained_on);
+    assert!(
+        m.trained_on.iter().chain(&m.walking_trained_on).all(|c| !c.contains("humanoid3d_walk")),
+        "{:?}",
+        m.trained_on
+    );
     for name in ["smooth", "walking", "textural"] {
         assert_eq!(m.prior(name).unwrap().name(), name);
     }

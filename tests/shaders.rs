@@ -68,7 +68,11 @@ fn pose_constant_block_matches_the_table() {
 /// Size and member offsets of a WGSL struct as naga lays it out.
 fn naga_layout(kernel: &str, name: &str) -> (u32, Vec<(String, u32)>) {
     let m = shaders::validate(kernel).unwrap();
-    let ty = m.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{kernel}: no struct {name}"));
+    let ty = m
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("{kernel}: no struct {name}"));
     match &ty.1.inner {
         naga::TypeInner::Struct { members, span } => {
             (*span, members.iter().map(|mb| (mb.name.clone().unwrap_or_default(), mb.offset)).collect())
@@ -101,7 +105,12 @@ fn host_structs_match_naga_layouts() {
             ("radii", offset_of!(GpuBody, radii)),
         ],
     );
-    check(k, "FkPose", size_of::<FkPose>(), &[("joints", offset_of!(FkPose, joints)), ("frames", offset_of!(FkPose, frames))]);
+    check(
+        k,
+        "FkPose",
+        size_of::<FkPose>(),
+        &[("joints", offset_of!(FkPose, joints)), ("frames", offset_of!(FkPose, frames))],
+    );
     // FkParams: count then three pad words (one `_pad` array on the host).
     let (span, members) = naga_layout(k, "FkParams");
     assert_eq!(span as usize, size_of::<FkParams>());
@@ -117,10 +126,15 @@ fn likelihood_params_match_naga_layout() {
     let f = fields!(LkParams; count, flags, n_scales, max_points, width, height, motion_scale, n_edge_scales, edge_scales,
         spacing, q_visible, q_occluded, _pad0, scales, cam_k, cam_r, cam_c, prev_k, prev_r, prev_c, table_range, table_at, planes);
     check("likelihood.wgsl", "LkParams", size_of::<LkParams>(), &f);
-    check("likelihood.wgsl", "Body", size_of::<GpuBody>(), &[
-        ("lengths", offset_of!(GpuBody, lengths)),
-        ("hip_offset", offset_of!(GpuBody, hip_offset)),
-        ("shoulder_offset", offset_of!(GpuBody, shoulder_offset)),
-        ("radii", offset_of!(GpuBody, radii)),
-    ]);
+    check(
+        "likelihood.wgsl",
+        "Body",
+        size_of::<GpuBody>(),
+        &[
+            ("lengths", offset_of!(GpuBody, lengths)),
+            ("hip_offset", offset_of!(GpuBody, hip_offset)),
+            ("shoulder_offset", offset_of!(GpuBody, shoulder_offset)),
+            ("radii", offset_of!(GpuBody, radii)),
+        ],
+    );
 }

@@ -17,7 +17,15 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn small(view: f32, seed: u64) -> SynthParams {
-    SynthParams { width: 320, height: 240, focal_px: Some(400.0), view_deg: view, frames: Some(20), seed, ..Default::default() }
+    SynthParams {
+        width: 320,
+        height: 240,
+        focal_px: Some(400.0),
+        view_deg: view,
+        frames: Some(20),
+        seed,
+        ..Default::default()
+    }
 }
 
 fn render(p: &SynthParams, name: &str) -> (PathBuf, Truth) {
@@ -70,7 +78,10 @@ fn the_same_seed_gives_the_same_bytes() {
         assert_eq!(std::fs::read(a.join(&name)).unwrap(), std::fs::read(b.join(&name)).unwrap(), "{name}");
     }
     let (c, _) = render(&SynthParams { seed: 10, ..p.clone() }, "seed-c");
-    assert_ne!(std::fs::read(a.join("frames/000000.png")).unwrap(), std::fs::read(c.join("frames/000000.png")).unwrap());
+    assert_ne!(
+        std::fs::read(a.join("frames/000000.png")).unwrap(),
+        std::fs::read(c.join("frames/000000.png")).unwrap()
+    );
 }
 
 #[test]
@@ -120,23 +131,44 @@ fn bad_input_leaves_nothing_behind() {
     };
     let junk = std::env::temp_dir().join(format!("sillywalk-junk-{}.png", std::process::id()));
     std::fs::write(&junk, b"not an image").unwrap();
-    one_line_error(&sillywalk(&["synth", "--motion", wp, "--out", o, "--background", junk.to_str().unwrap()]), "not a readable image");
+    one_line_error(
+        &sillywalk(&["synth", "--motion", wp, "--out", o, "--background", junk.to_str().unwrap()]),
+        "not a readable image",
+    );
     nothing_written();
     let bad_motion = std::env::temp_dir().join(format!("sillywalk-bad-{}.bvh", std::process::id()));
     std::fs::write(&bad_motion, "HIERARCHY\nROOT x\n{\n OFFSET 0 0\n").unwrap();
     one_line_error(&sillywalk(&["synth", "--motion", bad_motion.to_str().unwrap(), "--out", o]), "sillywalk-bad-");
     nothing_written();
     let cmu = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap/cmu/01_01.amc");
-    one_line_error(&sillywalk(&["synth", "--motion", cmu.to_str().unwrap(), "--out", o, "--frames", "5000"]), "runs past the clip's end");
+    one_line_error(
+        &sillywalk(&["synth", "--motion", cmu.to_str().unwrap(), "--out", o, "--frames", "5000"]),
+        "runs past the clip's end",
+    );
     nothing_written();
     let blocked = junk.join("sub");
-    one_line_error(&sillywalk(&["synth", "--motion", wp, "--out", blocked.to_str().unwrap(), "--frames", "2"]), "cannot create the output folder");
+    one_line_error(
+        &sillywalk(&["synth", "--motion", wp, "--out", blocked.to_str().unwrap(), "--frames", "2"]),
+        "cannot create the output folder",
+    );
 }
 
 #[test]
 fn the_synth_command_prints_its_summary() {
     let out = tmp("cmd");
-    let o = sillywalk(&["synth", "--motion", walk().to_str().unwrap(), "--out", out.to_str().unwrap(), "--frames", "3", "--width", "160", "--height", "120"]);
+    let o = sillywalk(&[
+        "synth",
+        "--motion",
+        walk().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--frames",
+        "3",
+        "--width",
+        "160",
+        "--height",
+        "120",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.lines().any(|l| l.starts_with("synth: frames=3 width=160 height=120")), "{s}");

@@ -59,11 +59,9 @@ fn padded_row(src: &[f32], r: usize, buf: &mut Vec<f32>) {
 /// Horizontal passes of G, G' and G'' over every row at once.
 pub fn horizontal3(src: &[f32], w: usize, _h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32], odd: &mut [f32]) {
     let r = k.radius;
-    og.par_chunks_mut(w)
-        .zip(od.par_chunks_mut(w))
-        .zip(odd.par_chunks_mut(w))
-        .zip(src.par_chunks(w))
-        .for_each_init(Vec::new, |buf, (((g, d), dd), row)| {
+    og.par_chunks_mut(w).zip(od.par_chunks_mut(w)).zip(odd.par_chunks_mut(w)).zip(src.par_chunks(w)).for_each_init(
+        Vec::new,
+        |buf, (((g, d), dd), row)| {
             padded_row(row, r, buf);
             let p = &buf[..];
             let c = &p[r..r + w];
@@ -82,7 +80,8 @@ pub fn horizontal3(src: &[f32], w: usize, _h: usize, k: &Kernels, og: &mut [f32]
                     dd[x] += kdd * s;
                 }
             }
-        });
+        },
+    );
 }
 
 fn row(src: &[f32], w: usize, h: usize, y: isize) -> &[f32] {

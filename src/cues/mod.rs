@@ -94,7 +94,12 @@ pub struct CueParams {
 
 impl Default for CueParams {
     fn default() -> Self {
-        CueParams { scales: vec![1.0, 2.0, 4.0, 8.0], edge_gamma: 1.0, ridge_gamma: 0.75, norm: Some(ContrastNorm::default()) }
+        CueParams {
+            scales: vec![1.0, 2.0, 4.0, 8.0],
+            edge_gamma: 1.0,
+            ridge_gamma: 0.75,
+            norm: Some(ContrastNorm::default()),
+        }
     }
 }
 
@@ -163,7 +168,13 @@ impl FrameCues {
 
     /// Several channels of one scale at one point, sharing the bilinear
     /// weights (all planes of a frame have one size). `None` outside.
-    pub fn sample_channels<const N: usize>(&self, channels: [Channel; N], scale: usize, u: f32, v: f32) -> Option<[f32; N]> {
+    pub fn sample_channels<const N: usize>(
+        &self,
+        channels: [Channel; N],
+        scale: usize,
+        u: f32,
+        v: f32,
+    ) -> Option<[f32; N]> {
         let first = self.index[scale * NUM_CHANNELS];
         let (i00, i01, i10, i11, fx, fy) = bilinear_weights(first.width, first.height, u, v)?;
         Some(channels.map(|c| {

@@ -45,7 +45,14 @@ pub struct Paired<'a> {
 }
 
 impl Likelihood for Paired<'_> {
-    fn log_likelihood(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], out: &mut [f32]) -> Result<()> {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()> {
         self.primary.log_likelihood(frame, shape, poses, prev, out)?;
         let mut theirs = vec![0.0f32; out.len()];
         self.other.log_likelihood(frame, shape, poses, prev, &mut theirs)?;
@@ -66,7 +73,9 @@ impl Likelihood for Paired<'_> {
             Some(weighted_mean(&particles, &w))
         };
         let estimate_mm = match (estimate(out), estimate(&theirs)) {
-            (Some(a), Some(b)) => 1000.0 * mpjpe(&forward_kinematics(shape, &a).joints, &forward_kinematics(shape, &b).joints),
+            (Some(a), Some(b)) => {
+                1000.0 * mpjpe(&forward_kinematics(shape, &a).joints, &forward_kinematics(shape, &b).joints)
+            }
             _ => f32::NAN,
         };
         self.frames.push(PairedFrame { rel_rms: (sq / n.max(1) as f64).sqrt() as f32, rel_max: max, estimate_mm });
@@ -94,7 +103,14 @@ impl<'a> Perturbed<'a> {
 }
 
 impl Likelihood for Perturbed<'_> {
-    fn log_likelihood(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], out: &mut [f32]) -> Result<()> {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()> {
         self.inner.log_likelihood(frame, shape, poses, prev, out)?;
         for v in out.iter_mut() {
             let z = crate::random::normal(&mut self.rng);

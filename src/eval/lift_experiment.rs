@@ -5,9 +5,9 @@
 use super::{procrustes_mpjpe, root_aligned_mpjpe};
 use crate::body::{self, BodyShape, NUM_JOINTS};
 use crate::camera::PinholeCamera;
+use crate::error::Result;
 use crate::lift::{self, Frame2d, LiftOptions, ScaleRule};
 use crate::mocap::{retarget, Clip};
-use crate::error::Result;
 use glam::{Mat3, Vec2, Vec3};
 use rand::SeedableRng;
 
@@ -51,11 +51,17 @@ pub struct Setting {
 }
 
 /// Lifts a clip as `setting` says.
-pub fn run(clip: &Clip, setting: &Setting, pose_prior: Option<&crate::prior::PosePrior>, seed: u64) -> Result<LiftResult> {
+pub fn run(
+    clip: &Clip,
+    setting: &Setting,
+    pose_prior: Option<&crate::prior::PosePrior>,
+    seed: u64,
+) -> Result<LiftResult> {
     let Setting { view, noise_px, ref shape, true_signs, scale_rule, adapt_rounds } = *setting;
     let rt = retarget::retarget(clip, None)?;
     // The truth: the subject's fitted skeleton moving as captured.
-    let truth_world: Vec<[Vec3; NUM_JOINTS]> = rt.poses.iter().map(|p| body::forward_kinematics(&rt.shape, p).joints).collect();
+    let truth_world: Vec<[Vec3; NUM_JOINTS]> =
+        rt.poses.iter().map(|p| body::forward_kinematics(&rt.shape, p).joints).collect();
     let mean: Vec3 = truth_world.iter().map(|j| j[0]).sum::<Vec3>() / truth_world.len() as f32;
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     let mut noise = || Vec2::new(crate::random::normal(&mut rng), crate::random::normal(&mut rng)) * noise_px;
@@ -66,18 +72,28 @@ pub fn run(clip: &Clip, setting: &Setting, pose_prior: Option<&crate::prior::Pos
         let (cam3, px): (Vec<Vec3>, Vec<Vec2>) = match view {
             View::Orthographic { s, yaw_deg } => {
                 let r = Mat3::from_rotation_y(yaw_deg.to_radians());
-                j.iter().map(|p| {
-                    let q = r * (*p - mean);
-                    (q, Vec2::new(s * q.x + 320.0, -s * q.y + 240.0))
-                }).unzip()
+                j.iter()
+                    .map(|p| {
+                        let q = r * (*p - mean);
+                        (q, Vec2::new(s * q.x + 320.0, -s * q.y + 240.0))
+                    })
+                    .unzip()
             }
             View::Perspective { distance, yaw_deg, figure_px } => {
                 let dir = Mat3::from_rotation_y(yaw_deg.to_radians()) * Vec3::Z;
-                let cam = PinholeCamera::look_at(mean + dir * distance, mean, figure_px * distance / rt.shape.stature(), 640, 480);
-                j.iter().map(|p| {
-                    let c = cam.to_camera(*p);
-                    (Vec3::new(c.x, -c.y, -c.z), cam.project(*p).unwrap_or(Vec2::ZERO))
-                }).unzip()
+                let cam = PinholeCamera::look_at(
+                    mean + dir * distance,
+                    mean,
+                    figure_px * distance / rt.shape.stature(),
+                    640,
+                    480,
+                );
+                j.iter()
+                    .map(|p| {
+                        let c = cam.to_camera(*p);
+                        (Vec3::new(c.x, -c.y, -c.z), cam.project(*p).unwrap_or(Vec2::ZERO))
+                    })
+                    .unzip()
             }
         };
         let mut f = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [1.0; NUM_JOINTS] };
@@ -88,7 +104,14 @@ pub fn run(clip: &Clip, setting: &Setting, pose_prior: Option<&crate::prior::Pos
         truth.push(<[Vec3; NUM_JOINTS]>::try_from(cam3).expect("15 joints"));
     }
     let hint = if true_signs { Some(truth.iter().map(lift::true_signs).collect()) } else { None };
-    let opts = LiftOptions { shape: shape.clone().unwrap_or_else(|| rt.shape.clone()), scale_rule, sign_hint: hint, pose_prior: pose_prior.cloned(), adapt_rounds, ..Default::default() };
+    let opts = LiftOptions {
+        shape: shape.clone().unwrap_or_else(|| rt.shape.clone()),
+        scale_rule,
+        sign_hint: hint,
+        pose_prior: pose_prior.cloned(),
+        adapt_rounds,
+        ..Default::default()
+    };
     let lifted = lift::lift(&frames, &opts);
     let n = truth.len();
     let (mut rel, mut pa) = (0.0f64, 0.0f64);

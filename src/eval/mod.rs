@@ -81,7 +81,8 @@ pub fn procrustes_align(a: &[Vec3; NUM_JOINTS], b: &[Vec3; NUM_JOINTS]) -> [Vec3
             }
         }
     }
-    let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) = (s[0][0], s[0][1], s[0][2], s[1][0], s[1][1], s[1][2], s[2][0], s[2][1], s[2][2]);
+    let (sxx, sxy, sxz, syx, syy, syz, szx, szy, szz) =
+        (s[0][0], s[0][1], s[0][2], s[1][0], s[1][1], s[1][2], s[2][0], s[2][1], s[2][2]);
     let n = [
         [sxx + syy + szz, syz - szy, szx - sxz, sxy - syx],
         [syz - szy, sxx - syy - szz, sxy + syx, szx + sxz],

@@ -21,13 +21,15 @@ pub struct EvalReport {
 }
 
 fn joints_of(v: &serde_json::Value, key: &str, path: &Path, k: usize) -> Result<Vec<[f32; 3]>> {
-    serde_json::from_value::<Vec<[f32; 3]>>(v[key].clone()).map_err(|e| Error::file(path, format!("frame {k}: {key}: {e}")))
+    serde_json::from_value::<Vec<[f32; 3]>>(v[key].clone())
+        .map_err(|e| Error::file(path, format!("frame {k}: {key}: {e}")))
 }
 
 /// Compares the frames both files have (by index).
 pub fn evaluate(truth: &Truth, poses_path: &Path) -> Result<EvalReport> {
     let text = read_text(poses_path)?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::file(poses_path, format!("not a poses.json: {e}")))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Error::file(poses_path, format!("not a poses.json: {e}")))?;
     let frames = v["frames"].as_array().ok_or_else(|| Error::file(poses_path, "no \"frames\" array"))?;
     let n = frames.len().min(truth.frames.len());
     if n == 0 {
@@ -41,7 +43,8 @@ pub fn evaluate(truth: &Truth, poses_path: &Path) -> Result<EvalReport> {
             return Err(Error::file(poses_path, format!("frame {k}: {} joints, not {NUM_JOINTS}", est.len())));
         }
         let est: [Vec3; NUM_JOINTS] = std::array::from_fn(|j| Vec3::from_array(est[j]) / 1000.0);
-        let tru: [Vec3; NUM_JOINTS] = std::array::from_fn(|j| Vec3::from_array(truth.frames[k].joints3d_mm[j]) / 1000.0);
+        let tru: [Vec3; NUM_JOINTS] =
+            std::array::from_fn(|j| Vec3::from_array(truth.frames[k].joints3d_mm[j]) / 1000.0);
         a += mpjpe(&est, &tru) as f64;
         let rel = root_aligned_mpjpe(&est, &tru);
         r += rel as f64;
@@ -130,7 +133,8 @@ pub struct CompareReport {
 
 fn track_joints(path: &Path) -> Result<Vec<[Vec3; NUM_JOINTS]>> {
     let text = read_text(path)?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a poses.json: {e}")))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a poses.json: {e}")))?;
     let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "no \"frames\" array"))?;
     frames
         .iter()
@@ -153,7 +157,8 @@ pub fn compare(a: &Path, b: &Path) -> Result<CompareReport> {
     if n == 0 {
         return Err(Error::file(a, "no frames to compare"));
     }
-    let per: Vec<f32> = (0..n).map(|k| (0..NUM_JOINTS).map(|q| ja[k][q].distance(jb[k][q])).sum::<f32>() / NUM_JOINTS as f32).collect();
+    let per: Vec<f32> =
+        (0..n).map(|k| (0..NUM_JOINTS).map(|q| ja[k][q].distance(jb[k][q])).sum::<f32>() / NUM_JOINTS as f32).collect();
     let rel: f32 = (0..n).map(|k| root_aligned_mpjpe(&ja[k], &jb[k])).sum();
     Ok(CompareReport {
         rel_mean_mm: rel / n as f32,

@@ -5,12 +5,12 @@
 
 pub mod track;
 
+use crate::body::BodyShape;
 use crate::body::{Pose, POSE_DIM};
 use crate::error::{Error, Result};
 use crate::likelihood::{FrameObs, Likelihood};
 use crate::prior::{enforce_limits, MotionPrior};
 use crate::random::normal;
-use crate::body::BodyShape;
 use rand::{RngExt, SeedableRng};
 
 pub use crate::prior::Particle;
@@ -57,7 +57,10 @@ pub fn weighted_mean(particles: &[Particle], w: &[f32]) -> Pose {
         if k < 3 {
             mean[k] = particles.iter().zip(w).map(|(p, wi)| p.pose[k] * wi).sum();
         } else {
-            let (s, c) = particles.iter().zip(w).fold((0.0f32, 0.0f32), |(s, c), (p, wi)| (s + wi * p.pose[k].sin(), c + wi * p.pose[k].cos()));
+            let (s, c) = particles
+                .iter()
+                .zip(w)
+                .fold((0.0f32, 0.0f32), |(s, c), (p, wi)| (s + wi * p.pose[k].sin(), c + wi * p.pose[k].cos()));
             mean[k] = s.atan2(c);
         }
     }
@@ -194,7 +197,11 @@ impl ParticleFilter {
             let mut before = h;
             if i >= inits.len() {
                 for k in 0..POSE_DIM {
-                    let (s, v) = if k < 3 { (f.opts.init_spread.0, f.opts.init_velocity.0) } else { (f.opts.init_spread.1, f.opts.init_velocity.1) };
+                    let (s, v) = if k < 3 {
+                        (f.opts.init_spread.0, f.opts.init_velocity.0)
+                    } else {
+                        (f.opts.init_spread.1, f.opts.init_velocity.1)
+                    };
                     q[k] += s * normal(&mut f.rng);
                     before[k] = q[k] - v * normal(&mut f.rng);
                 }
@@ -242,7 +249,8 @@ impl ParticleFilter {
         // More diffusion while the cloud is still finding the person (the
         // first frames after a rough start), the learned amount after.
         let t = self.frames_done as f32;
-        let spread_now = self.opts.prior_spread * (1.0 + self.opts.start_boost * (-t / self.opts.start_frames.max(1e-3)).exp());
+        let spread_now =
+            self.opts.prior_spread * (1.0 + self.opts.start_boost * (-t / self.opts.start_frames.max(1e-3)).exp());
         self.frames_done += 1;
         let mut next = Vec::with_capacity(n);
         for p in &self.particles {
@@ -254,7 +262,8 @@ impl ParticleFilter {
             let mean = weighted_mean(&self.particles, &w);
             return Ok(FrameEstimate { mean, map: mean, ess: n as f32, log_likelihood: f32::NAN, lost: false });
         };
-        let layers = if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
+        let layers =
+            if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
         let mut logw = vec![0.0f32; n];
         let mut spread = 1.0f32;
         for layer in 0..layers {

@@ -52,7 +52,10 @@ pub fn run<'l>(
     for (k, path) in setup.frames.iter().enumerate() {
         let img = cues::load_gray(path)?;
         if (img.width, img.height) != (w, h) {
-            return Err(Error::file(path, format!("frame is {}×{} but the camera's image is {w}×{h}", img.width, img.height)));
+            return Err(Error::file(
+                path,
+                format!("frame is {}×{} but the camera's image is {w}×{h}", img.width, img.height),
+            ));
         }
         let now = if likelihood.is_some() { FrameCues::compute(&img, &setup.cue_params) } else { empty_cues(&img) };
         let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
@@ -135,7 +138,15 @@ pub fn write_overlays(dir: &Path, setup: &TrackSetup, r: &TrackResult) -> Result
             }
         }
         let j: [Vec3; NUM_JOINTS] = body::forward_kinematics(&setup.shape, &e.mean).joints;
-        for (a, b) in LIMB_JOINTS.iter().chain([(body::joint::THORAX, body::joint::L_SHOULDER), (body::joint::THORAX, body::joint::R_SHOULDER), (body::joint::PELVIS, body::joint::L_HIP), (body::joint::PELVIS, body::joint::R_HIP)].iter()) {
+        for (a, b) in LIMB_JOINTS.iter().chain(
+            [
+                (body::joint::THORAX, body::joint::L_SHOULDER),
+                (body::joint::THORAX, body::joint::R_SHOULDER),
+                (body::joint::PELVIS, body::joint::L_HIP),
+                (body::joint::PELVIS, body::joint::R_HIP),
+            ]
+            .iter(),
+        ) {
             if let (Some(p), Some(q)) = (cam.project(j[*a]), cam.project(j[*b])) {
                 line(&mut img, p, q, [255, 40, 40]);
             }

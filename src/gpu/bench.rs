@@ -85,7 +85,12 @@ fn time_per_s(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
 }
 
 /// Runs the benchmark for each particle count.
-pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut dyn FnMut(String)) -> Result<BenchReport> {
+pub fn run(
+    counts: &[usize],
+    use_gpu: bool,
+    both_decompositions: bool,
+    log: &mut dyn FnMut(String),
+) -> Result<BenchReport> {
     let model = LikelihoodModel::bundled()?;
     let out = std::env::temp_dir().join(format!("sillywalk-bench-{}", std::process::id()));
     let walk = synth::assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
@@ -94,7 +99,8 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
     let now = FrameCues::compute(&cues::load_gray(&frames[1])?, &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0])?, &model.cues);
     let _ = std::fs::remove_dir_all(&out);
-    let obs = FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let obs =
+        FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
     let shape = truth.shape.clone();
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let max_n = counts.iter().copied().max().unwrap_or(0);
@@ -102,7 +108,8 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
     let poses: Vec<Pose> = (0..max_n).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
     let before: Vec<Pose> = (0..max_n).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();
     let sample = poses.len().min(256);
-    let reads = poses[..sample].iter().map(|p| reads_per_particle(&model, &obs, &shape, p)).sum::<usize>() as f64 / sample.max(1) as f64;
+    let reads = poses[..sample].iter().map(|p| reads_per_particle(&model, &obs, &shape, p)).sum::<usize>() as f64
+        / sample.max(1) as f64;
 
     let (mut gpu, gpu_error) = if use_gpu {
         match GpuContext::new().and_then(|ctx| GpuLikelihood::new(ctx, model.clone(), CueSet::ALL)) {
@@ -115,7 +122,11 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
     let adapter = gpu.as_ref().map(|g| g.backend());
     let mut split = match (&gpu, both_decompositions) {
         (Some(g), true) => Some(GpuLikelihood::with_decomposition(
-            GpuContext { device: g.ctx.device.clone(), queue: g.ctx.queue.clone(), adapter_info: g.ctx.adapter_info.clone() },
+            GpuContext {
+                device: g.ctx.device.clone(),
+                queue: g.ctx.queue.clone(),
+                adapter_info: g.ctx.adapter_info.clone(),
+            },
             model.clone(),
             CueSet::ALL,
             Decomposition::PerLimb,
@@ -129,7 +140,8 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
             g.run(&obs, &shape, &poses[..1], &before[..1], false)?;
             let fresh = FrameCues { id: cues::next_id(), ..now.clone() };
             let fresh_prev = FrameCues { id: cues::next_id(), ..prev.clone() };
-            let o = FrameObs { cues: &fresh, prev: Some(&fresh_prev), camera: obs.camera, prev_camera: obs.prev_camera };
+            let o =
+                FrameObs { cues: &fresh, prev: Some(&fresh_prev), camera: obs.camera, prev_camera: obs.prev_camera };
             let t = Instant::now();
             g.run(&o, &shape, &poses[..1], &before[..1], false)?;
             Some(t.elapsed().as_secs_f64() * 1000.0)
@@ -151,7 +163,11 @@ pub fn run(counts: &[usize], use_gpu: bool, both_decompositions: bool, log: &mut
             None => None,
         };
         let f = |v: Option<f64>| v.map(|v| format!("{v:.0}")).unwrap_or_else(|| "-".into());
-        log(format!("particles={n} cpu_per_s={cpu_per_s:.0} gpu_per_s={} gpu_per_limb_per_s={}", f(gpu_per_s), f(gpu_per_limb_per_s)));
+        log(format!(
+            "particles={n} cpu_per_s={cpu_per_s:.0} gpu_per_s={} gpu_per_limb_per_s={}",
+            f(gpu_per_s),
+            f(gpu_per_limb_per_s)
+        ));
         rows.push(BenchRow { particles: n, cpu_per_s, gpu_per_s, gpu_per_limb_per_s });
     }
     let bandwidth_gb_s = measure_bandwidth();

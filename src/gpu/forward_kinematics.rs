@@ -102,7 +102,12 @@ impl GpuForwardKinematics {
         let dev = &ctx.device;
         ctx.scoped("building forward_kinematics.wgsl", || {
             use super::Binding::*;
-            let (pipeline, layout) = super::compute_pipeline(dev, "forward_kinematics.wgsl", &[Uniform, ReadOnly, ReadOnly, ReadWrite], &[])?;
+            let (pipeline, layout) = super::compute_pipeline(
+                dev,
+                "forward_kinematics.wgsl",
+                &[Uniform, ReadOnly, ReadOnly, ReadWrite],
+                &[],
+            )?;
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("fk params"),
                 size: std::mem::size_of::<FkParams>() as u64,
@@ -177,7 +182,8 @@ impl GpuForwardKinematics {
             q.write_buffer(pose_buf, 0, bytemuck::cast_slice(poses));
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("fk") });
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("fk"), timestamp_writes: None });
+                let mut pass =
+                    enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("fk"), timestamp_writes: None });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, bind, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);

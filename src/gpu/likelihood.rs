@@ -79,7 +79,13 @@ pub fn flatten_tables(model: &LikelihoodModel) -> (Vec<f32>, [[f32; 4]; 17], [[u
 }
 
 /// The parameter block for one call.
-pub fn params_for(model: &LikelihoodModel, cues: CueSet, frame: &FrameObs, count: usize, per_limb: bool) -> Result<LkParams> {
+pub fn params_for(
+    model: &LikelihoodModel,
+    cues: CueSet,
+    frame: &FrameObs,
+    count: usize,
+    per_limb: bool,
+) -> Result<LkParams> {
     let scales = &frame.cues.scales;
     if scales.len() > MAX_SCALES || model.edge_scales.len() > 4 {
         return Err(Error::Invalid(format!("the GPU likelihood holds at most {MAX_SCALES} scales and 4 edge scales")));
@@ -180,7 +186,12 @@ impl GpuLikelihood {
     }
 
     /// [`new`](Self::new) with a chosen work decomposition.
-    pub fn with_decomposition(ctx: GpuContext, model: LikelihoodModel, cues: CueSet, decomposition: Decomposition) -> Result<Self> {
+    pub fn with_decomposition(
+        ctx: GpuContext,
+        model: LikelihoodModel,
+        cues: CueSet,
+        decomposition: Decomposition,
+    ) -> Result<Self> {
         let split = [("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
         let (tables_data, _, _) = flatten_tables(&model);
         let built = ctx.scoped("building likelihood.wgsl", || -> Result<_> {
@@ -204,7 +215,21 @@ impl GpuLikelihood {
             Ok((pipeline, layout, params, body, tables))
         })??;
         let (pipeline, layout, params, body, tables) = built;
-        Ok(GpuLikelihood { decomposition, ctx, model, cues, pipeline, layout, params, body, tables, cue_bufs: None, frame_ids: (0, 0), buffers: None, bind: None })
+        Ok(GpuLikelihood {
+            decomposition,
+            ctx,
+            model,
+            cues,
+            pipeline,
+            layout,
+            params,
+            body,
+            tables,
+            cue_bufs: None,
+            frame_ids: (0, 0),
+            buffers: None,
+            bind: None,
+        })
     }
 
     fn upload_frame(&mut self, frame: &FrameObs) {
@@ -261,7 +286,14 @@ impl GpuLikelihood {
     }
 
     /// Scores particles; with `per_limb`, also each limb's sum (for tests and diagnosis).
-    pub fn run(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], per_limb: bool) -> Result<(Vec<f32>, Vec<f32>)> {
+    pub fn run(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        per_limb: bool,
+    ) -> Result<(Vec<f32>, Vec<f32>)> {
         let n = poses.len();
         if prev.len() != n {
             return Err(Error::Invalid("poses and previous poses differ in number".into()));
@@ -288,23 +320,28 @@ impl GpuLikelihood {
             q.write_buffer(&self.body, 0, bytemuck::bytes_of(&GpuBody::from_shape(shape)));
             q.write_buffer(&b.poses, 0, bytemuck::cast_slice(poses));
             q.write_buffer(&b.poses, (n * POSE_DIM * 4) as u64, bytemuck::cast_slice(prev));
-            let bind = self.bind.get_or_insert_with(|| device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("likelihood"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: self.body.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: self.tables.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: now.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: prev_buf.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 5, resource: b.poses.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 6, resource: b.total.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 7, resource: b.limb.as_entire_binding() },
-                ],
-            }));
+            let bind = self.bind.get_or_insert_with(|| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("likelihood"),
+                    layout: &self.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: self.body.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 2, resource: self.tables.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 3, resource: now.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 4, resource: prev_buf.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 5, resource: b.poses.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 6, resource: b.total.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 7, resource: b.limb.as_entire_binding() },
+                    ],
+                })
+            });
             let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("likelihood") });
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("likelihood"), timestamp_writes: None });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("likelihood"),
+                    timestamp_writes: None,
+                });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &*bind, &[]);
                 pass.dispatch_workgroups(groups, 1, 1);
@@ -330,7 +367,14 @@ impl GpuLikelihood {
 }
 
 impl Likelihood for GpuLikelihood {
-    fn log_likelihood(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], out: &mut [f32]) -> Result<()> {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()> {
         if out.len() != poses.len() {
             return Err(Error::Invalid("outputs and poses differ in number".into()));
         }

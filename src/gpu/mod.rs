@@ -32,9 +32,11 @@ impl GpuContext {
         let wanted = std::env::var("WGPU_ADAPTER_NAME").ok().map(|s| s.to_lowercase());
         let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
         let adapter = match &wanted {
-            Some(w) => adapters.into_iter().find(|a| a.get_info().name.to_lowercase().contains(w)).ok_or_else(|| {
-                Error::Gpu(format!("no adapter named like WGPU_ADAPTER_NAME='{w}' (found: {})", list(&names)))
-            })?,
+            Some(w) => {
+                adapters.into_iter().find(|a| a.get_info().name.to_lowercase().contains(w)).ok_or_else(|| {
+                    Error::Gpu(format!("no adapter named like WGPU_ADAPTER_NAME='{w}' (found: {})", list(&names)))
+                })?
+            }
             None => {
                 // Prefer a real GPU over a software one when both exist.
                 let mut adapters = adapters;
@@ -109,7 +111,10 @@ pub fn compute_pipeline(
     constants: &[(&str, f64)],
 ) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout)> {
     let src = shaders::source(name)?;
-    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(name), source: wgpu::ShaderSource::Wgsl(src.into()) });
+    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(src.into()),
+    });
     let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
         .iter()
         .enumerate()
@@ -128,8 +133,13 @@ pub fn compute_pipeline(
             count: None,
         })
         .collect();
-    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
-    let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(name), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+    let layout =
+        dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
+    let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(name),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
     let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(name),
         layout: Some(&pl),

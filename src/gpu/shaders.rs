@@ -19,11 +19,7 @@ pub fn kernels() -> impl Iterator<Item = &'static str> {
 }
 
 fn raw(name: &str) -> Result<&'static str> {
-    FILES
-        .iter()
-        .find(|f| f.0 == name)
-        .map(|f| f.1)
-        .ok_or_else(|| Error::Gpu(format!("no shader named {name}")))
+    FILES.iter().find(|f| f.0 == name).map(|f| f.1).ok_or_else(|| Error::Gpu(format!("no shader named {name}")))
 }
 
 /// The full source of a kernel with its includes resolved.
@@ -70,8 +66,8 @@ pub fn pose_constants_wgsl() -> String {
 /// message carries naga's report with the source span.
 pub fn validate(name: &str) -> Result<naga::Module> {
     let src = source(name)?;
-    let module = naga::front::wgsl::parse_str(&src)
-        .map_err(|e| Error::Gpu(format!("{name}: {}", e.emit_to_string(&src))))?;
+    let module =
+        naga::front::wgsl::parse_str(&src).map_err(|e| Error::Gpu(format!("{name}: {}", e.emit_to_string(&src))))?;
     naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
         .validate(&module)
         .map_err(|e| Error::Gpu(format!("{name}: {}", e.emit_to_string(&src))))?;

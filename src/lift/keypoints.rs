@@ -26,13 +26,18 @@ fn num(v: &Value) -> Option<f32> {
 
 fn triples(path: &Path, arr: &[Value], want: usize, what: &str, frame: usize) -> Result<Vec<(Vec2, f32)>> {
     if arr.len() != 3 * want {
-        return Err(Error::file(path, format!("frame {frame}: {what} needs {} numbers ({want} joints × 3), found {}", 3 * want, arr.len())));
+        return Err(Error::file(
+            path,
+            format!("frame {frame}: {what} needs {} numbers ({want} joints × 3), found {}", 3 * want, arr.len()),
+        ));
     }
     let mut out = Vec::with_capacity(want);
     for k in 0..want {
         let (x, y, c) = (num(&arr[3 * k]), num(&arr[3 * k + 1]), num(&arr[3 * k + 2]));
         match (x, y, c) {
-            (Some(x), Some(y), Some(c)) if x.is_finite() && y.is_finite() && c.is_finite() => out.push((Vec2::new(x, y), c)),
+            (Some(x), Some(y), Some(c)) if x.is_finite() && y.is_finite() && c.is_finite() => {
+                out.push((Vec2::new(x, y), c))
+            }
             _ => return Err(Error::file(path, format!("frame {frame}: keypoint {k} is not three finite numbers"))),
         }
     }
@@ -71,18 +76,24 @@ fn from_body25(k: &[(Vec2, f32)]) -> Frame2d {
 /// Reads any of the three formats.
 pub fn read(path: &Path) -> Result<Vec<Frame2d>> {
     let text = read_text(path)?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a keypoint file (JSON): {e}")))?;
+    let v: Value =
+        serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a keypoint file (JSON): {e}")))?;
     let frames = if v.get("frames").is_some() {
         read_joints2d(path, &v)?
     } else if let Some(arr) = v.as_array().filter(|a| a.first().is_some_and(|x| x.get("keypoints").is_some())) {
         arr.iter()
             .enumerate()
             .map(|(i, f)| {
-                let kp = f.get("keypoints").and_then(|k| k.as_array()).ok_or_else(|| Error::file(path, format!("frame {i}: no keypoints array")))?;
+                let kp = f
+                    .get("keypoints")
+                    .and_then(|k| k.as_array())
+                    .ok_or_else(|| Error::file(path, format!("frame {i}: no keypoints array")))?;
                 Ok(from_coco(&triples(path, kp, 17, "a COCO-17 pose", i)?))
             })
             .collect::<Result<Vec<_>>>()?
-    } else if v.get("people").is_some() || v.as_array().is_some_and(|a| a.first().is_some_and(|x| x.get("people").is_some())) {
+    } else if v.get("people").is_some()
+        || v.as_array().is_some_and(|a| a.first().is_some_and(|x| x.get("people").is_some()))
+    {
         let list: Vec<&Value> = match v.as_array() {
             Some(a) => a.iter().collect(),
             None => vec![&v],
@@ -113,7 +124,10 @@ fn read_joints2d(path: &Path, v: &Value) -> Result<Vec<Frame2d>> {
     if let Some(names) = v.get("joint_names").and_then(|n| n.as_array()) {
         let names: Vec<&str> = names.iter().filter_map(|n| n.as_str()).collect();
         if names != JOINT_NAMES {
-            return Err(Error::file(path, format!("joint_names must be the 15 sillywalk joints in order ({})", JOINT_NAMES.join(", "))));
+            return Err(Error::file(
+                path,
+                format!("joint_names must be the 15 sillywalk joints in order ({})", JOINT_NAMES.join(", ")),
+            ));
         }
     }
     let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "\"frames\" is not an array"))?;
@@ -126,19 +140,33 @@ fn read_joints2d(path: &Path, v: &Value) -> Result<Vec<Frame2d>> {
                 .and_then(|p| p.as_array())
                 .ok_or_else(|| Error::file(path, format!("frame {i}: no joints2d_px")))?;
             if pts.len() != NUM_JOINTS {
-                return Err(Error::file(path, format!("frame {i}: {} joints, joints2d.json has {NUM_JOINTS}", pts.len())));
+                return Err(Error::file(
+                    path,
+                    format!("frame {i}: {} joints, joints2d.json has {NUM_JOINTS}", pts.len()),
+                ));
             }
             let conf: Vec<f32> = match f.get("confidence").and_then(|c| c.as_array()) {
                 Some(c) if c.len() == NUM_JOINTS => c.iter().map(|x| num(x).unwrap_or(f32::NAN)).collect(),
-                Some(c) => return Err(Error::file(path, format!("frame {i}: {} confidences for {NUM_JOINTS} joints", c.len()))),
+                Some(c) => {
+                    return Err(Error::file(
+                        path,
+                        format!("frame {i}: {} confidences for {NUM_JOINTS} joints", c.len()),
+                    ))
+                }
                 None => vec![1.0; NUM_JOINTS],
             };
             let mut out = [(Vec2::ZERO, 0.0f32); NUM_JOINTS];
             for j in 0..NUM_JOINTS {
-                let xy = pts[j].as_array().filter(|a| a.len() == 2).and_then(|a| Some(Vec2::new(num(&a[0])?, num(&a[1])?)));
+                let xy =
+                    pts[j].as_array().filter(|a| a.len() == 2).and_then(|a| Some(Vec2::new(num(&a[0])?, num(&a[1])?)));
                 match xy {
                     Some(p) if p.is_finite() && conf[j].is_finite() => out[j] = (p, conf[j]),
-                    _ => return Err(Error::file(path, format!("frame {i}: joint {} is not two finite numbers", JOINT_NAMES[j]))),
+                    _ => {
+                        return Err(Error::file(
+                            path,
+                            format!("frame {i}: joint {} is not two finite numbers", JOINT_NAMES[j]),
+                        ))
+                    }
                 }
             }
             Ok(frame_from(out))

@@ -56,7 +56,16 @@ pub const ADAPT_PSEUDO_FRAMES: f32 = 10.0;
 
 impl Default for LiftOptions {
     fn default() -> Self {
-        LiftOptions { shape: BodyShape::default(), scale_rule: ScaleRule::Max, scale_window: 15, keyframe_step: 1, smooth: 0, sign_hint: None, pose_prior: None, adapt_rounds: 5 }
+        LiftOptions {
+            shape: BodyShape::default(),
+            scale_rule: ScaleRule::Max,
+            scale_window: 15,
+            keyframe_step: 1,
+            smooth: 0,
+            sign_hint: None,
+            pose_prior: None,
+            adapt_rounds: 5,
+        }
     }
 }
 
@@ -97,7 +106,8 @@ pub fn segment_lengths(shape: &BodyShape) -> [f32; NUM_JOINTS] {
 }
 
 /// The eight arm and leg segments of eq. 3 (by child joint).
-pub const LIMB_SEGMENTS: [usize; 8] = [J::L_ELBOW, J::L_WRIST, J::R_ELBOW, J::R_WRIST, J::L_KNEE, J::L_ANKLE, J::R_KNEE, J::R_ANKLE];
+pub const LIMB_SEGMENTS: [usize; 8] =
+    [J::L_ELBOW, J::L_WRIST, J::R_ELBOW, J::R_WRIST, J::L_KNEE, J::L_ANKLE, J::R_KNEE, J::R_ANKLE];
 
 /// The per-frame scale bound of eq. 3 under a rule.
 pub fn frame_scale(f: &Frame2d, len: &[f32; NUM_JOINTS], rule: ScaleRule) -> f32 {
@@ -205,7 +215,8 @@ fn collision_cost(j: &[Vec3; NUM_JOINTS], chain: usize) -> f32 {
         c += if chain < 2 {
             pen(p, j[J::PELVIS], j[J::THORAX], 0.12)
         } else {
-            let (h, k, an) = if chain == 2 { (J::R_HIP, J::R_KNEE, J::R_ANKLE) } else { (J::L_HIP, J::L_KNEE, J::L_ANKLE) };
+            let (h, k, an) =
+                if chain == 2 { (J::R_HIP, J::R_KNEE, J::R_ANKLE) } else { (J::L_HIP, J::L_KNEE, J::L_ANKLE) };
             pen(p, j[h], j[k], 0.12).max(pen(p, j[k], j[an], 0.12))
         };
     }
@@ -227,7 +238,11 @@ fn sign_cost(j: &[Vec3; NUM_JOINTS], chain: Option<usize>, prior: Option<&crate:
             limit_cost(&pose, dofs) + splay_cost(&pose, dofs, prior) + collision_cost(j, c)
         }
         None => {
-            let limbs: f32 = LIMB_CHAINS.iter().enumerate().map(|(ci, (_, _, d))| splay_cost(&pose, d, prior) + collision_cost(j, ci)).sum();
+            let limbs: f32 = LIMB_CHAINS
+                .iter()
+                .enumerate()
+                .map(|(ci, (_, _, d))| splay_cost(&pose, d, prior) + collision_cost(j, ci))
+                .sum();
             limit_cost(&pose, &[]) + splay_cost(&pose, &[], prior) + limbs
         }
     }
@@ -282,7 +297,13 @@ const ACCEL_WEIGHT: f32 = 20.0;
 /// `joints(k, s)` give each state's cost and skeleton; the transition cost
 /// is the acceleration misfit of `which`. Returns the best state per frame
 /// and, per frame, whether another state came within `margin`.
-fn viterbi(n: usize, m: usize, unary: &dyn Fn(usize, usize) -> f32, joints: &dyn Fn(usize, usize) -> [Vec3; NUM_JOINTS], which: &[usize]) -> (Vec<usize>, Vec<bool>) {
+fn viterbi(
+    n: usize,
+    m: usize,
+    unary: &dyn Fn(usize, usize) -> f32,
+    joints: &dyn Fn(usize, usize) -> [Vec3; NUM_JOINTS],
+    which: &[usize],
+) -> (Vec<usize>, Vec<bool>) {
     if n == 0 {
         return (vec![], vec![]);
     }
@@ -355,7 +376,12 @@ fn viterbi(n: usize, m: usize, unary: &dyn Fn(usize, usize) -> f32, joints: &dyn
 /// hips and shoulders do not twist half round) and the misfit to constant
 /// velocity, which tells a segment that passes through the image plane
 /// from one that bounces off it and pools a run's evidence.
-fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]], prior: Option<&crate::prior::PosePrior>) -> (Vec<[i8; NUM_JOINTS]>, Vec<bool>) {
+fn choose_all_signs(
+    frames: &[Frame2d],
+    scale: &[f32],
+    dz: &[[f32; NUM_JOINTS]],
+    prior: Option<&crate::prior::PosePrior>,
+) -> (Vec<[i8; NUM_JOINTS]>, Vec<bool>) {
     let n = frames.len();
     let best_limbs = |k: usize, torso: [i8; NUM_JOINTS]| -> [i8; NUM_JOINTS] {
         let mut sg = torso;
@@ -373,7 +399,8 @@ fn choose_all_signs(frames: &[Frame2d], scale: &[f32], dz: &[[f32; NUM_JOINTS]],
         }
         sg
     };
-    let torso_full: Vec<Vec<[i8; NUM_JOINTS]>> = (0..n).map(|k| (0..16).map(|c| best_limbs(k, torso_signs(c))).collect()).collect();
+    let torso_full: Vec<Vec<[i8; NUM_JOINTS]>> =
+        (0..n).map(|k| (0..16).map(|c| best_limbs(k, torso_signs(c))).collect()).collect();
     let (torso, mut amb) = viterbi(
         n,
         16,
@@ -438,7 +465,11 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
             let lo = k.saturating_sub(w);
             let hi = (k + w + 1).min(n);
             let v = raw[lo..hi].iter().copied().filter(|v| v.is_finite()).fold(f32::NAN, f32::max);
-            if v.is_finite() && v > 0.0 { v } else { 1.0 }
+            if v.is_finite() && v > 0.0 {
+                v
+            } else {
+                1.0
+            }
         })
         .collect();
     let step = opts.keyframe_step.max(1);
@@ -460,7 +491,9 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
         .collect();
     let mut rounds = 0;
     let (key_signs, key_amb) = match &opts.sign_hint {
-        Some(h) => (keys.iter().map(|&k| h.get(k).copied().unwrap_or([1; NUM_JOINTS])).collect(), vec![false; keys.len()]),
+        Some(h) => {
+            (keys.iter().map(|&k| h.get(k).copied().unwrap_or([1; NUM_JOINTS])).collect(), vec![false; keys.len()])
+        }
         None => {
             let mut chosen = choose_all_signs(&key_frames, &key_scale, &key_dz, opts.pose_prior.as_ref());
             if let Some(learned) = &opts.pose_prior {
@@ -470,7 +503,10 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
                 let mut solver = Retargeter::default();
                 for _ in 0..opts.adapt_rounds {
                     // From the frames whose signs were clear (no close alternative).
-                    let poses: Vec<Pose> = (0..keys.len()).filter(|&i| !chosen.1[i]).map(|i| solver.solve(&build(&key_frames[i], key_scale[i], &key_dz[i], &chosen.0[i]))).collect();
+                    let poses: Vec<Pose> = (0..keys.len())
+                        .filter(|&i| !chosen.1[i])
+                        .map(|i| solver.solve(&build(&key_frames[i], key_scale[i], &key_dz[i], &chosen.0[i])))
+                        .collect();
                     rounds += 1;
                     let adapted = learned.adapted(&poses, ADAPT_PSEUDO_FRAMES);
                     let next = choose_all_signs(&key_frames, &key_scale, &key_dz, Some(&adapted));
@@ -617,7 +653,14 @@ pub fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camer
 /// than flipping through the image plane to its mirror image. The scaled
 /// orthographic lifting ignores perspective and assumes the generic
 /// lengths; this takes up what that leaves. Stays within the limits.
-pub fn refine_in_camera(start: &Pose, frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera, iterations: usize, pull_px_per_rad: f32) -> Pose {
+pub fn refine_in_camera(
+    start: &Pose,
+    frame: &Frame2d,
+    shape: &BodyShape,
+    cam: &crate::camera::PinholeCamera,
+    iterations: usize,
+    pull_px_per_rad: f32,
+) -> Pose {
     use crate::body::{forward_kinematics, POSE_DIM};
     let residuals = |p: &Pose| -> Vec<f64> {
         let j = forward_kinematics(shape, p).joints;

@@ -116,12 +116,15 @@ impl LikelihoodModel {
     /// Reads a model, checking its version.
     pub fn read(path: &Path) -> Result<LikelihoodModel> {
         let text = read_text(path)?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a likelihood model (JSON): {e}")))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| Error::file(path, format!("not a likelihood model (JSON): {e}")))?;
         match v.get("format_version").and_then(|x| x.as_u64()) {
             Some(n) if n == FORMAT_VERSION as u64 => {}
             Some(n) => {
-                return Err(Error::file(path, format!("likelihood model format_version {n}, this build reads {FORMAT_VERSION}")))
+                return Err(Error::file(
+                    path,
+                    format!("likelihood model format_version {n}, this build reads {FORMAT_VERSION}"),
+                ))
             }
             None => return Err(Error::file(path, "not a likelihood model: no format_version")),
         }
@@ -211,7 +214,20 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
         let valid = a.z > NEAR_M && b.z > NEAR_M;
         if !valid {
             let z = Vec2::ZERO;
-            return LimbView { a, b, pa: z, pb: z, ra, rb, lines: [(z, z); 2], side: 0.0, valid, reach_min: z, reach_max: z, z_min: 0.0 };
+            return LimbView {
+                a,
+                b,
+                pa: z,
+                pb: z,
+                ra,
+                rb,
+                lines: [(z, z); 2],
+                side: 0.0,
+                valid,
+                reach_min: z,
+                reach_max: z,
+                z_min: 0.0,
+            };
         }
         let cone = Cone { a, b, ra, rb };
         // In camera coordinates the camera centre is the origin, so w = a.
@@ -224,7 +240,20 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
         let (pa, pb) = (project(a), project(b));
         let z_min = a.z.min(b.z);
         let grow = Vec2::splat(ra.max(rb) * cam.fx / z_min + 0.5);
-        LimbView { a, b, pa, pb, ra, rb, lines, side, valid, reach_min: pa.min(pb) - grow, reach_max: pa.max(pb) + grow, z_min }
+        LimbView {
+            a,
+            b,
+            pa,
+            pb,
+            ra,
+            rb,
+            lines,
+            side,
+            valid,
+            reach_min: pa.min(pb) - grow,
+            reach_max: pa.max(pb) + grow,
+            z_min,
+        }
     })
 }
 
@@ -333,13 +362,21 @@ impl Breakdown {
 }
 
 /// The log-likelihood of one particle, by limb and cue: the CPU reference.
-pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, pose: &Pose, prev: &Pose, cues: CueSet) -> Breakdown {
+pub fn evaluate(
+    model: &LikelihoodModel,
+    frame: &FrameObs,
+    shape: &BodyShape,
+    pose: &Pose,
+    prev: &Pose,
+    cues: CueSet,
+) -> Breakdown {
     let cam = &frame.camera;
     let views = limb_views(shape, pose, cam);
     let (w, h) = (frame.cues.width, frame.cues.height);
     let mut out = Breakdown::default();
     let mut pts = Vec::with_capacity(64);
-    let prev_views = if cues.motion && frame.prev.is_some() { Some(limb_views(shape, prev, &frame.prev_camera)) } else { None };
+    let prev_views =
+        if cues.motion && frame.prev.is_some() { Some(limb_views(shape, prev, &frame.prev_camera)) } else { None };
     for l in 0..NUM_LIMBS {
         let v = &views[l];
         if !v.valid {
@@ -429,7 +466,14 @@ pub fn evaluate(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
 /// Scores a batch of particles on one frame into log-weights.
 pub trait Likelihood {
     /// `out[i]` = log-likelihood of `poses[i]` (previous pose `prev[i]`).
-    fn log_likelihood(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], out: &mut [f32]) -> Result<()>;
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()>;
     /// What runs it (`cpu`, or the adapter's name).
     fn backend(&self) -> String;
 }
@@ -441,7 +485,14 @@ pub struct CpuLikelihood {
 }
 
 impl Likelihood for CpuLikelihood {
-    fn log_likelihood(&mut self, frame: &FrameObs, shape: &BodyShape, poses: &[Pose], prev: &[Pose], out: &mut [f32]) -> Result<()> {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()> {
         if poses.len() != prev.len() || poses.len() != out.len() {
             return Err(Error::Invalid("poses, previous poses and outputs differ in number".into()));
         }

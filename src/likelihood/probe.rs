@@ -8,12 +8,11 @@
 use super::{evaluate, CueSet, FrameObs, LikelihoodModel};
 use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
-use crate::synth::Truth;
 use crate::error::Result;
 use crate::random::normal;
+use crate::synth::Truth;
 use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
-
 
 /// Joint groups of the pose vector: (name, first index, count).
 pub const GROUPS: [(&str, usize, usize); 11] = [

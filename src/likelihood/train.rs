@@ -8,9 +8,11 @@
 //! normalisation is chosen from a grid by the Bhattacharyya distance of
 //! p_on and p_off, as the seed talk does.
 
-use super::{limb_views, line_samples, occlusion, ridge_scales, border_fade, LikelihoodModel, Table, FORMAT_VERSION};
+use super::{border_fade, limb_views, line_samples, occlusion, ridge_scales, LikelihoodModel, Table, FORMAT_VERSION};
 use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_TABLE};
-use crate::cues::{self, steer_edge, steer_edge_dir, steer_ridge, steer_ridge_dir, Channel, ContrastNorm, CueParams, FrameCues};
+use crate::cues::{
+    self, steer_edge, steer_edge_dir, steer_ridge, steer_ridge_dir, Channel, ContrastNorm, CueParams, FrameCues,
+};
 use crate::error::{Error, Result};
 use crate::synth::Truth;
 use glam::Vec2;
@@ -49,7 +51,13 @@ struct Samples {
 
 impl Samples {
     fn new(n: usize) -> Self {
-        Samples { edge_on: vec![vec![]; n], edge_off: vec![vec![]; n], ridge_on: vec![vec![]; n], ridge_off: vec![vec![]; n], ..Default::default() }
+        Samples {
+            edge_on: vec![vec![]; n],
+            edge_off: vec![vec![]; n],
+            ridge_on: vec![vec![]; n],
+            ridge_off: vec![vec![]; n],
+            ..Default::default()
+        }
     }
 }
 
@@ -107,7 +115,11 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
                 for &k in edge_scales {
                     let b = fd.cues.edge_basis(k as usize, p.x, p.y).expect("inside");
                     let f = steer_edge_dir(&b, dc, ds).abs();
-                    if on { s.edge_on[k as usize].push(f) } else { s.edge_off[k as usize].push(f) }
+                    if on {
+                        s.edge_on[k as usize].push(f)
+                    } else {
+                        s.edge_off[k as usize].push(f)
+                    }
                 }
             }
         }
@@ -125,7 +137,11 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
                 continue;
             }
             let f = steer_ridge_dir(&fd.cues.ridge_basis(k, p.x, p.y).expect("inside"), dc, ds);
-            if on { s.ridge_on[k].push(f) } else { s.ridge_off[k].push(f) }
+            if on {
+                s.ridge_on[k].push(f)
+            } else {
+                s.ridge_off[k].push(f)
+            }
         }
     }
 }
@@ -159,13 +175,24 @@ fn motion_samples(fd: &FrameData, now: &Pose, then: &Pose, scale: usize, on: boo
             }
             let a = fd.cues.sample(Channel::Smooth, scale, pc.x, pc.y).expect("inside");
             let b = prev.sample(Channel::Smooth, scale, pp.x, pp.y).expect("inside");
-            if on { s.motion_on.push(a - b) } else { s.motion_off.push(a - b) }
+            if on {
+                s.motion_on.push(a - b)
+            } else {
+                s.motion_off.push(a - b)
+            }
         }
     }
 }
 
 /// Background samples at random places and orientations.
-fn background_samples(fd: &FrameData, n: usize, edge_scales: &[u32], motion_scale: usize, rng: &mut impl Rng, s: &mut Samples) {
+fn background_samples(
+    fd: &FrameData,
+    n: usize,
+    edge_scales: &[u32],
+    motion_scale: usize,
+    rng: &mut impl Rng,
+    s: &mut Samples,
+) {
     let (w, h) = (fd.cues.width as f32, fd.cues.height as f32);
     for _ in 0..n {
         let u = 2.5 + (w - 5.0) * rng.random::<f32>();
@@ -182,10 +209,15 @@ fn background_samples(fd: &FrameData, n: usize, edge_scales: &[u32], motion_scal
             // and at a displaced one: a hypothesis resting on static clutter
             // must not look like a limb that moved as predicted.
             let still = rng.random::<bool>();
-            let (du, dv) = if still { (0.0, 0.0) } else { (10.0 * (rng.random::<f32>() - 0.5), 10.0 * (rng.random::<f32>() - 0.5)) };
-            if let (Some(a), Some(b)) =
-                (fd.cues.sample(Channel::Smooth, motion_scale, u, v), prev.sample(Channel::Smooth, motion_scale, u + du, v + dv))
-            {
+            let (du, dv) = if still {
+                (0.0, 0.0)
+            } else {
+                (10.0 * (rng.random::<f32>() - 0.5), 10.0 * (rng.random::<f32>() - 0.5))
+            };
+            if let (Some(a), Some(b)) = (
+                fd.cues.sample(Channel::Smooth, motion_scale, u, v),
+                prev.sample(Channel::Smooth, motion_scale, u + du, v + dv),
+            ) {
                 s.motion_off.push(a - b);
             }
         }
@@ -251,7 +283,14 @@ impl Default for TrainOptions {
     }
 }
 
-fn collect(seqs: &[TrainSeq], params: &CueParams, opts: &TrainOptions, with_motion: bool, edge_scales: &[u32], motion_scale: usize) -> Result<Samples> {
+fn collect(
+    seqs: &[TrainSeq],
+    params: &CueParams,
+    opts: &TrainOptions,
+    with_motion: bool,
+    edge_scales: &[u32],
+    motion_scale: usize,
+) -> Result<Samples> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
     let mut s = Samples::new(params.scales.len());
     for seq in seqs {
@@ -295,8 +334,10 @@ fn collect(seqs: &[TrainSeq], params: &CueParams, opts: &TrainOptions, with_moti
 }
 
 fn tables(s: &Samples, bins: usize) -> (Vec<Table>, Vec<Table>, Table, Vec<f32>, Vec<f32>, f32) {
-    let (edge, eb): (Vec<Table>, Vec<f32>) = s.edge_on.iter().zip(&s.edge_off).map(|(a, b)| fit_table(a, b, bins)).unzip();
-    let (ridge, rb): (Vec<Table>, Vec<f32>) = s.ridge_on.iter().zip(&s.ridge_off).map(|(a, b)| fit_table(a, b, bins)).unzip();
+    let (edge, eb): (Vec<Table>, Vec<f32>) =
+        s.edge_on.iter().zip(&s.edge_off).map(|(a, b)| fit_table(a, b, bins)).unzip();
+    let (ridge, rb): (Vec<Table>, Vec<f32>) =
+        s.ridge_on.iter().zip(&s.ridge_off).map(|(a, b)| fit_table(a, b, bins)).unzip();
     let (motion, mb) = fit_table(&s.motion_on, &s.motion_off, bins);
     (edge, ridge, motion, eb, rb, mb)
 }
@@ -316,7 +357,8 @@ pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String))
     let fit_opts = TrainOptions { frames_per_seq: 3, seed: opts.seed, norm_grid: vec![] };
     let mut best = (f32::MIN, base.norm.unwrap_or_default());
     for &(slope, offset) in &opts.norm_grid {
-        let params = CueParams { norm: Some(ContrastNorm { slope, offset, ..ContrastNorm::default() }), ..base.clone() };
+        let params =
+            CueParams { norm: Some(ContrastNorm { slope, offset, ..ContrastNorm::default() }), ..base.clone() };
         let s = collect(&seqs, &params, &fit_opts, false, &edge_scales, motion_scale)?;
         let (_, _, _, eb, rb, _) = tables(&s, bins);
         let score = edge_scales.iter().map(|&k| eb[k as usize]).sum::<f32>() / edge_scales.len() as f32

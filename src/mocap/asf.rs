@@ -79,7 +79,10 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
     let mut hierarchy: Vec<(String, Vec<String>)> = Vec::new();
     let bad = |line: usize, msg: String| Error::file(path, format!("line {line}: {msg}"));
     let num = |line: usize, s: &str| -> Result<f32> {
-        s.parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| bad(line, format!("expected a number, found '{s}'")))
+        s.parse::<f32>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(line, format!("expected a number, found '{s}'")))
     };
     for (i, raw) in text.lines().enumerate() {
         let ln = i + 1;
@@ -100,7 +103,11 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
             },
             "root" => match w[0] {
                 "order" => {
-                    root_dof = w[1..].iter().map(|c| channel(c)).collect::<Option<Vec<_>>>().ok_or_else(|| bad(ln, format!("bad root order '{line}'")))?
+                    root_dof = w[1..]
+                        .iter()
+                        .map(|c| channel(c))
+                        .collect::<Option<Vec<_>>>()
+                        .ok_or_else(|| bad(ln, format!("bad root order '{line}'")))?
                 }
                 "axis" if w.len() > 1 => root_axis = w[1].to_string(),
                 "orientation" if w.len() > 3 => root_orient = [num(ln, w[1])?, num(ln, w[2])?, num(ln, w[3])?],
@@ -108,7 +115,14 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
             },
             "bonedata" => match w[0] {
                 "begin" => {
-                    cur = Some(Bone { name: String::new(), direction: Vec3::ZERO, length: 0.0, axis: Mat3::IDENTITY, dof: vec![], parent: None });
+                    cur = Some(Bone {
+                        name: String::new(),
+                        direction: Vec3::ZERO,
+                        length: 0.0,
+                        axis: Mat3::IDENTITY,
+                        dof: vec![],
+                        parent: None,
+                    });
                     cur_axis = None;
                 }
                 "end" => {
@@ -135,10 +149,16 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
                         b.length = num(ln, w[1])?
                     }
                 }
-                "axis" if w.len() > 4 => cur_axis = Some((w[4].to_string(), [num(ln, w[1])?, num(ln, w[2])?, num(ln, w[3])?])),
+                "axis" if w.len() > 4 => {
+                    cur_axis = Some((w[4].to_string(), [num(ln, w[1])?, num(ln, w[2])?, num(ln, w[3])?]))
+                }
                 "dof" => {
                     if let Some(b) = cur.as_mut() {
-                        b.dof = w[1..].iter().map(|c| channel(c)).collect::<Option<Vec<_>>>().ok_or_else(|| bad(ln, format!("bad dof '{line}'")))?
+                        b.dof = w[1..]
+                            .iter()
+                            .map(|c| channel(c))
+                            .collect::<Option<Vec<_>>>()
+                            .ok_or_else(|| bad(ln, format!("bad dof '{line}'")))?
                     }
                 }
                 _ => {}
@@ -158,11 +178,19 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
         return Err(Error::file(path, "no :bonedata bones (not an ASF skeleton?)"));
     }
     let root_axis_m = euler(&root_axis, root_orient, radians).map_err(|e| Error::file(path, e.to_string()))?;
-    let mut all = vec![Bone { name: "root".into(), direction: Vec3::ZERO, length: 0.0, axis: root_axis_m, dof: root_dof, parent: None }];
+    let mut all = vec![Bone {
+        name: "root".into(),
+        direction: Vec3::ZERO,
+        length: 0.0,
+        axis: root_axis_m,
+        dof: root_dof,
+        parent: None,
+    }];
     all.extend(bones);
     let index: HashMap<String, usize> = all.iter().enumerate().map(|(i, b)| (b.name.clone(), i)).collect();
     for (parent, children) in &hierarchy {
-        let p = *index.get(parent).ok_or_else(|| Error::file(path, format!(":hierarchy names unknown bone '{parent}'")))?;
+        let p =
+            *index.get(parent).ok_or_else(|| Error::file(path, format!(":hierarchy names unknown bone '{parent}'")))?;
         for c in children {
             let ci = *index.get(c).ok_or_else(|| Error::file(path, format!(":hierarchy names unknown bone '{c}'")))?;
             all[ci].parent = Some(p);
@@ -235,7 +263,10 @@ pub fn read(asf: &Path, amc: &Path, fps: f32) -> Result<Clip> {
     let flush = |values: &mut Vec<Option<Vec<f32>>>, frames: &mut Vec<Vec<Vec3>>, line: usize| -> Result<()> {
         for (i, b) in sk.bones.iter().enumerate() {
             if !b.dof.is_empty() && values[i].is_none() {
-                return Err(Error::file(amc, format!("frame at line {line} has no values for bone '{}' (truncated?)", b.name)));
+                return Err(Error::file(
+                    amc,
+                    format!("frame at line {line} has no values for bone '{}' (truncated?)", b.name),
+                ));
             }
         }
         frames.push(pose_positions(&sk, values));
@@ -260,10 +291,15 @@ pub fn read(asf: &Path, amc: &Path, fps: f32) -> Result<Clip> {
         if !in_frame {
             return Err(Error::file(amc, format!("line {ln}: bone values before the first frame number")));
         }
-        let bi = *index.get(w[0]).ok_or_else(|| Error::file(amc, format!("line {ln}: unknown bone '{}' (not in {})", w[0], asf.display())))?;
+        let bi = *index.get(w[0]).ok_or_else(|| {
+            Error::file(amc, format!("line {ln}: unknown bone '{}' (not in {})", w[0], asf.display()))
+        })?;
         let want = sk.bones[bi].dof.len();
         if w.len() - 1 != want {
-            return Err(Error::file(amc, format!("line {ln}: bone '{}' needs {want} values, found {}", w[0], w.len() - 1)));
+            return Err(Error::file(
+                amc,
+                format!("line {ln}: bone '{}' needs {want} values, found {}", w[0], w.len() - 1),
+            ));
         }
         let v = w[1..]
             .iter()

@@ -111,7 +111,10 @@ pub fn read(path: &Path) -> Result<Clip> {
             .collect::<Option<Vec<f32>>>()
             .ok_or_else(|| Error::file(path, format!("frame {i} has a value that is not a number")))?;
         if nums.len() != FRAME_LEN {
-            return Err(Error::file(path, format!("frame {i} has {} numbers, a DeepMimic frame has {FRAME_LEN}", nums.len())));
+            return Err(Error::file(
+                path,
+                format!("frame {i} has {} numbers, a DeepMimic frame has {FRAME_LEN}", nums.len()),
+            ));
         }
         // The last frame of a looped clip may have duration 0: it only closes the loop.
         let last = i + 1 == frames.len();

@@ -67,9 +67,7 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Clip> {
             };
             asf::read(&asf, path, opts.fps.unwrap_or(asf::DEFAULT_AMC_FPS))?
         }
-        "asf" => {
-            return Err(Error::file(path, "an ASF file holds a skeleton but no motion: give its AMC file"))
-        }
+        "asf" => return Err(Error::file(path, "an ASF file holds a skeleton but no motion: give its AMC file")),
         _ => deepmimic::read(path)?,
     };
     if clip.frames.is_empty() {
@@ -99,11 +97,7 @@ pub(crate) struct Tokens<'a> {
 
 impl<'a> Tokens<'a> {
     pub(crate) fn new(path: &'a Path, text: &'a str) -> Self {
-        let items = text
-            .lines()
-            .enumerate()
-            .flat_map(|(i, l)| l.split_whitespace().map(move |t| (i + 1, t)))
-            .collect();
+        let items = text.lines().enumerate().flat_map(|(i, l)| l.split_whitespace().map(move |t| (i + 1, t))).collect();
         Tokens { path, items, pos: 0 }
     }
 

@@ -10,9 +10,7 @@
 //! direction and its twist from the plane its child segment bends in.
 
 use super::Clip;
-use crate::body::{
-    self, joint as J, BodyShape, Dof, Pose, JOINT_NAMES, NUM_JOINTS, POSE_DIM,
-};
+use crate::body::{self, joint as J, BodyShape, Dof, Pose, JOINT_NAMES, NUM_JOINTS, POSE_DIM};
 use crate::error::{read_text, Error, Result};
 use glam::{Mat3, Vec3};
 use std::collections::HashMap;
@@ -45,15 +43,60 @@ pub fn builtin_rigs() -> Vec<RigMap> {
         }),
         rig(
             "cmu-asf",
-            [&["thorax"], &["head"], &["lclavicle"], &["lhumerus"], &["lradius"], &["rclavicle"], &["rhumerus"], &["rradius"], &["lhipjoint"], &["lfemur"], &["ltibia"], &["rhipjoint"], &["rfemur"], &["rtibia"]],
+            [
+                &["thorax"],
+                &["head"],
+                &["lclavicle"],
+                &["lhumerus"],
+                &["lradius"],
+                &["rclavicle"],
+                &["rhumerus"],
+                &["rradius"],
+                &["lhipjoint"],
+                &["lfemur"],
+                &["ltibia"],
+                &["rhipjoint"],
+                &["rfemur"],
+                &["rtibia"],
+            ],
         ),
         rig(
             "bvh (CMU/LaFAN1/Mixamo names)",
-            [&["neck"], head, &["leftarm"], &["leftforearm"], &["lefthand"], &["rightarm"], &["rightforearm"], &["righthand"], &["leftupleg"], &["leftleg"], &["leftfoot"], &["rightupleg"], &["rightleg"], &["rightfoot"]],
+            [
+                &["neck"],
+                head,
+                &["leftarm"],
+                &["leftforearm"],
+                &["lefthand"],
+                &["rightarm"],
+                &["rightforearm"],
+                &["righthand"],
+                &["leftupleg"],
+                &["leftleg"],
+                &["leftfoot"],
+                &["rightupleg"],
+                &["rightleg"],
+                &["rightfoot"],
+            ],
         ),
         rig(
             "deepmimic",
-            [&["neck"], &["head"], &["left_shoulder"], &["left_elbow"], &["left_wrist"], &["right_shoulder"], &["right_elbow"], &["right_wrist"], &["left_hip"], &["left_knee"], &["left_ankle"], &["right_hip"], &["right_knee"], &["right_ankle"]],
+            [
+                &["neck"],
+                &["head"],
+                &["left_shoulder"],
+                &["left_elbow"],
+                &["left_wrist"],
+                &["right_shoulder"],
+                &["right_elbow"],
+                &["right_wrist"],
+                &["left_hip"],
+                &["left_knee"],
+                &["left_ankle"],
+                &["right_hip"],
+                &["right_knee"],
+                &["right_ankle"],
+            ],
         ),
     ]
 }
@@ -247,10 +290,42 @@ impl Retargeter {
         // (slot, parent frame, proximal, middle, distal, bend sign, dofs)
         // The elbow bends toward the upper arm's +z, the knee toward the thigh's −z.
         let limbs = [
-            (0, torso, J::L_SHOULDER, J::L_ELBOW, J::L_WRIST, 1.0, [Dof::LShoulderSwingX, Dof::LShoulderSwingZ, Dof::LShoulderTwist, Dof::LElbowFlex]),
-            (1, torso, J::R_SHOULDER, J::R_ELBOW, J::R_WRIST, 1.0, [Dof::RShoulderSwingX, Dof::RShoulderSwingZ, Dof::RShoulderTwist, Dof::RElbowFlex]),
-            (2, root, J::L_HIP, J::L_KNEE, J::L_ANKLE, -1.0, [Dof::LHipSwingX, Dof::LHipSwingZ, Dof::LHipTwist, Dof::LKneeFlex]),
-            (3, root, J::R_HIP, J::R_KNEE, J::R_ANKLE, -1.0, [Dof::RHipSwingX, Dof::RHipSwingZ, Dof::RHipTwist, Dof::RKneeFlex]),
+            (
+                0,
+                torso,
+                J::L_SHOULDER,
+                J::L_ELBOW,
+                J::L_WRIST,
+                1.0,
+                [Dof::LShoulderSwingX, Dof::LShoulderSwingZ, Dof::LShoulderTwist, Dof::LElbowFlex],
+            ),
+            (
+                1,
+                torso,
+                J::R_SHOULDER,
+                J::R_ELBOW,
+                J::R_WRIST,
+                1.0,
+                [Dof::RShoulderSwingX, Dof::RShoulderSwingZ, Dof::RShoulderTwist, Dof::RElbowFlex],
+            ),
+            (
+                2,
+                root,
+                J::L_HIP,
+                J::L_KNEE,
+                J::L_ANKLE,
+                -1.0,
+                [Dof::LHipSwingX, Dof::LHipSwingZ, Dof::LHipTwist, Dof::LKneeFlex],
+            ),
+            (
+                3,
+                root,
+                J::R_HIP,
+                J::R_KNEE,
+                J::R_ANKLE,
+                -1.0,
+                [Dof::RHipSwingX, Dof::RHipSwingZ, Dof::RHipTwist, Dof::RKneeFlex],
+            ),
         ];
         for (slot, parent, a, b, c, sign, dofs) in limbs {
             let u = (j[b] - j[a]).normalize_or(Vec3::NEG_Y);
@@ -262,7 +337,11 @@ impl Retargeter {
                 // Straight limb: keep the last bend plane, or the parent's z.
                 let hint = self.bend_axis[slot].unwrap_or(parent.z_axis);
                 let h = hint - u * hint.dot(u);
-                if h.length_squared() > 1e-8 { h.normalize() } else { u.any_orthonormal_vector() }
+                if h.length_squared() > 1e-8 {
+                    h.normalize()
+                } else {
+                    u.any_orthonormal_vector()
+                }
             };
             self.bend_axis[slot] = Some(z);
             let y = -u;

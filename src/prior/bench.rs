@@ -76,8 +76,15 @@ pub fn run(model: &TexturalModel, sizes: &[usize], count: usize, progress: &mut 
         let t = Instant::now();
         let exact: Vec<Vec<(f32, usize)>> = qs.iter().map(|q| tree.brute_force(q, k)).collect();
         let brute_us = t.elapsed().as_secs_f64() * 1e6 / count as f64;
-        let hits: usize = approx.iter().zip(&exact).map(|(a, e)| a.iter().filter(|x| e.iter().any(|y| y.1 == x.1)).count()).sum();
-        let row = KnnRow { windows: size, tree_us_per_query: tree_us, brute_us_per_query: brute_us, recall: hits as f64 / (count * k) as f64, build_s };
+        let hits: usize =
+            approx.iter().zip(&exact).map(|(a, e)| a.iter().filter(|x| e.iter().any(|y| y.1 == x.1)).count()).sum();
+        let row = KnnRow {
+            windows: size,
+            tree_us_per_query: tree_us,
+            brute_us_per_query: brute_us,
+            recall: hits as f64 / (count * k) as f64,
+            build_s,
+        };
         progress(&row);
         rows.push(row);
     }

@@ -112,7 +112,8 @@ pub fn detect_period(x: &[Pose], min: usize, max: usize) -> Option<Period> {
     if min < 2 || max <= min {
         return None;
     }
-    let d: Vec<f32> = (0..=max + 1).map(|l| if l >= min.saturating_sub(1) { lag_difference(x, l) } else { f32::INFINITY }).collect();
+    let d: Vec<f32> =
+        (0..=max + 1).map(|l| if l >= min.saturating_sub(1) { lag_difference(x, l) } else { f32::INFINITY }).collect();
     let best = (min..=max).map(|l| d[l]).fold(f32::INFINITY, f32::min);
     if !(best <= 0.35) {
         return None;
@@ -120,7 +121,8 @@ pub fn detect_period(x: &[Pose], min: usize, max: usize) -> Option<Period> {
     let lag = (min..=max).find(|&l| d[l] <= d[l - 1] && d[l] <= d[l + 1] && d[l] <= 1.5 * best + 0.02)?;
     let (a, b, c) = (d[lag - 1], d[lag], d[lag + 1]);
     let denom = a - 2.0 * b + c;
-    let shift = if a.is_finite() && c.is_finite() && denom > 1e-12 { (0.5 * (a - c) / denom).clamp(-0.5, 0.5) } else { 0.0 };
+    let shift =
+        if a.is_finite() && c.is_finite() && denom > 1e-12 { (0.5 * (a - c) / denom).clamp(-0.5, 0.5) } else { 0.0 };
     Some(Period { frames: lag as f32 + shift, score: b })
 }
 
@@ -146,7 +148,9 @@ pub fn segment(x: &[Pose], period: f32) -> Vec<Cycle> {
         return Vec::new();
     }
     let var = 2.0 * shape_variance(x);
-    let reference = (0..x.len() - p).min_by(|&a, &b| shape_dist2(&x[a + p], &x[a]).total_cmp(&shape_dist2(&x[b + p], &x[b]))).unwrap();
+    let reference = (0..x.len() - p)
+        .min_by(|&a, &b| shape_dist2(&x[a + p], &x[a]).total_cmp(&shape_dist2(&x[b + p], &x[b])))
+        .unwrap();
     let dist: Vec<f32> = x.iter().map(|f| shape_dist2(f, &x[reference]) / var).collect();
     let half = (p / 3).max(1);
     let mut bounds = Vec::new();

@@ -88,7 +88,15 @@ fn inverse(coef: &[f64], m: usize, d: usize, harmonics: usize, table: &[f64]) ->
 /// Runs the iterative SVD. `rank` is capped at one less than the number of
 /// cycles. Missing entries start at the mean of the observed values at
 /// that phase and dimension (or of the dimension, where no cycle saw it).
-pub fn iterative_svd(cycles: &[CycleCurve], m: usize, d: usize, harmonics: usize, rank: usize, tol: f64, max_iter: usize) -> PeriodicBasis {
+pub fn iterative_svd(
+    cycles: &[CycleCurve],
+    m: usize,
+    d: usize,
+    harmonics: usize,
+    rank: usize,
+    tol: f64,
+    max_iter: usize,
+) -> PeriodicBasis {
     assert!(2 * harmonics < m, "need more phases than 2 × harmonics");
     let n = cycles.len();
     let h = coefficient_count(harmonics);
@@ -110,7 +118,11 @@ pub fn iterative_svd(cycles: &[CycleCurve], m: usize, d: usize, harmonics: usize
     let dim_mean: Vec<f64> = (0..d)
         .map(|k| {
             let (s, n) = (0..m).fold((0.0, 0usize), |(s, n), j| (s + sum[j * d + k], n + cnt[j * d + k]));
-            if n > 0 { s / n as f64 } else { 0.0 }
+            if n > 0 {
+                s / n as f64
+            } else {
+                0.0
+            }
         })
         .collect();
     let mut x: Vec<Vec<f64>> = cycles.iter().map(|c| c.values.clone()).collect();
@@ -157,7 +169,10 @@ pub fn iterative_svd(cycles: &[CycleCurve], m: usize, d: usize, harmonics: usize
             components.push(v);
             variances.push(vals[k] / n as f64);
         }
-        let coefficients: Vec<Vec<f64>> = z.iter().map(|zi| components.iter().map(|v| zi.iter().zip(v).map(|(a, b)| a * b).sum()).collect()).collect();
+        let coefficients: Vec<Vec<f64>> = z
+            .iter()
+            .map(|zi| components.iter().map(|v| zi.iter().zip(v).map(|(a, b)| a * b).sum()).collect())
+            .collect();
         let mut change = 0.0f64;
         for (i, c) in cycles.iter().enumerate() {
             let mut rec = mean.clone();
@@ -181,7 +196,17 @@ pub fn iterative_svd(cycles: &[CycleCurve], m: usize, d: usize, harmonics: usize
         }
     }
     let (mean, components, variances, coefficients) = result.expect("at least one iteration");
-    PeriodicBasis { harmonics, dims: d, mean, components, variances, coefficients, completed: x, iterations, last_change }
+    PeriodicBasis {
+        harmonics,
+        dims: d,
+        mean,
+        components,
+        variances,
+        coefficients,
+        completed: x,
+        iterations,
+        last_change,
+    }
 }
 
 impl PeriodicBasis {
@@ -216,6 +241,9 @@ impl PeriodicBasis {
             basis_at(j as f64 / m as f64, self.harmonics, m, &mut table[j * h..(j + 1) * h]);
         }
         let c = forward(curve, m, self.dims, self.harmonics, &table);
-        self.components.iter().map(|v| v.iter().zip(c.iter().zip(&self.mean)).map(|(a, (x, mu))| a * (x - mu)).sum()).collect()
+        self.components
+            .iter()
+            .map(|v| v.iter().zip(c.iter().zip(&self.mean)).map(|(a, (x, mu))| a * (x - mu)).sum())
+            .collect()
     }
 }

@@ -50,7 +50,11 @@ impl Nearest {
 
     /// The distance a point must beat to get in (∞ until `k` are held).
     fn worst(&self) -> f32 {
-        if self.full() { self.heap.peek().map_or(f32::INFINITY, |b| b.0 .0) } else { f32::INFINITY }
+        if self.full() {
+            self.heap.peek().map_or(f32::INFINITY, |b| b.0 .0)
+        } else {
+            f32::INFINITY
+        }
     }
 
     fn offer(&mut self, d: f32, i: usize) {
@@ -202,7 +206,11 @@ mod tests {
         for (i, q) in points(50, 6, 99).chunks(6).enumerate() {
             let a = t.knn(q, 5, None);
             let b = t.brute_force(q, 5);
-            assert_eq!(a.iter().map(|x| x.1).collect::<Vec<_>>(), b.iter().map(|x| x.1).collect::<Vec<_>>(), "query {i}");
+            assert_eq!(
+                a.iter().map(|x| x.1).collect::<Vec<_>>(),
+                b.iter().map(|x| x.1).collect::<Vec<_>>(),
+                "query {i}"
+            );
         }
     }
 

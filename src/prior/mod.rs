@@ -63,7 +63,8 @@ impl Particle {
 
     /// Its known poses, oldest first, ending with the current one.
     pub fn history(&self) -> Vec<Pose> {
-        let mut h: Vec<Pose> = self.older[..(self.known as usize).saturating_sub(1).min(OLDER)].iter().rev().copied().collect();
+        let mut h: Vec<Pose> =
+            self.older[..(self.known as usize).saturating_sub(1).min(OLDER)].iter().rev().copied().collect();
         h.push(self.prev);
         h.push(self.pose);
         h
@@ -143,7 +144,6 @@ pub fn wrap_angle(a: f32) -> f32 {
     x
 }
 
-
 /// Puts a pose inside the limits: the yaw wraps round, every other entry
 /// reflects off its limits (so that probability mass is not piled on them).
 pub fn enforce_limits(p: &mut Pose) {
@@ -199,19 +199,27 @@ impl SmoothPrior {
         if n == 0 {
             return Err(Error::Invalid("the clips are too short to learn a prior (3 frames at least)".into()));
         }
-        let sigma = sums
-            .iter()
-            .map(|s| (((s / n as f64).sqrt() as f32) * inflate).max(0.005))
-            .collect();
-        Ok(SmoothPrior { format_version: FORMAT_VERSION, fps, damping: 0.5, damping_translation: 1.0, sigma, trained_on: names })
+        let sigma = sums.iter().map(|s| (((s / n as f64).sqrt() as f32) * inflate).max(0.005)).collect();
+        Ok(SmoothPrior {
+            format_version: FORMAT_VERSION,
+            fps,
+            damping: 0.5,
+            damping_translation: 1.0,
+            sigma,
+            trained_on: names,
+        })
     }
 
     /// Reads a prior file, checking its version.
     pub fn read(path: &Path) -> Result<SmoothPrior> {
         let text = read_text(path)?;
-        let p: SmoothPrior = serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a smooth prior model: {e}")))?;
+        let p: SmoothPrior =
+            serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a smooth prior model: {e}")))?;
         if p.format_version != FORMAT_VERSION {
-            return Err(Error::file(path, format!("prior format_version {}, this build reads {FORMAT_VERSION}", p.format_version)));
+            return Err(Error::file(
+                path,
+                format!("prior format_version {}, this build reads {FORMAT_VERSION}", p.format_version),
+            ));
         }
         if p.sigma.len() != POSE_DIM || p.sigma.iter().any(|s| !s.is_finite() || *s < 0.0) {
             return Err(Error::file(path, format!("a smooth prior needs {POSE_DIM} finite, non-negative σ")));
@@ -292,7 +300,9 @@ impl PosePrior {
         }
         let n = all.len() as f32;
         let mean: Vec<f32> = (0..POSE_DIM).map(|k| all.iter().map(|p| p[k]).sum::<f32>() / n).collect();
-        let sigma = (0..POSE_DIM).map(|k| (all.iter().map(|p| (p[k] - mean[k]).powi(2)).sum::<f32>() / n).sqrt().max(0.05)).collect();
+        let sigma = (0..POSE_DIM)
+            .map(|k| (all.iter().map(|p| (p[k] - mean[k]).powi(2)).sum::<f32>() / n).sqrt().max(0.05))
+            .collect();
         Ok(PosePrior { format_version: FORMAT_VERSION, mean, sigma, trained_on: names })
     }
 
@@ -312,7 +322,8 @@ impl PosePrior {
             let v = poses.iter().map(|p| (p[k] - m).powi(2)).sum::<f32>() / n;
             let mean = (1.0 - a) * self.mean[k] + a * m;
             // The pooled second moment about the pooled mean.
-            let var = (1.0 - a) * (self.sigma[k].powi(2) + (self.mean[k] - mean).powi(2)) + a * (v + (m - mean).powi(2));
+            let var =
+                (1.0 - a) * (self.sigma[k].powi(2) + (self.mean[k] - mean).powi(2)) + a * (v + (m - mean).powi(2));
             out.mean[k] = mean;
             out.sigma[k] = var.sqrt().max(0.05);
         }
@@ -368,9 +379,11 @@ impl MotionModels {
             seqs.push(if c.looped { cycles::unroll_loop(&poses, 2) } else { poses.clone() });
             retargeted.push((rt, poses));
         }
-        let named: Vec<(String, Vec<Pose>)> = input.clips.iter().zip(&retargeted).map(|(c, (_, p))| (c.path.display().to_string(), p.clone())).collect();
+        let named: Vec<(String, Vec<Pose>)> =
+            input.clips.iter().zip(&retargeted).map(|(c, (_, p))| (c.path.display().to_string(), p.clone())).collect();
         let smooth = SmoothPrior::learn_from_poses(&named, fps, inflate)?;
-        let textural = textural::TexturalModel::learn(&seqs, &textural::TexturalOptions { fps, inflate, ..Default::default() })?;
+        let textural =
+            textural::TexturalModel::learn(&seqs, &textural::TexturalOptions { fps, inflate, ..Default::default() })?;
         let wclips: Vec<walking::WalkingClip> = input
             .walking
             .iter()
@@ -384,13 +397,15 @@ impl MotionModels {
         let walking = if wclips.is_empty() {
             None
         } else {
-            match walking::WalkingModel::learn(&wclips, &walking::WalkingOptions { fps, inflate, ..Default::default() }) {
+            match walking::WalkingModel::learn(&wclips, &walking::WalkingOptions { fps, inflate, ..Default::default() })
+            {
                 Ok(w) => Some(w),
                 Err(_) if input.walking_optional => None,
                 Err(e) => return Err(e),
             }
         };
-        let walking_trained_on = if walking.is_some() { wclips.iter().map(|c| c.name.clone()).collect() } else { Vec::new() };
+        let walking_trained_on =
+            if walking.is_some() { wclips.iter().map(|c| c.name.clone()).collect() } else { Vec::new() };
         Ok(MotionModels {
             format_version: MODELS_VERSION,
             fps,
@@ -405,9 +420,13 @@ impl MotionModels {
     /// Reads and checks a motion-prior file.
     pub fn read(path: &Path) -> Result<MotionModels> {
         let text = read_text(path)?;
-        let m: MotionModels = serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a motion-prior file: {e}")))?;
+        let m: MotionModels =
+            serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a motion-prior file: {e}")))?;
         if m.format_version != MODELS_VERSION {
-            return Err(Error::file(path, format!("motion-prior format_version {}, this build reads {MODELS_VERSION}", m.format_version)));
+            return Err(Error::file(
+                path,
+                format!("motion-prior format_version {}, this build reads {MODELS_VERSION}", m.format_version),
+            ));
         }
         if m.smooth.sigma.len() != POSE_DIM || m.smooth.sigma.iter().any(|s| !s.is_finite() || *s < 0.0) {
             return Err(Error::file(path, format!("the smooth prior needs {POSE_DIM} finite, non-negative σ")));
@@ -436,7 +455,9 @@ impl MotionModels {
             "smooth" => Ok(Box::new(self.smooth.clone())),
             "walking" => match &self.walking {
                 Some(w) => Ok(Box::new(w.clone())),
-                None => Err(Error::Invalid("this motion-prior file has no walking model (no walking cycles were found)".into())),
+                None => Err(Error::Invalid(
+                    "this motion-prior file has no walking model (no walking cycles were found)".into(),
+                )),
             },
             "textural" => Ok(Box::new(textural::TexturalPrior::new(self.textural.clone()))),
             other => Err(Error::Invalid(format!("unknown prior '{other}' (smooth, walking, textural)"))),

@@ -181,7 +181,8 @@ impl TexturalModel {
             }
             let (_vals, vecs) = sym_eigen(&cov, dim);
             let keep = opts.dims.min(dim);
-            let components: Vec<Vec<f32>> = vecs.iter().take(keep).map(|v| v.iter().map(|&x| x as f32).collect()).collect();
+            let components: Vec<Vec<f32>> =
+                vecs.iter().take(keep).map(|v| v.iter().map(|&x| x as f32).collect()).collect();
             let mean: Vec<f32> = mean.iter().map(|&x| x as f32).collect();
             let coords: Vec<f32> = raw.iter().flat_map(|v| project(v, &mean, &components)).collect();
             levels.push(Level { frames, mean, components, coords, next });
@@ -189,7 +190,14 @@ impl TexturalModel {
                 origin_n = origin;
             }
         }
-        let mut model = TexturalModel { fps: opts.fps, window: n, k: opts.k.max(1), velocity_weight: vw, levels, sigma: vec![0.0; POSE_DIM] };
+        let mut model = TexturalModel {
+            fps: opts.fps,
+            window: n,
+            k: opts.k.max(1),
+            velocity_weight: vw,
+            levels,
+            sigma: vec![0.0; POSE_DIM],
+        };
         // Noise: how far a window's true step is from the mean step of its
         // matches elsewhere in the capture (its own neighbourhood in time left out).
         let lvl = &model.levels[n - 1];
@@ -200,7 +208,12 @@ impl TexturalModel {
         for (i, &(si, t)) in origin_n.iter().enumerate() {
             let q = &lvl.coords[i * d..(i + 1) * d];
             let found = tree.knn(q, model.k + 2 * n + 3, None);
-            let others: Vec<usize> = found.iter().map(|x| x.1).filter(|&j| origin_n[j].0 != si || origin_n[j].1.abs_diff(t) > n + 1).take(model.k).collect();
+            let others: Vec<usize> = found
+                .iter()
+                .map(|x| x.1)
+                .filter(|&j| origin_n[j].0 != si || origin_n[j].1.abs_diff(t) > n + 1)
+                .take(model.k)
+                .collect();
             if others.is_empty() {
                 continue;
             }
@@ -219,13 +232,23 @@ impl TexturalModel {
 
     /// Checks a model read from a file.
     pub fn validate(&self) -> std::result::Result<(), String> {
-        if self.window == 0 || self.window > MAX_WINDOW || self.levels.len() != self.window || self.sigma.len() != POSE_DIM {
+        if self.window == 0
+            || self.window > MAX_WINDOW
+            || self.levels.len() != self.window
+            || self.sigma.len() != POSE_DIM
+        {
             return Err(format!("the textural model needs 1–{MAX_WINDOW} window levels and {POSE_DIM} σ"));
         }
         for (i, l) in self.levels.iter().enumerate() {
             let dim = ANGLES * (i + 1);
             let d = l.components.len();
-            if l.frames != i + 1 || l.mean.len() != dim || d == 0 || l.components.iter().any(|c| c.len() != dim) || l.coords.len() != d * l.next.len() || l.next.is_empty() {
+            if l.frames != i + 1
+                || l.mean.len() != dim
+                || d == 0
+                || l.components.iter().any(|c| c.len() != dim)
+                || l.coords.len() != d * l.next.len()
+                || l.next.is_empty()
+            {
                 return Err(format!("the textural model's level {} has inconsistent sizes", i + 1));
             }
         }

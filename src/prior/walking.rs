@@ -88,7 +88,10 @@ pub fn find_cycles(poses: &[Pose], looped: bool, fps: f32, period_s: (f32, f32))
         // Long real capture walks, stops and turns: look for the period in
         // windows of about three cycles and take the median of those found.
         let win = 2 * max;
-        let mut found: Vec<Period> = (0..=features.len() - win).step_by(max / 2).filter_map(|s| cycles::detect_period(&features[s..s + win], min, max)).collect();
+        let mut found: Vec<Period> = (0..=features.len() - win)
+            .step_by(max / 2)
+            .filter_map(|s| cycles::detect_period(&features[s..s + win], min, max))
+            .collect();
         if found.len() >= 2 {
             found.sort_by(|a, b| a.frames.total_cmp(&b.frames));
             period = Some(found[found.len() / 2]);
@@ -193,7 +196,11 @@ impl WalkingModel {
             }
         }
         if found.len() < 2 {
-            return Err(Error::Invalid(format!("the walking model needs at least two cycles; found {} in {} clips", found.len(), clips.len())));
+            return Err(Error::Invalid(format!(
+                "the walking model needs at least two cycles; found {} in {} clips",
+                found.len(),
+                clips.len()
+            )));
         }
         let mut curves = Vec::new();
         let mut infos = Vec::new();
@@ -206,7 +213,8 @@ impl WalkingModel {
         // Weights: 1/σ of each entry over every observed phase sample.
         let mut weight = vec![1.0f32; d];
         for k in 0..d {
-            let xs: Vec<f32> = curves.iter().flat_map(|(v, s)| v.iter().zip(s).filter(|(_, s)| **s).map(move |(p, _)| p[k])).collect();
+            let xs: Vec<f32> =
+                curves.iter().flat_map(|(v, s)| v.iter().zip(s).filter(|(_, s)| **s).map(move |(p, _)| p[k])).collect();
             let mean = xs.iter().sum::<f32>() / xs.len().max(1) as f32;
             let sd = (xs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / xs.len().max(1) as f32).sqrt();
             weight[k] = 1.0 / sd.max(0.02);
@@ -296,13 +304,28 @@ impl WalkingModel {
     pub fn validate(&self) -> std::result::Result<(), String> {
         let h = fourier_svd::coefficient_count(self.harmonics);
         let d = POSE_DIM;
-        if self.phases <= 2 * self.harmonics || self.mean.len() != h * d || self.weight.len() != d || self.rho.len() != d || self.sigma.len() != d {
+        if self.phases <= 2 * self.harmonics
+            || self.mean.len() != h * d
+            || self.weight.len() != d
+            || self.rho.len() != d
+            || self.sigma.len() != d
+        {
             return Err("the walking model's sizes do not fit together".into());
         }
-        if self.components.len() > MAX_RANK || self.components.iter().any(|c| c.len() != h * d) || self.variances.len() != self.components.len() {
+        if self.components.len() > MAX_RANK
+            || self.components.iter().any(|c| c.len() != h * d)
+            || self.variances.len() != self.components.len()
+        {
             return Err(format!("the walking model needs at most {MAX_RANK} basis curves of {} coefficients", h * d));
         }
-        let all = self.mean.iter().chain(self.components.iter().flatten()).chain(&self.variances).chain(&self.weight).chain(&self.rho).chain(&self.sigma);
+        let all = self
+            .mean
+            .iter()
+            .chain(self.components.iter().flatten())
+            .chain(&self.variances)
+            .chain(&self.weight)
+            .chain(&self.rho)
+            .chain(&self.sigma);
         if all.into_iter().any(|x| !x.is_finite()) || !(self.period_frames > 1.0) {
             return Err("the walking model has non-finite values or no period".into());
         }
@@ -343,7 +366,13 @@ impl WalkingModel {
     /// `prev` (the pose before, when known) lets the root's step carry on
     /// its own departure from the curve's step, as the angles do: a walker
     /// faster or slower than the mean keeps its speed.
-    pub fn advance(&self, pose: &Pose, prev: Option<&Pose>, st: &WalkState, noise: Option<(f32, &mut dyn rand::Rng)>) -> (Pose, WalkState) {
+    pub fn advance(
+        &self,
+        pose: &Pose,
+        prev: Option<&Pose>,
+        st: &WalkState,
+        noise: Option<(f32, &mut dyn rand::Rng)>,
+    ) -> (Pose, WalkState) {
         let q = self.rank();
         let mut next_st = *st;
         let g = self.curve(st.phase, &st.coeffs[..q]);
@@ -354,7 +383,8 @@ impl WalkingModel {
             for k in 0..q {
                 next_st.coeffs[k] += s * self.sigma_coeff * self.variances[k].sqrt() * normal(rng);
             }
-            next_st.rate = (st.rate + s * self.sigma_rate * normal(rng)).clamp(0.5 / self.period_frames, 2.0 / self.period_frames);
+            next_st.rate =
+                (st.rate + s * self.sigma_rate * normal(rng)).clamp(0.5 / self.period_frames, 2.0 / self.period_frames);
             next_st.phase = st.phase + st.rate + s * self.sigma_phase * normal(rng);
             for zk in z.iter_mut() {
                 *zk = normal(rng);
@@ -404,7 +434,9 @@ impl WalkingModel {
         let mut best = (f32::INFINITY, WalkState { phase: 0.0, rate: 1.0 / t0, coeffs: [0.0; MAX_RANK] });
         // One pose says nothing of the rate.
         let rates = if w >= 2 { 9 } else { 1 };
-        let coarse_rates: Vec<f32> = (0..rates).map(|i| if rates == 1 { 1.0 / t0 } else { (0.8f32 * (1.25f32 / 0.8).powf(i as f32 / 8.0)) / t0 }).collect();
+        let coarse_rates: Vec<f32> = (0..rates)
+            .map(|i| if rates == 1 { 1.0 / t0 } else { (0.8f32 * (1.25f32 / 0.8).powf(i as f32 / 8.0)) / t0 })
+            .collect();
         let coarse_phases: Vec<f32> = (0..64).map(|i| i as f32 / 64.0).collect();
         for &r in &coarse_rates {
             for &ph in &coarse_phases {
@@ -543,7 +575,8 @@ impl MotionPrior for WalkingModel {
         st.phase = (fitted.phase + 0.03 * normal(rng)).rem_euclid(1.0);
         st.rate = fitted.rate * (1.0 + 0.1 * normal(rng));
         for k in 0..q {
-            st.coeffs[k] = if p.known <= 1 { 0.0 } else { fitted.coeffs[k] } + 0.5 * self.variances[k].sqrt() * normal(rng);
+            st.coeffs[k] =
+                if p.known <= 1 { 0.0 } else { fitted.coeffs[k] } + 0.5 * self.variances[k].sqrt() * normal(rng);
         }
         // A few particles are thrown anywhere in the cycle, so that a
         // wrong fit of the first frame can be recovered from.

@@ -168,7 +168,8 @@ pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
         return Err(Error::file(&clip.path, format!("--start {} is beyond the clip's {n_src} frames", params.start)));
     }
     let step = clip.fps / fps;
-    let available = if clip.looped { usize::MAX } else { ((n_src - 1 - params.start) as f32 / step).floor() as usize + 1 };
+    let available =
+        if clip.looped { usize::MAX } else { ((n_src - 1 - params.start) as f32 / step).floor() as usize + 1 };
     let default_frames = if clip.looped { (((n_src - 1) as f32) / step).round().max(1.0) as usize } else { available };
     let frames = params.frames.unwrap_or(default_frames);
     if frames == 0 {
@@ -177,7 +178,10 @@ pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
     if frames > available {
         return Err(Error::file(
             &clip.path,
-            format!("--frames {frames} at {fps} fps from frame {} runs past the clip's end (at most {available})", params.start),
+            format!(
+                "--frames {frames} at {fps} fps from frame {} runs past the clip's end (at most {available})",
+                params.start
+            ),
         ));
     }
     let subs = params.blur_samples.max(1);
@@ -230,9 +234,14 @@ pub fn cover(img: &GrayImage, w: u32, h: u32, pick: (f32, f32)) -> GrayImage {
         for x in 0..w {
             let u = (x as f32 + 0.5 + ox) / s;
             let v = (y as f32 + 0.5 + oy) / s;
-            out.data[(y * w + x) as usize] =
-                crate::cues::bilinear(&img.data, img.width, img.height, u.clamp(0.5, img.width as f32 - 0.5), v.clamp(0.5, img.height as f32 - 0.5))
-                    .unwrap_or(0.0);
+            out.data[(y * w + x) as usize] = crate::cues::bilinear(
+                &img.data,
+                img.width,
+                img.height,
+                u.clamp(0.5, img.width as f32 - 0.5),
+                v.clamp(0.5, img.height as f32 - 0.5),
+            )
+            .unwrap_or(0.0);
         }
     }
     out
@@ -295,8 +304,11 @@ impl Setup {
     /// Draws the scene from the seed's stream (the first draws of `rng`).
     pub fn new(params: &SynthParams, rng: &mut rand::rngs::StdRng) -> Result<Setup> {
         use rand::RngExt;
-        let bg_name =
-            if params.random_background { BUNDLED_IMAGES[rng.random_range(0..5)].to_string() } else { params.background.clone() };
+        let bg_name = if params.random_background {
+            BUNDLED_IMAGES[rng.random_range(0..5)].to_string()
+        } else {
+            params.background.clone()
+        };
         let background_path = image_path(&bg_name);
         let bg_img = load_gray(&background_path)?;
         let textures = textures()?;
@@ -310,12 +322,26 @@ impl Setup {
 /// Renders a motion file into `out/frames/NNNNNN.png` and `out/truth.json`.
 /// Everything is written under temporary names and renamed at the end, so
 /// a failure leaves no half-written sequence. `progress` is called per frame.
-pub fn synthesize(motion_file: &Path, out: &Path, params: &SynthParams, progress: &mut dyn FnMut(usize, usize)) -> Result<Truth> {
+pub fn synthesize(
+    motion_file: &Path,
+    out: &Path,
+    params: &SynthParams,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Truth> {
     if params.width < 16 || params.height < 16 || params.width > 8192 || params.height > 8192 {
-        return Err(Error::Invalid(format!("frame size {}×{} must be 16..8192 pixels a side", params.width, params.height)));
+        return Err(Error::Invalid(format!(
+            "frame size {}×{} must be 16..8192 pixels a side",
+            params.width, params.height
+        )));
     }
-    if !(params.distance > 0.1) || !(params.noise >= 0.0) || !params.view_deg.is_finite() || !params.camera_height.is_finite() {
-        return Err(Error::Invalid("--distance must be over 0.1 m, --noise at least 0, angles and heights finite".into()));
+    if !(params.distance > 0.1)
+        || !(params.noise >= 0.0)
+        || !params.view_deg.is_finite()
+        || !params.camera_height.is_finite()
+    {
+        return Err(Error::Invalid(
+            "--distance must be over 0.1 m, --noise at least 0, angles and heights finite".into(),
+        ));
     }
     let clip = mocap::load(motion_file, &Default::default())?;
     let motion = sample_motion(&clip, params)?;
@@ -327,7 +353,8 @@ pub fn synthesize(motion_file: &Path, out: &Path, params: &SynthParams, progress
     std::fs::create_dir_all(out).map_err(|e| Error::file(out, format!("cannot create the output folder: {e}")))?;
     let tmp_frames = out.join(".frames.tmp");
     let _ = std::fs::remove_dir_all(&tmp_frames);
-    std::fs::create_dir_all(&tmp_frames).map_err(|e| Error::file(out, format!("cannot write into the output folder: {e}")))?;
+    std::fs::create_dir_all(&tmp_frames)
+        .map_err(|e| Error::file(out, format!("cannot write into the output folder: {e}")))?;
     let result = render_all(&motion, &cams, background, texs, actor, params, &tmp_frames, &mut rng, progress);
     let frames = match result {
         Ok(f) => f,

@@ -102,7 +102,13 @@ impl Actor {
                 _ => 0.2 + 0.6 * rng.random::<f32>(),
             };
             let contrast = if k >= 2 { 0.15 } else { 0.4 + 0.5 * rng.random::<f32>() };
-            *d = (rng.random_range(0..n_textures.max(1)), 1000.0 * rng.random::<f32>(), 1000.0 * rng.random::<f32>(), mean, contrast);
+            *d = (
+                rng.random_range(0..n_textures.max(1)),
+                1000.0 * rng.random::<f32>(),
+                1000.0 * rng.random::<f32>(),
+                mean,
+                contrast,
+            );
         }
         // Light from a random azimuth, 30–60° above the horizon.
         let az = std::f32::consts::TAU * rng.random::<f32>();
@@ -114,13 +120,7 @@ impl Actor {
 
 fn part(a: Vec3, b: Vec3, frame: Mat3, cross: (f32, f32), extend: f32, dress: Dress, joints: [usize; 2]) -> Part {
     let len = a.distance(b);
-    Part {
-        centre: 0.5 * (a + b),
-        axes: frame,
-        semi: Vec3::new(cross.0, 0.5 * len + extend, cross.1),
-        dress,
-        joints,
-    }
+    Part { centre: 0.5 * (a + b), axes: frame, semi: Vec3::new(cross.0, 0.5 * len + extend, cross.1), dress, joints }
 }
 
 /// The ellipsoids of one pose.
@@ -137,7 +137,15 @@ pub fn body_parts(sk: &Skeleton, shape: &BodyShape, actor: &Actor) -> Vec<Part> 
     let up = f[L::TORSO].y_axis;
     let chest_top = j[J::THORAX] + up * 0.02;
     let waist = j[J::PELVIS] + up * (0.25 * shape.torso);
-    parts.push(part(waist, chest_top, f[L::TORSO], (shoulder_half * 0.95 * rs[0], 0.11 * rs[0]), 0.04, Dress::Shirt, [J::THORAX, J::PELVIS]));
+    parts.push(part(
+        waist,
+        chest_top,
+        f[L::TORSO],
+        (shoulder_half * 0.95 * rs[0], 0.11 * rs[0]),
+        0.04,
+        Dress::Shirt,
+        [J::THORAX, J::PELVIS],
+    ));
     parts.push(Part {
         centre: j[J::PELVIS] + up * 0.02,
         axes: sk.root,

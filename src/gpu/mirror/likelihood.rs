@@ -25,7 +25,14 @@ fn camera(k: [f32; 4], r: [[f32; 4]; 3], c: [f32; 4], w: u32, h: u32) -> Pinhole
 }
 
 /// The log-likelihoods the kernel computes: (totals, per-limb sums).
-pub fn likelihood(p: &LkParams, body: &GpuBody, tables: &[f32], cues_now: &[f32], cues_prev: &[f32], poses: &[f32]) -> (Vec<f32>, Vec<f32>) {
+pub fn likelihood(
+    p: &LkParams,
+    body: &GpuBody,
+    tables: &[f32],
+    cues_now: &[f32],
+    cues_prev: &[f32],
+    poses: &[f32],
+) -> (Vec<f32>, Vec<f32>) {
     let n_scales = p.n_scales as usize;
     let scales: Vec<f32> = (0..n_scales).map(|k| p.scales[k / 4][k % 4]).collect();
     let table = |slot: usize| {
@@ -46,9 +53,17 @@ pub fn likelihood(p: &LkParams, body: &GpuBody, tables: &[f32], cues_now: &[f32]
         motion: table(16),
         notes: serde_json::Value::Null,
     };
-    let index: Vec<PlaneIndex> =
-        (0..n_scales * crate::cues::NUM_CHANNELS).map(|i| PlaneIndex { offset: p.planes[i][0], width: p.planes[i][1], height: p.planes[i][2] }).collect();
-    let frame = |data: &[f32]| FrameCues { id: 0, width: p.width, height: p.height, scales: scales.clone(), index: index.clone(), data: data.to_vec() };
+    let index: Vec<PlaneIndex> = (0..n_scales * crate::cues::NUM_CHANNELS)
+        .map(|i| PlaneIndex { offset: p.planes[i][0], width: p.planes[i][1], height: p.planes[i][2] })
+        .collect();
+    let frame = |data: &[f32]| FrameCues {
+        id: 0,
+        width: p.width,
+        height: p.height,
+        scales: scales.clone(),
+        index: index.clone(),
+        data: data.to_vec(),
+    };
     let now = frame(cues_now);
     let prev = if p.flags & FLAG_HAS_PREV != 0 { Some(frame(cues_prev)) } else { None };
     let obs = FrameObs {
@@ -57,7 +72,8 @@ pub fn likelihood(p: &LkParams, body: &GpuBody, tables: &[f32], cues_now: &[f32]
         camera: camera(p.cam_k, p.cam_r, p.cam_c, p.width, p.height),
         prev_camera: camera(p.prev_k, p.prev_r, p.prev_c, p.width, p.height),
     };
-    let cues = CueSet { edge: p.flags & FLAG_EDGE != 0, ridge: p.flags & FLAG_RIDGE != 0, motion: p.flags & FLAG_MOTION != 0 };
+    let cues =
+        CueSet { edge: p.flags & FLAG_EDGE != 0, ridge: p.flags & FLAG_RIDGE != 0, motion: p.flags & FLAG_MOTION != 0 };
     let shape = body.to_shape();
     let n = p.count as usize;
     let per: Vec<[f32; NUM_LIMBS]> = (0..n)
