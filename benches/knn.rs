@@ -3,13 +3,13 @@
 //! the k-d tree's approximate search against looking at every window.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use sillywalk::prior::bench::{queries, replicated_windows};
+use sillywalk::lab::knn_bench::{queries, replicated_windows};
 use sillywalk::prior::kdtree::KdTree;
 use sillywalk::prior::textural::SEARCH_LEAVES;
 use sillywalk::prior::MotionModels;
 
 fn bench(c: &mut Criterion) {
-    let model = MotionModels::read(&MotionModels::bundled_path()).expect("bundled motion priors").textural;
+    let model = MotionModels::bundled().expect("bundled motion priors").textural;
     let qs = queries(&model, 64, 7);
     let mut g = c.benchmark_group("knn/64-queries");
     for size in [1_000usize, 10_000, 100_000, 1_000_000] {

@@ -14,7 +14,7 @@ use sillywalk::synth::{self, SynthParams};
 fn bench(c: &mut Criterion) {
     let model = LikelihoodModel::bundled().expect("bundled model");
     let out = std::env::temp_dir().join(format!("sillywalk-bench-lk-{}", std::process::id()));
-    let walk = synth::assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
+    let walk = sillywalk::assets::mocap("deepmimic/humanoid3d_walk.txt");
     let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {})
         .expect("renders");
     let frames = cues::read_frame_dir(&out.join("frames")).expect("frames");

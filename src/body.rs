@@ -305,6 +305,33 @@ impl Default for BodyShape {
 }
 
 impl BodyShape {
+    /// What forward kinematics and the cones assume: every length and
+    /// radius finite and positive, up to 3 m; offsets finite, up to 1 m.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let lengths = [self.torso, self.head]
+            .into_iter()
+            .chain(self.upper_arm)
+            .chain(self.lower_arm)
+            .chain(self.thigh)
+            .chain(self.shin);
+        for l in lengths {
+            if !(l.is_finite() && l > 0.0 && l <= 3.0) {
+                return Err(format!("segment length {l} is not a positive number up to 3 m"));
+            }
+        }
+        for o in self.hip_offset.iter().chain(&self.shoulder_offset).flatten() {
+            if !(o.is_finite() && o.abs() <= 1.0) {
+                return Err(format!("joint offset {o} is not a finite number up to 1 m"));
+            }
+        }
+        for r in self.radii.iter().flatten() {
+            if !(r.is_finite() && *r >= 0.0 && *r <= 3.0) {
+                return Err(format!("limb radius {r} is not a number from 0 to 3 m"));
+            }
+        }
+        Ok(())
+    }
+
     /// The generic body of a given stature (metres), from published proportions.
     pub fn from_stature(h: f32) -> Self {
         use proportion as p;
@@ -487,5 +514,27 @@ pub fn limb_rest_direction(limb: usize) -> Vec3 {
         Vec3::Y
     } else {
         Vec3::NEG_Y
+    }
+}
+
+/// Puts a pose inside the limits: the yaw wraps round, every other entry
+/// reflects off its limits (so that probability mass is not piled on them).
+pub fn enforce_limits(p: &mut Pose) {
+    for (k, d) in POSE_TABLE.iter().enumerate() {
+        if k == Dof::RootYaw as usize {
+            p[k] = crate::math::wrap_angle(p[k]);
+            continue;
+        }
+        let mut v = p[k];
+        for _ in 0..4 {
+            if v < d.lower {
+                v = 2.0 * d.lower - v;
+            } else if v > d.upper {
+                v = 2.0 * d.upper - v;
+            } else {
+                break;
+            }
+        }
+        p[k] = v.clamp(d.lower, d.upper);
     }
 }

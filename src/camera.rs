@@ -36,7 +36,37 @@ pub struct Cone {
 /// point on the `a` end to the image of its point on the `b` end.
 pub type Segment2 = (Vec2, Vec2);
 
+/// The largest image side a camera may have, pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// The farthest a camera centre may be from the origin, metres.
+pub const MAX_CENTER_M: f32 = 1e5;
+
 impl PinholeCamera {
+    /// What projection assumes: a positive focal length, finite numbers, an
+    /// orthonormal rotation, an image of 1 to 16 384 pixels a side.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let focal_ok = |f: f32| f.is_finite() && f > 0.0 && f <= 1e6;
+        if !(focal_ok(self.fx) && focal_ok(self.fy)) {
+            return Err(format!("focal length {} × {} is not a positive number up to 1e6 pixels", self.fx, self.fy));
+        }
+        if !(self.cx.is_finite() && self.cy.is_finite() && self.cx.abs() <= 1e6 && self.cy.abs() <= 1e6) {
+            return Err(format!("principal point ({}, {}) is not finite", self.cx, self.cy));
+        }
+        if !(1..=MAX_IMAGE_SIDE).contains(&self.width) || !(1..=MAX_IMAGE_SIDE).contains(&self.height) {
+            return Err(format!("image {}×{} is not 1 to {MAX_IMAGE_SIDE} pixels a side", self.width, self.height));
+        }
+        if !self.center.iter().all(|c| c.is_finite() && c.abs() <= MAX_CENTER_M) {
+            return Err(format!("centre {:?} is not within {MAX_CENTER_M} m of the origin", self.center));
+        }
+        let r = glam::Mat3::from_cols_array_2d(&self.rotation);
+        let orthonormal = self.rotation.iter().flatten().all(|v| v.is_finite())
+            && (r * r.transpose() - glam::Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-3);
+        if !orthonormal {
+            return Err("rotation is not an orthonormal matrix".into());
+        }
+        Ok(())
+    }
+
     /// A camera at `eye` looking at `target`, with the world's +y up in the image.
     pub fn look_at(eye: Vec3, target: Vec3, focal_px: f32, width: u32, height: u32) -> Self {
         let f = (target - eye).normalize();

@@ -54,3 +54,35 @@ fn io_msg(e: &std::io::Error) -> String {
         _ => e.to_string(),
     }
 }
+
+/// Writes several files so that either all of them are written or none
+/// is: each to a temporary name first, then all renamed.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<()> {
+    for (path, _) in files {
+        if path.is_dir() {
+            return Err(Error::file(path, "is a folder, not a file"));
+        }
+    }
+    let mut staged: Vec<(PathBuf, &Path)> = Vec::new();
+    let cleanup = |staged: &[(PathBuf, &Path)]| {
+        for (t, _) in staged {
+            let _ = std::fs::remove_file(t);
+        }
+    };
+    for (path, bytes) in files {
+        let file_name = path.file_name().ok_or_else(|| Error::file(path, "not a file name"))?;
+        let tmp = path.with_file_name(format!(".{}.tmp", file_name.to_string_lossy()));
+        if let Err(e) = std::fs::write(&tmp, bytes) {
+            cleanup(&staged);
+            return Err(Error::file(path, io_msg(&e)));
+        }
+        staged.push((tmp, path));
+    }
+    for (i, (tmp, path)) in staged.iter().enumerate() {
+        if let Err(e) = std::fs::rename(tmp, path) {
+            cleanup(&staged[i..]);
+            return Err(Error::file(path, io_msg(&e)));
+        }
+    }
+    Ok(())
+}

@@ -4,10 +4,9 @@
 use glam::Vec3;
 use rand::{RngExt, SeedableRng};
 use sillywalk::body::{self, BodyShape, Dof, Pose};
-use sillywalk::filter::{self, track, FilterOptions, Particle, ParticleFilter};
+use sillywalk::filter::{self, sequence as track, FilterOptions, Particle, ParticleFilter};
 use sillywalk::gpu::likelihood::GpuLikelihood;
 use sillywalk::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
-use sillywalk::prior::SmoothPrior;
 use sillywalk::synth::{self, SynthParams};
 use std::path::Path;
 use std::process::Command;
@@ -78,7 +77,7 @@ impl Likelihood for Impossible {
 
 #[test]
 fn an_impossible_frame_is_reported_not_nan() {
-    let prior = SmoothPrior::bundled().unwrap();
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
     let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
     let mut f = ParticleFilter::new(&pose, FilterOptions { particles: 64, ..Default::default() });
     let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
@@ -94,22 +93,24 @@ fn an_impossible_frame_is_reported_not_nan() {
 
 /// Four frames of the walk rendered into a fresh folder `name`, and the
 /// set-up that tracks them from the true first pose.
-fn short_sequence(name: &str, seed: u64) -> (std::path::PathBuf, synth::Truth, track::TrackSetup, LikelihoodModel) {
+fn short_sequence(
+    name: &str,
+    seed: u64,
+) -> (std::path::PathBuf, sillywalk::formats::Truth, track::TrackSetup, LikelihoodModel) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("sillywalk-{name}-{}", std::process::id()));
     let p = SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(4), seed, ..Default::default() };
     let truth =
         synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &p, &mut |_, _| {}).unwrap();
     let model = LikelihoodModel::bundled().unwrap();
-    let mut init = [0.0f32; body::POSE_DIM];
-    init.copy_from_slice(&truth.frames[0].pose);
+    let init = truth.frames[0].pose();
     let setup = track::TrackSetup {
         frames: sillywalk::cues::read_frame_dir(&out.join("frames")).unwrap(),
         cameras: truth.frames.iter().map(|f| f.camera).collect(),
         shape: truth.shape.clone(),
         init: vec![init],
         cue_params: model.cues.clone(),
-        fps: 30.0,
+        fps: truth.fps,
     };
     (out, truth, setup, model)
 }
@@ -119,10 +120,10 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
     let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
     let (out, truth, setup, model) = short_sequence("track", 3);
     let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
-    let models = sillywalk::prior::MotionModels::read(&sillywalk::prior::MotionModels::bundled_path()).unwrap();
+    let models = sillywalk::prior::MotionModels::bundled().unwrap();
     for name in ["smooth", "walking", "textural"] {
         let prior = models.prior(name).unwrap();
-        let r = track::run(
+        let r = track::track_sequence(
             &setup,
             &FilterOptions { particles: 200, ..Default::default() },
             prior.as_ref(),
@@ -131,10 +132,23 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
         )
         .unwrap();
         assert_eq!(r.estimates.len(), 4);
-        assert!(r.estimates.iter().all(|e| !e.lost && e.ess >= 1.0 && e.log_likelihood.is_finite()), "{name}");
+        assert!(r.estimates.iter().all(|e| !e.lost && e.log_likelihood.is_finite()), "{name}");
+        // Tempering acts exactly where the untempered weights leave fewer
+        // than the floor's share of the particles effective.
+        let floor = FilterOptions::default().min_ess_fraction * 200.0;
+        for e in &r.estimates {
+            assert!(e.temperature > 0.0 && e.temperature <= 1.0, "{name}: temperature {}", e.temperature);
+            if e.temperature < 1.0 {
+                assert!(e.ess < floor, "{name}: tempered at ESS {} (floor {floor})", e.ess);
+            } else {
+                assert!(e.ess >= floor * 0.99, "{name}: untempered at ESS {} (floor {floor})", e.ess);
+            }
+        }
         let dir = out.join(format!("track-{name}"));
         track::write_outputs(&dir, &setup, &r, &lk.backend(), 200).unwrap();
-        let rep = sillywalk::eval::sequence::evaluate(&truth, &dir.join("poses.json")).unwrap();
+        let poses = sillywalk::formats::poses::read(&dir.join("poses.json")).unwrap();
+        assert_eq!(poses.fps, truth.fps, "{name}: poses.json carries the sequence's frame rate");
+        let rep = sillywalk::eval::evaluate(&truth, &poses).unwrap();
         assert_eq!(rep.frames, 4);
         // Four frames from the true start: the estimate stays on the person.
         assert!(rep.err2d_px < 40.0, "{name}: 2D error {} px", rep.err2d_px);
@@ -219,7 +233,7 @@ impl Likelihood for Constant {
 
 #[test]
 fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
-    use sillywalk::eval::agreement::Perturbed;
+    use sillywalk::lab::agreement::Perturbed;
     let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
     let cam =
@@ -243,18 +257,18 @@ fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
 
 #[test]
 fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
-    use sillywalk::eval::agreement::Paired;
-    use sillywalk::eval::sequence::compare;
+    use sillywalk::eval::compare;
+    use sillywalk::lab::agreement::Paired;
     use sillywalk::likelihood::CpuLikelihood;
     let Some(ctx) = sillywalk::gpu::context_or_skip() else { return };
     let (out, _, setup, model) = short_sequence("agree", 5);
     let mut gpu = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
-    let prior = SmoothPrior::bundled().unwrap();
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
     let opts = FilterOptions { particles: 300, ..Default::default() };
     let mut paired =
         Paired { primary: &mut gpu, other: &mut cpu, min_ess_fraction: opts.min_ess_fraction, frames: vec![] };
-    let g = track::run(&setup, &opts, &prior, Some(&mut paired), &mut |_, _| {}).unwrap();
+    let g = track::track_sequence(&setup, &opts, &prior, Some(&mut paired), &mut |_, _| {}).unwrap();
     assert_eq!(paired.frames.len(), 4);
     for (k, f) in paired.frames.iter().enumerate() {
         // The kernel and its mirror agree on every particle, and the frame's
@@ -268,12 +282,10 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
         assert!(f.estimate_mm < 0.1, "frame {k}: estimates {} mm apart", f.estimate_mm);
     }
     // The first frame's cloud is the same on both paths (same seed, same draws), so its estimate is too.
-    let c = track::run(&setup, &opts, &prior, Some(&mut cpu), &mut |_, _| {}).unwrap();
+    let c = track::track_sequence(&setup, &opts, &prior, Some(&mut cpu), &mut |_, _| {}).unwrap();
     let write = |name: &str, r: &track::TrackResult, frames: usize| {
         let part = track::TrackResult { estimates: r.estimates[..frames].to_vec(), clouds: vec![], seconds: r.seconds };
-        let path = out.join(format!("{name}.json"));
-        std::fs::write(&path, track::poses_json(&setup, &part, name, opts.particles).to_string()).unwrap();
-        path
+        track::poses_file(&setup, &part, name, opts.particles)
     };
     let first = compare(&write("gpu-first", &g, 1), &write("cpu-first", &c, 1)).unwrap();
     assert!(first.mean_mm < 0.1, "first frame {} mm apart", first.mean_mm);

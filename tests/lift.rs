@@ -114,14 +114,14 @@ fn coco_and_openpose_map_onto_the_15_joints() {
         (0..17).flat_map(|k| [format!("{}", 100 + k), format!("{}", 200 + 10 * k), "0.9".into()]).collect();
     let f = d.join("coco.json");
     std::fs::write(&f, format!(r#"[{{"keypoints": [{}]}}]"#, coco.join(","))).unwrap();
-    let fr = &lift::keypoints::read(&f).unwrap()[0];
+    let fr = &sillywalk::formats::joints2d::read(&f).unwrap()[0];
     // Thorax = the shoulders' midpoint (COCO 5, 6); l_ankle = COCO 15.
     assert_eq!(fr.joints[J::THORAX], Vec2::new(105.5, 255.0));
     assert_eq!(fr.joints[J::L_ANKLE], Vec2::new(115.0, 350.0));
     let op: Vec<String> = (0..25).flat_map(|k| [format!("{}", k), format!("{}", 2 * k), "0.8".into()]).collect();
     let g = d.join("op.json");
     std::fs::write(&g, format!(r#"{{"people": [{{"pose_keypoints_2d": [{}]}}]}}"#, op.join(","))).unwrap();
-    let fr = &lift::keypoints::read(&g).unwrap()[0];
+    let fr = &sillywalk::formats::joints2d::read(&g).unwrap()[0];
     assert_eq!(fr.joints[J::PELVIS], Vec2::new(8.0, 16.0), "BODY_25 mid-hip");
     assert_eq!(fr.joints[J::R_WRIST], Vec2::new(4.0, 8.0));
 }
@@ -143,7 +143,7 @@ fn refinement_in_the_camera_puts_the_joints_on_their_2d_positions() {
     for (k, v) in start.iter_mut().enumerate() {
         *v += if k < 3 { 0.1 } else { 0.15 * if k % 2 == 0 { 1.0 } else { -1.0 } };
     }
-    sillywalk::prior::enforce_limits(&mut start);
+    sillywalk::body::enforce_limits(&mut start);
     let reproj = |p: &body::Pose| -> f32 {
         let jp = body::forward_kinematics(&shape, p).joints;
         (0..NUM_JOINTS).map(|q| cam.project(jp[q]).unwrap().distance(frame.joints[q])).sum::<f32>() / NUM_JOINTS as f32
@@ -157,7 +157,7 @@ fn refinement_in_the_camera_puts_the_joints_on_their_2d_positions() {
 
 #[test]
 fn signs_of_real_capture_come_out_right_once_the_prior_adapts_to_the_subject() {
-    use sillywalk::eval::lift_experiment::{run, Setting, View};
+    use sillywalk::lab::lift_experiment::{lift_setting as run, Setting, View};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap");
     let load = |p: &str| sillywalk::mocap::load(&root.join(p), &Default::default()).unwrap();
     // A prior learned from the DeepMimic walkers only: never the clip lifted.

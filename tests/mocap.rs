@@ -73,7 +73,7 @@ fn bvh_round_trip_of_the_cmu_clip() {
 fn renamed_bvh(names: &[(&str, &str)], file: &str) -> PathBuf {
     let clip = mocap::load(&asset("deepmimic/humanoid3d_walk.txt"), &LoadOptions::default()).unwrap();
     let rt = retarget::retarget(&clip, None).unwrap();
-    let mut text = bvh::to_string(&rt.shape, &rt.poses, clip.fps);
+    let mut text = bvh::to_string(Path::new("t.bvh"), &rt.shape, &rt.poses, clip.fps).unwrap();
     for (from, to) in names {
         text = text.replace(&format!("ROOT {from}\n"), &format!("ROOT {to}\n"));
         text = text.replace(&format!("JOINT {from}\n"), &format!("JOINT {to}\n"));

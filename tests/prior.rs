@@ -277,7 +277,7 @@ fn a_broken_model_file_is_one_line_naming_it() {
 
 #[test]
 fn the_bundled_models_load() {
-    let m = MotionModels::read(&MotionModels::bundled_path()).unwrap();
+    let m = MotionModels::bundled().unwrap();
     assert!(m.walking.as_ref().unwrap().cycles.len() >= 5);
     // The demo's walk is never trained on: its track measures a held-out clip.
     assert!(

@@ -2,7 +2,8 @@
 //! determinism, and a person who is really there in the pixels.
 
 use sillywalk::body::{joint as J, LIMB_JOINTS};
-use sillywalk::synth::{self, SynthParams, Truth};
+use sillywalk::formats::Truth;
+use sillywalk::synth::{self, SynthParams};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -38,7 +39,7 @@ fn render(p: &SynthParams, name: &str) -> (PathBuf, Truth) {
 fn truth_projections_are_the_cameras() {
     let p = SynthParams { moving_camera: true, ..small(30.0, 2) };
     let (out, t) = render(&p, "proj");
-    let back = Truth::read(&out.join("truth.json")).unwrap();
+    let back = sillywalk::formats::truth::read(&out.join("truth.json")).unwrap();
     assert_eq!(back.frames.len(), 20);
     assert_eq!(back.joint_names.len(), 15);
     let mut worst = 0.0f32;

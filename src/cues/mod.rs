@@ -92,6 +92,36 @@ pub struct CueParams {
     pub norm: Option<ContrastNorm>,
 }
 
+/// The largest filter scale σ, pixels.
+pub const MAX_SCALE_PX: f32 = 256.0;
+
+impl CueParams {
+    /// What the filter bank assumes: 1 to 16 increasing scales from 0.3 to
+    /// 256 pixels, finite normalisation exponents, a positive contrast window.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let n = self.scales.len();
+        let increasing = self.scales.windows(2).all(|w| w[0] < w[1]);
+        if !(1..=16).contains(&n) || !increasing || self.scales.iter().any(|s| !(0.3..=MAX_SCALE_PX).contains(s)) {
+            return Err(format!("scales: 1 to 16 increasing values from 0.3 to {MAX_SCALE_PX} pixels"));
+        }
+        if !(self.edge_gamma.is_finite() && self.ridge_gamma.is_finite())
+            || !(0.0..=2.0).contains(&self.edge_gamma)
+            || !(0.0..=2.0).contains(&self.ridge_gamma)
+        {
+            return Err("edge_gamma and ridge_gamma: numbers from 0 to 2".into());
+        }
+        if let Some(c) = &self.norm {
+            if !(c.slope.is_finite() && c.offset.is_finite() && c.slope.abs() <= 1e6 && c.offset.abs() <= 1e6) {
+                return Err("norm: slope and offset must be finite".into());
+            }
+            if !(c.window.is_finite() && c.window > 0.0 && c.window <= MAX_SCALE_PX) {
+                return Err(format!("norm.window: a positive number up to {MAX_SCALE_PX} pixels"));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for CueParams {
     fn default() -> Self {
         CueParams {

@@ -1,11 +1,11 @@
-//! `sillywalk eval`: a track (`poses.json`) against the truth (`truth.json`).
+//! A track against the truth (MPJPE, root- and Procrustes-aligned, 2D
+//! error, PCK), or against another track.
 
-use super::{mpjpe, procrustes_mpjpe, root_aligned_mpjpe};
 use crate::body::NUM_JOINTS;
-use crate::error::{read_text, Error, Result};
-use crate::synth::Truth;
+use crate::error::{Error, Result};
+use crate::formats::{PosesFile, Truth};
+use crate::math::{mpjpe, procrustes_mpjpe, root_aligned_mpjpe};
 use glam::Vec3;
-use std::path::Path;
 
 /// Per-frame and mean errors.
 #[derive(Debug, Clone)]
@@ -20,31 +20,17 @@ pub struct EvalReport {
     pub per_frame_rel_mm: Vec<f32>,
 }
 
-fn joints_of(v: &serde_json::Value, key: &str, path: &Path, k: usize) -> Result<Vec<[f32; 3]>> {
-    serde_json::from_value::<Vec<[f32; 3]>>(v[key].clone())
-        .map_err(|e| Error::file(path, format!("frame {k}: {key}: {e}")))
-}
-
 /// Compares the frames both files have (by index).
-pub fn evaluate(truth: &Truth, poses_path: &Path) -> Result<EvalReport> {
-    let text = read_text(poses_path)?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| Error::file(poses_path, format!("not a poses.json: {e}")))?;
-    let frames = v["frames"].as_array().ok_or_else(|| Error::file(poses_path, "no \"frames\" array"))?;
-    let n = frames.len().min(truth.frames.len());
+pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
+    let n = poses.frames.len().min(truth.frames.len());
     if n == 0 {
-        return Err(Error::file(poses_path, "no frames to compare"));
+        return Err(Error::Invalid("no frames to compare".into()));
     }
     let (mut a, mut r, mut p, mut e2, mut pck) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize);
     let mut per = Vec::with_capacity(n);
     for k in 0..n {
-        let est = joints_of(&frames[k], "joints3d_mm", poses_path, k)?;
-        if est.len() != NUM_JOINTS {
-            return Err(Error::file(poses_path, format!("frame {k}: {} joints, not {NUM_JOINTS}", est.len())));
-        }
-        let est: [Vec3; NUM_JOINTS] = std::array::from_fn(|j| Vec3::from_array(est[j]) / 1000.0);
-        let tru: [Vec3; NUM_JOINTS] =
-            std::array::from_fn(|j| Vec3::from_array(truth.frames[k].joints3d_mm[j]) / 1000.0);
+        let est = poses.frames[k].joints3d_m();
+        let tru = truth.frames[k].joints3d_m();
         a += mpjpe(&est, &tru) as f64;
         let rel = root_aligned_mpjpe(&est, &tru);
         r += rel as f64;
@@ -73,49 +59,6 @@ pub fn evaluate(truth: &Truth, poses_path: &Path) -> Result<EvalReport> {
     })
 }
 
-/// A plot of the root-aligned error per frame (640×240 PNG bytes).
-pub fn plot(per_frame_mm: &[f32]) -> image::RgbImage {
-    let (w, h) = (640u32, 240u32);
-    let mut img = image::RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
-    let max = per_frame_mm.iter().copied().fold(50.0f32, f32::max) * 1.1;
-    let (x0, y0, x1, y1) = (40.0f32, 10.0f32, w as f32 - 10.0, h as f32 - 30.0);
-    let to = |k: usize, v: f32| {
-        let x = x0 + (x1 - x0) * k as f32 / (per_frame_mm.len().max(2) - 1) as f32;
-        let y = y1 - (y1 - y0) * (v / max).clamp(0.0, 1.0);
-        (x, y)
-    };
-    let mut dot = |x: f32, y: f32, c: [u8; 3]| {
-        if x >= 0.0 && y >= 0.0 && (x as u32) < w && (y as u32) < h {
-            img.put_pixel(x as u32, y as u32, image::Rgb(c));
-        }
-    };
-    for i in 0..=((x1 - x0) as i32) {
-        dot(x0 + i as f32, y1, [0, 0, 0]);
-    }
-    for i in 0..=((y1 - y0) as i32) {
-        dot(x0, y0 + i as f32, [0, 0, 0]);
-    }
-    // Grid lines every 50 mm.
-    let mut g = 50.0;
-    while g < max {
-        let (_, y) = to(0, g);
-        for i in (0..(x1 - x0) as i32).step_by(4) {
-            dot(x0 + i as f32, y, [180, 180, 180]);
-        }
-        g += 50.0;
-    }
-    for k in 1..per_frame_mm.len() {
-        let (xa, ya) = to(k - 1, per_frame_mm[k - 1]);
-        let (xb, yb) = to(k, per_frame_mm[k]);
-        for t in 0..=20 {
-            let f = t as f32 / 20.0;
-            dot(xa + (xb - xa) * f, ya + (yb - ya) * f, [200, 30, 30]);
-            dot(xa + (xb - xa) * f, ya + (yb - ya) * f + 1.0, [200, 30, 30]);
-        }
-    }
-    img
-}
-
 /// How far two tracks of the same frames are apart.
 #[derive(Debug, Clone)]
 pub struct CompareReport {
@@ -131,31 +74,14 @@ pub struct CompareReport {
     pub rel_mean_mm: f32,
 }
 
-fn track_joints(path: &Path) -> Result<Vec<[Vec3; NUM_JOINTS]>> {
-    let text = read_text(path)?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a poses.json: {e}")))?;
-    let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "no \"frames\" array"))?;
-    frames
-        .iter()
-        .enumerate()
-        .map(|(k, f)| {
-            let j = joints_of(f, "joints3d_mm", path, k)?;
-            if j.len() != NUM_JOINTS {
-                return Err(Error::file(path, format!("frame {k}: {} joints, not {NUM_JOINTS}", j.len())));
-            }
-            Ok(std::array::from_fn(|q| Vec3::from_array(j[q])))
-        })
-        .collect()
-}
-
 /// Compares two tracks (`poses.json`) frame by frame: the mean distance
 /// between their joints (e.g. the GPU and the CPU backend's tracks).
-pub fn compare(a: &Path, b: &Path) -> Result<CompareReport> {
-    let (ja, jb) = (track_joints(a)?, track_joints(b)?);
+pub fn compare(a: &PosesFile, b: &PosesFile) -> Result<CompareReport> {
+    let ja: Vec<[Vec3; NUM_JOINTS]> = a.frames.iter().map(|f| f.joints3d_m().map(|j| j * 1000.0)).collect();
+    let jb: Vec<[Vec3; NUM_JOINTS]> = b.frames.iter().map(|f| f.joints3d_m().map(|j| j * 1000.0)).collect();
     let n = ja.len().min(jb.len());
     if n == 0 {
-        return Err(Error::file(a, "no frames to compare"));
+        return Err(Error::Invalid("no frames to compare".into()));
     }
     let per: Vec<f32> =
         (0..n).map(|k| (0..NUM_JOINTS).map(|q| ja[k][q].distance(jb[k][q])).sum::<f32>() / NUM_JOINTS as f32).collect();

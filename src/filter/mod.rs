@@ -3,13 +3,14 @@
 //! Blake & Reid): selection by systematic resampling, prediction from a
 //! [`MotionPrior`], update by a [`Likelihood`], normalisation in log space.
 
-pub mod track;
+pub mod sequence;
 
+use crate::body::enforce_limits;
 use crate::body::BodyShape;
 use crate::body::{Pose, POSE_DIM};
 use crate::error::{Error, Result};
 use crate::likelihood::{FrameObs, Likelihood};
-use crate::prior::{enforce_limits, MotionPrior};
+use crate::prior::MotionPrior;
 use crate::random::normal;
 use rand::{RngExt, SeedableRng};
 
@@ -67,6 +68,15 @@ pub fn weighted_mean(particles: &[Particle], w: &[f32]) -> Pose {
     mean
 }
 
+/// The most particles a filter takes (memory: about 1 KB each with history).
+pub const MAX_PARTICLES: usize = 1_000_000;
+/// The fraction of the initial cloud the prior's opinion of the starting
+/// poses keeps (by effective sample size) when it weighs them.
+pub const START_KEEP: f32 = 0.25;
+/// The fraction of the cloud an intermediate annealing layer keeps
+/// (Deutscher et al.'s survival rate α = 0.5).
+pub const LAYER_KEEP: f32 = 0.5;
+
 /// Options of the filter.
 #[derive(Debug, Clone)]
 pub struct FilterOptions {
@@ -119,7 +129,11 @@ impl Default for FilterOptions {
 pub struct FrameEstimate {
     pub mean: Pose,
     pub map: Pose,
+    /// Effective sample size of the frame's likelihood weights before
+    /// tempering (tempering pins the tempered one at its floor).
     pub ess: f32,
+    /// The tempering's temperature β ∈ (0, 1] (1: the likelihood as it is).
+    pub temperature: f32,
     /// Log-likelihood of the most probable particle.
     pub log_likelihood: f32,
     /// Every particle was impossible (no finite log-likelihood).
@@ -239,7 +253,7 @@ impl ParticleFilter {
             // The prior's opinion of the starting poses (p(x₀) ∝ the prior ×
             // the initial cloud), tempered to keep a quarter of the cloud.
             if lw.iter().any(|v| *v != lw[0]) {
-                let beta = anneal_beta(&lw, 0.25);
+                let beta = anneal_beta(&lw, START_KEEP);
                 let scaled: Vec<f32> = lw.iter().map(|v| v * beta).collect();
                 if let Some(w) = normalise(&scaled) {
                     self.resample(&w);
@@ -260,7 +274,14 @@ impl ParticleFilter {
         let Some(lk) = likelihood else {
             let w = vec![1.0 / n as f32; n];
             let mean = weighted_mean(&self.particles, &w);
-            return Ok(FrameEstimate { mean, map: mean, ess: n as f32, log_likelihood: f32::NAN, lost: false });
+            return Ok(FrameEstimate {
+                mean,
+                map: mean,
+                ess: n as f32,
+                temperature: 1.0,
+                log_likelihood: f32::NAN,
+                lost: false,
+            });
         };
         let layers =
             if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
@@ -273,20 +294,28 @@ impl ParticleFilter {
             if logw.iter().all(|v| !v.is_finite()) {
                 let w = vec![1.0 / n as f32; n];
                 let mean = weighted_mean(&self.particles, &w);
-                return Ok(FrameEstimate { mean, map: mean, ess: 0.0, log_likelihood: f32::NEG_INFINITY, lost: true });
+                return Ok(FrameEstimate {
+                    mean,
+                    map: mean,
+                    ess: 0.0,
+                    temperature: 1.0,
+                    log_likelihood: f32::NEG_INFINITY,
+                    lost: true,
+                });
             }
             let last = layer + 1 == layers;
             let floor = self.opts.min_ess_fraction.clamp(0.0, 1.0);
-            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, 0.5) };
+            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, LAYER_KEEP) };
             let scaled: Vec<f32> = logw.iter().map(|v| v * beta).collect();
             let w = normalise(&scaled).ok_or_else(|| Error::Invalid("no finite log-weight".into()))?;
             if last {
-                let e = ess(&w);
+                let e = normalise(&logw).map(|w| ess(&w)).unwrap_or(0.0);
                 let best = (0..n).max_by(|&a, &b| logw[a].total_cmp(&logw[b])).unwrap();
                 let est = FrameEstimate {
                     mean: weighted_mean(&self.particles, &w),
                     map: self.particles[best].pose,
                     ess: e,
+                    temperature: beta,
                     log_likelihood: logw[best],
                     lost: false,
                 };

@@ -4,7 +4,6 @@
 //! Every kernel has a CPU mirror in [`mirror`] with the same name that reads
 //! and writes the same bytes.
 
-pub mod bench;
 pub mod forward_kinematics;
 pub mod likelihood;
 pub mod mirror;

@@ -6,7 +6,7 @@
 //! The lifted skeleton lives in the camera's axes, y up: x = u/s,
 //! y = −v/s, z toward the camera (so depth away from it is −z).
 
-pub mod keypoints;
+pub use crate::formats::joints2d::Frame2d;
 
 use crate::body::{self, joint as J, BodyShape, Pose, JOINT_PARENT, NUM_JOINTS};
 use crate::mocap::retarget::Retargeter;
@@ -67,13 +67,6 @@ impl Default for LiftOptions {
             adapt_rounds: 5,
         }
     }
-}
-
-/// One frame of 2D joints, pixels, with confidences in [0, 1] (0 = missing).
-#[derive(Debug, Clone)]
-pub struct Frame2d {
-    pub joints: [Vec2; NUM_JOINTS],
-    pub confidence: [f32; NUM_JOINTS],
 }
 
 /// The result of lifting one sequence.
@@ -646,6 +639,24 @@ pub fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camer
     out
 }
 
+/// Levenberg–Marquardt iterations of the start's refinement in the camera.
+pub const START_REFINE_ITERATIONS: usize = 30;
+/// The refinement's pull of every angle towards the lifted one, pixels per radian.
+pub const START_PULL_PX_PER_RAD: f32 = 20.0;
+/// The largest trajectory smoothing half-width, frames (the smoothing costs
+/// grow with its square).
+pub const MAX_SMOOTH: usize = 30;
+
+/// The tracker's starting hypotheses from one frame's 2D joints in a known
+/// camera: every depth-sign alternative of the lifting, each refined in
+/// the camera ([`refine_in_camera`]).
+pub fn start_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
+    initial_hypotheses(frame, shape, cam)
+        .iter()
+        .map(|h| refine_in_camera(h, frame, shape, cam, START_REFINE_ITERATIONS, START_PULL_PX_PER_RAD))
+        .collect()
+}
+
 /// Refines a pose in a known camera so that its joints fall on the 2D
 /// joints: Levenberg–Marquardt on the reprojection error (pixels, each
 /// joint by its confidence) with a weak pull of every angle towards the
@@ -681,7 +692,7 @@ pub fn refine_in_camera(
         for k in 3..POSE_DIM {
             let mut d = p[k] - start[k];
             if k == crate::body::Dof::RootYaw as usize {
-                d = crate::prior::wrap_angle(d);
+                d = crate::math::wrap_angle(d);
             }
             r.push((pull_px_per_rad * d) as f64);
         }
@@ -725,7 +736,7 @@ pub fn refine_in_camera(
             for k in 0..POSE_DIM {
                 a[k * POSE_DIM + k] += mu * (1.0 + jtj[k * POSE_DIM + k]);
             }
-            let Some(step) = crate::prior::linalg::solve_spd(&a, &jtr) else {
+            let Some(step) = crate::math::linalg::solve_spd(&a, &jtr) else {
                 mu *= 10.0;
                 continue;
             };
@@ -733,7 +744,7 @@ pub fn refine_in_camera(
             for k in 0..POSE_DIM {
                 q[k] += step[k] as f32;
             }
-            crate::prior::enforce_limits(&mut q);
+            crate::body::enforce_limits(&mut q);
             let rq = residuals(&q);
             let cq = cost(&rq);
             if cq < c {
@@ -751,4 +762,33 @@ pub fn refine_in_camera(
         }
     }
     p
+}
+
+impl Lifted {
+    /// A lifting's poses.json: the lifted joints, the 2D they came from.
+    pub fn to_poses_file(&self, frames: &[Frame2d], shape: &BodyShape, fps: f32) -> crate::formats::PosesFile {
+        let frames = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(k, j)| crate::formats::PoseFrame {
+                index: k,
+                joints3d_mm: j.iter().map(|p| (*p * 1000.0).to_array()).collect(),
+                joints2d_px: frames[k].joints.iter().map(|p| Some([p.x, p.y])).collect(),
+                pose: self.poses[k].to_vec(),
+                scale_px_per_m: Some(self.scale[k]),
+                depth_signs: Some(self.signs[k].to_vec()),
+                ambiguous: Some(self.ambiguous[k]),
+                ..crate::formats::PoseFrame::of_pose(k, shape, &self.poses[k], |_| None)
+            })
+            .collect();
+        crate::formats::PosesFile {
+            fps,
+            joint_names: crate::body::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            backend: "lift".into(),
+            particles: 0,
+            shape: Some(shape.clone()),
+            frames,
+        }
+    }
 }

@@ -17,11 +17,10 @@
 //! blends between the two scales nearest the limb's width, and tables are
 //! read by linear interpolation between bin centres.
 
-pub mod probe;
-pub mod train;
-
 use crate::body::{self, BodyShape, Pose, LIMB_JOINTS, NUM_LIMBS};
 use crate::camera::{silhouette, Cone, PinholeCamera};
+pub mod train;
+
 use crate::cues::{steer_edge_dir, steer_ridge_dir, Channel, CueParams, FrameCues};
 use crate::error::{read_text, write_atomic, Error, Result};
 use glam::{Vec2, Vec3};
@@ -148,10 +147,10 @@ impl LikelihoodModel {
                 return Err("a table is empty, inverted or not finite".into());
             }
         }
-        if !(self.spacing_px > 0.0) || self.max_points == 0 {
-            return Err("spacing_px and max_points must be positive".into());
+        if !(self.spacing_px > 0.0 && self.spacing_px <= 1000.0) || self.max_points == 0 || self.max_points > 100_000 {
+            return Err("spacing_px must be 0 to 1000 pixels and max_points 1 to 100 000".into());
         }
-        Ok(())
+        self.cues.validate()
     }
 
     /// Writes the model as JSON (atomically).
@@ -162,7 +161,7 @@ impl LikelihoodModel {
 
     /// The bundled model.
     pub fn bundled() -> Result<LikelihoodModel> {
-        LikelihoodModel::read(&crate::synth::assets_dir().join("models/likelihood.json"))
+        LikelihoodModel::read(&crate::assets::likelihood_model())
     }
 }
 

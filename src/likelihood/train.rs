@@ -14,7 +14,7 @@ use crate::cues::{
     self, steer_edge, steer_edge_dir, steer_ridge, steer_ridge_dir, Channel, ContrastNorm, CueParams, FrameCues,
 };
 use crate::error::{Error, Result};
-use crate::synth::Truth;
+use crate::formats::Truth;
 use glam::Vec2;
 use rand::{Rng, RngExt, SeedableRng};
 use std::path::{Path, PathBuf};
@@ -29,7 +29,7 @@ pub struct TrainSeq {
 impl TrainSeq {
     /// Reads `DIR/truth.json` and `DIR/frames/`.
     pub fn open(dir: &Path) -> Result<TrainSeq> {
-        let truth = Truth::read(&dir.join("truth.json"))?;
+        let truth = crate::formats::truth::read(&dir.join("truth.json"))?;
         let frames = cues::read_frame_dir(&dir.join("frames"))?;
         if frames.len() != truth.frames.len() {
             return Err(Error::file(dir, format!("{} frames but truth.json has {}", frames.len(), truth.frames.len())));
@@ -78,15 +78,13 @@ fn wrong_pose(p: &Pose, rng: &mut impl Rng) -> Pose {
 struct FrameData<'a> {
     cues: FrameCues,
     prev: Option<FrameCues>,
-    truth: &'a crate::synth::TruthFrame,
-    prev_truth: Option<&'a crate::synth::TruthFrame>,
+    truth: &'a crate::formats::TruthFrame,
+    prev_truth: Option<&'a crate::formats::TruthFrame>,
     shape: &'a BodyShape,
 }
 
-fn pose_of(f: &crate::synth::TruthFrame) -> Pose {
-    let mut p = [0.0; crate::body::POSE_DIM];
-    p.copy_from_slice(&f.pose);
-    p
+fn pose_of(f: &crate::formats::TruthFrame) -> Pose {
+    f.pose()
 }
 
 /// Edge and ridge samples along a pose's limbs (on: visible points of the

@@ -35,7 +35,7 @@ pub fn read(path: &Path, unit_m: Option<f32>) -> Result<Clip> {
     t.expect("ROOT")?;
     let mut joints = Vec::new();
     let name = t.next()?.to_string();
-    parse_joint(&mut t, &mut joints, name, None)?;
+    parse_joint(&mut t, &mut joints, name, None, 0)?;
     t.expect("MOTION")?;
     t.expect("Frames:")?;
     let n_frames = t.number()?;
@@ -50,7 +50,10 @@ pub fn read(path: &Path, unit_m: Option<f32>) -> Result<Clip> {
         return Err(t.err(format!("frame time must be positive, found {frame_time}")));
     }
     let n_channels: usize = joints.iter().map(|j| j.channels.len()).sum();
-    let want = n_frames * n_channels;
+    if n_channels == 0 {
+        return Err(Error::file(path, "no joint has a channel: the file holds no motion"));
+    }
+    let want = n_frames.saturating_mul(n_channels);
     if t.remaining() < want {
         return Err(Error::file(
             path,
@@ -108,7 +111,21 @@ fn infer_unit(rest: &[Vec3]) -> f32 {
         .unwrap_or(1.0)
 }
 
-fn parse_joint(t: &mut Tokens, joints: &mut Vec<Joint>, name: String, parent: Option<usize>) -> Result<()> {
+/// The deepest joint nesting read (a human rig is about 10 deep).
+const MAX_DEPTH: usize = 256;
+/// The most joints read (a rig with fingers and face has a few hundred).
+const MAX_JOINTS: usize = 2000;
+
+fn parse_joint(
+    t: &mut Tokens,
+    joints: &mut Vec<Joint>,
+    name: String,
+    parent: Option<usize>,
+    depth: usize,
+) -> Result<()> {
+    if depth > MAX_DEPTH || joints.len() >= MAX_JOINTS {
+        return Err(t.err(format!("over {MAX_JOINTS} joints or nested over {MAX_DEPTH} deep")));
+    }
     t.expect("{")?;
     t.expect("OFFSET")?;
     let offset = Vec3::new(t.number()?, t.number()?, t.number()?);
@@ -136,7 +153,7 @@ fn parse_joint(t: &mut Tokens, joints: &mut Vec<Joint>, name: String, parent: Op
         match t.next()? {
             "JOINT" => {
                 let child = t.next()?.to_string();
-                parse_joint(t, joints, child, Some(me))?;
+                parse_joint(t, joints, child, Some(me), depth + 1)?;
             }
             "End" => {
                 t.expect("Site")?;
@@ -233,12 +250,19 @@ const WRITER_JOINTS: [(&str, Option<usize>); 16] = [
 /// six channels, every other joint `Zrotation Xrotation Yrotation`), which
 /// [`read`] reads back to the same joints under the `sillywalk` rig.
 pub fn write(path: &Path, shape: &BodyShape, poses: &[Pose], fps: f32) -> Result<()> {
-    let text = to_string(shape, poses, fps);
+    let text = to_string(path, shape, poses, fps)?;
     write_atomic(path, text.as_bytes())
 }
 
 /// The BVH text of [`write`].
-pub fn to_string(shape: &BodyShape, poses: &[Pose], fps: f32) -> String {
+pub fn to_string(path: &Path, shape: &BodyShape, poses: &[Pose], fps: f32) -> Result<String> {
+    if !(fps.is_finite() && (0.1..=1000.0).contains(&fps)) {
+        return Err(Error::file(path, format!("frame rate {fps} is not 0.1 to 1000 frames a second")));
+    }
+    if poses.is_empty() {
+        return Err(Error::file(path, "no frames to write"));
+    }
+    shape.validate().map_err(|e| Error::file(path, format!("the body: {e}")))?;
     let offsets = writer_offsets(shape);
     let mut s = String::from("HIERARCHY\n");
     write_joint(&mut s, 0, 0, &offsets);
@@ -254,12 +278,18 @@ pub fn to_string(shape: &BodyShape, poses: &[Pose], fps: f32) -> String {
             };
             row.extend_from_slice(&zxy_degrees(local));
         }
+        if let Some(v) = row.iter().find(|v| !(v.is_finite() && v.abs() <= MAX_WRITTEN)) {
+            return Err(Error::file(path, format!("a pose holds {v}, not a finite number up to {MAX_WRITTEN}")));
+        }
         let line: Vec<String> = row.iter().map(|v| format!("{v:.6}")).collect();
         s.push_str(&line.join(" "));
         s.push('\n');
     }
-    s
+    Ok(s)
 }
+
+/// The largest channel value written (metres or degrees).
+const MAX_WRITTEN: f32 = 1e6;
 
 fn writer_offsets(shape: &BodyShape) -> [Vec3; 16] {
     let v = Vec3::from_array;

@@ -54,6 +54,10 @@ pub struct LoadOptions {
     pub asf: Option<PathBuf>,
 }
 
+/// The largest number a motion file may hold (a length of 10 km in mm, a
+/// frame count of ten million): anything larger is a corrupt file.
+pub const MAX_NUMBER: f32 = 1e7;
+
 /// Reads a motion file, choosing the reader by its extension (`.bvh`, `.amc`)
 /// or, for anything else, by its content (a DeepMimic JSON object with `Frames`).
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<Clip> {
@@ -129,14 +133,15 @@ impl<'a> Tokens<'a> {
         }
     }
 
+    /// The next token as a number within ±[`MAX_NUMBER`].
     pub(crate) fn number(&mut self) -> Result<f32> {
         let at = self.pos;
         let t = self.next()?;
         match t.parse::<f32>() {
-            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) if v.is_finite() && v.abs() <= MAX_NUMBER => Ok(v),
             _ => {
                 self.pos = at;
-                Err(self.err(format!("expected a number, found '{t}'")))
+                Err(self.err(format!("expected a number up to {MAX_NUMBER:e}, found '{t}'")))
             }
         }
     }

@@ -389,6 +389,15 @@ pub fn retarget(clip: &Clip, map: Option<&RigMap>) -> Result<Retargeted> {
     let mut solver = Retargeter::default();
     let poses: Vec<Pose> = source.iter().map(|j| solver.solve(j)).collect();
     let (mean_error, max_error) = joint_errors(&shape, &poses, &source);
+    // A skeleton of absurd sizes (a root at 1e30, bones of 1e-38) fits to
+    // no body: say so rather than hand NaN on.
+    let finite = mean_error.is_finite() && max_error.is_finite() && poses.iter().flatten().all(|v| v.is_finite());
+    if let Err(e) = shape.validate().and_then(|_| if finite { Ok(()) } else { Err("not finite".to_string()) }) {
+        return Err(Error::Rig {
+            path: clip.path.clone(),
+            msg: format!("the skeleton does not fit a human body ({e})"),
+        });
+    }
     Ok(Retargeted { rig: rig.name, shape, poses, source, mean_error, max_error })
 }
 

@@ -9,7 +9,7 @@
 //! roll) and the joint angles are the pose's own.
 
 use crate::body::{rot_y, Dof, Pose, POSE_DIM};
-use crate::prior::wrap_angle;
+use crate::math::wrap_angle;
 use glam::Vec3;
 
 /// Feature entry: the step along the body's facing direction (m per frame).

@@ -9,7 +9,7 @@
 //! back, and the missing entries replaced by that reconstruction; repeated
 //! until the imputed values stop changing.
 
-use super::linalg::sym_eigen;
+use crate::math::linalg::sym_eigen;
 use std::f64::consts::TAU;
 
 /// One cycle: `m × d` values (phase-major) and which were observed.

@@ -14,10 +14,11 @@
 
 use super::cycles::{self, apply_step, F_FORWARD, F_SIDE, F_TURN, SHAPE_FROM, STEP_ENTRIES};
 use super::kdtree::KdTree;
-use super::linalg::sym_eigen;
-use super::{enforce_limits, MotionPrior, Particle, OLDER};
+use super::{MotionPrior, Particle, OLDER};
+use crate::body::enforce_limits;
 use crate::body::{Pose, POSE_DIM};
 use crate::error::{Error, Result};
+use crate::math::linalg::sym_eigen;
 use crate::random::normal;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -251,6 +252,10 @@ impl TexturalModel {
             {
                 return Err(format!("the textural model's level {} has inconsistent sizes", i + 1));
             }
+        }
+        let windows = self.levels.last().map(|l| l.next.len()).unwrap_or(0);
+        if self.k == 0 || self.k > windows {
+            return Err(format!("the textural model's k is {}, not 1 to its {windows} windows", self.k));
         }
         Ok(())
     }

@@ -17,10 +17,11 @@
 
 use super::cycles::{self, apply_step, Cycle, Period, F_FORWARD, F_SIDE, F_TURN, STEP_ENTRIES};
 use super::fourier_svd::{self, CycleCurve};
-use super::linalg::solve_spd;
-use super::{enforce_limits, MotionPrior, Particle, STATE_LEN};
+use super::{MotionPrior, Particle, STATE_LEN};
+use crate::body::enforce_limits;
 use crate::body::{BodyShape, Dof, Pose, POSE_DIM};
 use crate::error::{Error, Result};
+use crate::math::linalg::solve_spd;
 use crate::random::normal;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};

@@ -12,11 +12,11 @@ pub mod render;
 use crate::body::{self, BodyShape, Pose, JOINT_NAMES, NUM_JOINTS};
 use crate::camera::PinholeCamera;
 use crate::cues::{load_gray, GrayImage};
-use crate::error::{write_atomic, Error, Result};
+use crate::error::{Error, Result};
+use crate::formats::truth::{Truth, TruthFrame};
 use crate::mocap::{self, retarget, Clip};
 use glam::Vec3;
 use rand::SeedableRng;
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Bundled photographs (in `assets/images/`), by name.
@@ -76,43 +76,6 @@ impl Default for SynthParams {
             moving_camera: false,
             seed: 1,
         }
-    }
-}
-
-/// Camera of one frame as `truth.json` stores it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct TruthFrame {
-    pub index: usize,
-    pub joints3d_mm: Vec<[f32; 3]>,
-    pub joints2d_px: Vec<[f32; 2]>,
-    pub visible: Vec<bool>,
-    pub pose: Vec<f32>,
-    /// The camera of this frame (it moves with `--moving-camera`).
-    pub camera: PinholeCamera,
-}
-
-/// `truth.json`.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Truth {
-    pub fps: f32,
-    pub width: u32,
-    pub height: u32,
-    /// The first frame's camera (every frame's own is in `frames[i].camera`).
-    pub camera: PinholeCamera,
-    pub joint_names: Vec<String>,
-    /// The body the poses are of (fitted to the motion capture subject).
-    pub shape: BodyShape,
-    pub motion: String,
-    pub background: String,
-    pub seed: u64,
-    pub frames: Vec<TruthFrame>,
-}
-
-impl Truth {
-    /// Reads a `truth.json`.
-    pub fn read(path: &Path) -> Result<Truth> {
-        let text = crate::error::read_text(path)?;
-        serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a truth.json: {e}")))
     }
 }
 
@@ -202,17 +165,10 @@ pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
     Ok(Motion { fps, shape: rt.shape, frames: out })
 }
 
-/// Where the bundled data is: `SILLYWALK_ASSETS` or the crate's `assets/`.
-pub fn assets_dir() -> PathBuf {
-    std::env::var_os("SILLYWALK_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
-}
-
 /// A bundled image by name, or an image file.
 pub fn image_path(name_or_file: &str) -> PathBuf {
     if BUNDLED_IMAGES.contains(&name_or_file) {
-        let dir = assets_dir().join("images");
+        let dir = crate::assets::images_dir();
         let png = dir.join(format!("{name_or_file}.png"));
         if png.exists() {
             png
@@ -305,7 +261,7 @@ impl Setup {
     pub fn new(params: &SynthParams, rng: &mut rand::rngs::StdRng) -> Result<Setup> {
         use rand::RngExt;
         let bg_name = if params.random_background {
-            BUNDLED_IMAGES[rng.random_range(0..5)].to_string()
+            BUNDLED_IMAGES[rng.random_range(0..BUNDLED_IMAGES.len())].to_string()
         } else {
             params.background.clone()
         };
@@ -375,11 +331,19 @@ pub fn synthesize(
         seed: params.seed,
         frames,
     };
-    let json = serde_json::to_string(&truth).map_err(|e| Error::Invalid(e.to_string()))?;
+    // The truth is checked and written beside its final name before the
+    // frames replace the old ones, so that a failure leaves the old sequence.
+    let truth_path = out.join("truth.json");
+    let staged = out.join(".truth.json.staged");
+    let written = truth.validate(&truth_path).and_then(|_| crate::formats::truth::write(&staged, &truth));
+    if let Err(e) = written {
+        let _ = std::fs::remove_dir_all(&tmp_frames);
+        return Err(e);
+    }
     let final_frames = out.join("frames");
     let _ = std::fs::remove_dir_all(&final_frames);
     std::fs::rename(&tmp_frames, &final_frames).map_err(|e| Error::file(&final_frames, e.to_string()))?;
-    write_atomic(&out.join("truth.json"), json.as_bytes())?;
+    std::fs::rename(&staged, &truth_path).map_err(|e| Error::file(&truth_path, e.to_string()))?;
     Ok(truth)
 }
 
@@ -419,7 +383,13 @@ fn render_all(
         let frame = image::GrayImage::from_raw(params.width, params.height, bytes).expect("sizes agree");
         let path = dir.join(format!("{k:06}.png"));
         frame.save(&path).map_err(|e| Error::file(&path, format!("cannot write the frame: {e}")))?;
-        let j2d = sk.joints.map(|j| cams[k].project(j).map(|q| [q.x, q.y]).unwrap_or([f32::NAN, f32::NAN]));
+        let mut j2d = [[0.0f32; 2]; NUM_JOINTS];
+        for (j, p) in sk.joints.iter().enumerate() {
+            let q = cams[k]
+                .project(*p)
+                .ok_or_else(|| Error::Invalid(format!("frame {k}: the {} is behind the camera", JOINT_NAMES[j])))?;
+            j2d[j] = [q.x, q.y];
+        }
         truth.push(TruthFrame {
             index: k,
             joints3d_mm: sk.joints.iter().map(|j| (*j * 1000.0).to_array()).collect(),

@@ -5,12 +5,12 @@
 //! joint at a time (its angles 10°) — and, per angle of the pose, a scan
 //! of offsets ±30° to find where the likelihood peaks.
 
-use super::{evaluate, CueSet, FrameObs, LikelihoodModel};
 use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
 use crate::error::Result;
+use crate::formats::Truth;
+use crate::likelihood::{evaluate, CueSet, FrameObs, LikelihoodModel};
 use crate::random::normal;
-use crate::synth::Truth;
 use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
 
@@ -80,12 +80,8 @@ pub fn probe(
             camera: tf.camera,
             prev_camera: if k > 0 { truth.frames[k - 1].camera } else { tf.camera },
         };
-        let mut pose = [0.0; POSE_DIM];
-        pose.copy_from_slice(&tf.pose);
-        let mut before = pose;
-        if k > 0 {
-            before.copy_from_slice(&truth.frames[k - 1].pose);
-        }
+        let pose = tf.pose();
+        let before = if k > 0 { truth.frames[k - 1].pose() } else { pose };
         let score = |p: &Pose| evaluate(model, &obs, shape, p, &before, cueset).total();
         let truth_score = score(&pose);
         evals += 1;

@@ -1,5 +1,5 @@
 //! 2D keypoint files: sillywalk's `joints2d.json`, COCO-17 and OpenPose
-//! BODY_25, mapped onto the 15 joints; `poses.json` out.
+//! BODY_25, mapped onto the 15 joints.
 //!
 //! - `joints2d.json`: `{joint_names, frames: [{index, joints2d_px: [[u, v]; 15], confidence?: [c; 15]}]}`.
 //! - COCO-17: a JSON array of `{"keypoints": [x, y, v] × 17, "image_id"|"frame"?}`, one per frame.
@@ -10,15 +10,28 @@
 //! above the ears (the ears' midpoint moved away from the thorax by half
 //! its distance to it); a joint with confidence below 0.05 is missing.
 
-use super::Frame2d;
 use crate::body::{JOINT_NAMES, NUM_JOINTS};
 use crate::error::{read_text, Error, Result};
 use glam::Vec2;
 use serde_json::Value;
 use std::path::Path;
 
+/// One frame of 2D joints, pixels, with confidences in [0, 1] (0 = missing).
+#[derive(Debug, Clone)]
+pub struct Frame2d {
+    pub joints: [Vec2; NUM_JOINTS],
+    pub confidence: [f32; NUM_JOINTS],
+}
+
+/// The largest keypoint coordinate read, pixels (a frame is never a million pixels wide).
+pub const MAX_COORD_PX: f32 = 1e6;
+
 /// Below this confidence a keypoint counts as missing.
 pub const MIN_CONFIDENCE: f32 = 0.05;
+
+fn in_range(x: f32) -> bool {
+    x.is_finite() && x.abs() <= MAX_COORD_PX
+}
 
 fn num(v: &Value) -> Option<f32> {
     v.as_f64().map(|x| x as f32)
@@ -35,10 +48,15 @@ fn triples(path: &Path, arr: &[Value], want: usize, what: &str, frame: usize) ->
     for k in 0..want {
         let (x, y, c) = (num(&arr[3 * k]), num(&arr[3 * k + 1]), num(&arr[3 * k + 2]));
         match (x, y, c) {
-            (Some(x), Some(y), Some(c)) if x.is_finite() && y.is_finite() && c.is_finite() => {
+            (Some(x), Some(y), Some(c)) if in_range(x) && in_range(y) && c.is_finite() => {
                 out.push((Vec2::new(x, y), c))
             }
-            _ => return Err(Error::file(path, format!("frame {frame}: keypoint {k} is not three finite numbers"))),
+            _ => {
+                return Err(Error::file(
+                    path,
+                    format!("frame {frame}: keypoint {k} is not three finite numbers within ±{MAX_COORD_PX} px"),
+                ))
+            }
         }
     }
     Ok(out)
@@ -73,7 +91,7 @@ fn from_body25(k: &[(Vec2, f32)]) -> Frame2d {
     frame_from([k[8], k[1], head, k[5], k[6], k[7], k[2], k[3], k[4], k[12], k[13], k[14], k[9], k[10], k[11]])
 }
 
-/// Reads any of the three formats.
+/// Reads any of the three formats: at least one frame, every keypoint finite.
 pub fn read(path: &Path) -> Result<Vec<Frame2d>> {
     let text = read_text(path)?;
     let v: Value =
@@ -160,11 +178,14 @@ fn read_joints2d(path: &Path, v: &Value) -> Result<Vec<Frame2d>> {
                 let xy =
                     pts[j].as_array().filter(|a| a.len() == 2).and_then(|a| Some(Vec2::new(num(&a[0])?, num(&a[1])?)));
                 match xy {
-                    Some(p) if p.is_finite() && conf[j].is_finite() => out[j] = (p, conf[j]),
+                    Some(p) if in_range(p.x) && in_range(p.y) && conf[j].is_finite() => out[j] = (p, conf[j]),
                     _ => {
                         return Err(Error::file(
                             path,
-                            format!("frame {i}: joint {} is not two finite numbers", JOINT_NAMES[j]),
+                            format!(
+                                "frame {i}: joint {} is not two finite numbers within ±{MAX_COORD_PX} px",
+                                JOINT_NAMES[j]
+                            ),
                         ))
                     }
                 }
@@ -175,7 +196,7 @@ fn read_joints2d(path: &Path, v: &Value) -> Result<Vec<Frame2d>> {
 }
 
 /// `joints2d.json` text for frames of 2D joints.
-pub fn joints2d_json(frames: &[[Vec2; NUM_JOINTS]]) -> String {
+pub fn to_json(frames: &[[Vec2; NUM_JOINTS]]) -> String {
     let v = serde_json::json!({
         "joint_names": JOINT_NAMES,
         "frames": frames.iter().enumerate().map(|(i, f)| serde_json::json!({

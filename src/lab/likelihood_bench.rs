@@ -2,11 +2,11 @@
 //! (all cores) against the GPU path (upload, dispatch and readback, timed
 //! up to the device's completion), on a real rendered frame.
 
-use super::likelihood::{Decomposition, GpuLikelihood};
-use super::GpuContext;
 use crate::body::{BodyShape, Pose};
 use crate::cues::{self, FrameCues};
 use crate::error::Result;
+use crate::gpu::likelihood::{Decomposition, GpuLikelihood};
+use crate::gpu::GpuContext;
 use crate::likelihood::{limb_views, line_samples, CpuLikelihood, CueSet, FrameObs, Likelihood, LikelihoodModel};
 use crate::synth::{self, SynthParams};
 use rand::SeedableRng;
@@ -85,7 +85,7 @@ fn time_per_s(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
 }
 
 /// Runs the benchmark for each particle count.
-pub fn run(
+pub fn bench_likelihood(
     counts: &[usize],
     use_gpu: bool,
     both_decompositions: bool,
@@ -93,7 +93,7 @@ pub fn run(
 ) -> Result<BenchReport> {
     let model = LikelihoodModel::bundled()?;
     let out = std::env::temp_dir().join(format!("sillywalk-bench-{}", std::process::id()));
-    let walk = synth::assets_dir().join("mocap/deepmimic/humanoid3d_walk.txt");
+    let walk = crate::assets::mocap("deepmimic/humanoid3d_walk.txt");
     let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {})?;
     let frames = cues::read_frame_dir(&out.join("frames"))?;
     let now = FrameCues::compute(&cues::load_gray(&frames[1])?, &model.cues);

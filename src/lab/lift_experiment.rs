@@ -2,11 +2,11 @@
 //! projected (scaled orthographic or perspective, with pixel noise), lifted
 //! back, and compared with the truth in the camera's axes.
 
-use super::{procrustes_mpjpe, root_aligned_mpjpe};
 use crate::body::{self, BodyShape, NUM_JOINTS};
 use crate::camera::PinholeCamera;
 use crate::error::Result;
 use crate::lift::{self, Frame2d, LiftOptions, ScaleRule};
+use crate::math::{procrustes_mpjpe, root_aligned_mpjpe};
 use crate::mocap::{retarget, Clip};
 use glam::{Mat3, Vec2, Vec3};
 use rand::SeedableRng;
@@ -51,7 +51,7 @@ pub struct Setting {
 }
 
 /// Lifts a clip as `setting` says.
-pub fn run(
+pub fn lift_setting(
     clip: &Clip,
     setting: &Setting,
     pose_prior: Option<&crate::prior::PosePrior>,
@@ -143,4 +143,107 @@ pub fn run(
         sign_counted,
         ambiguous_frames: lifted.ambiguous.iter().filter(|a| **a).count(),
     })
+}
+
+/// The table's header rows (Markdown).
+pub const TABLE_HEADER: [&str; 2] = [
+    "| clip | camera | lengths | signs | noise px | rel. MPJPE mm | PA-MPJPE mm | signs right | ambiguous frames |",
+    "| --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |",
+];
+
+/// The clips a clip's pose prior is learned from (all bundled ones but itself).
+pub const PRIOR_CLIPS: [&str; 7] = [
+    "deepmimic/walker/0walk_forward.txt",
+    "deepmimic/walker/turn_left0.txt",
+    "deepmimic/walker/turn_left1.txt",
+    "deepmimic/walker/turn_right0.txt",
+    "deepmimic/walker/turn_right1.txt",
+    "deepmimic/humanoid3d_walk.txt",
+    "cmu/01_01.amc",
+];
+
+/// The pixel noise levels of the perspective rows.
+pub const NOISE_PX: [f32; 4] = [0.0, 1.0, 2.0, 4.0];
+
+/// The lifting experiment's table and its worst cases.
+#[derive(Debug, Clone, Default)]
+pub struct LiftTable {
+    /// Markdown rows, one per clip and setting.
+    pub rows: Vec<String>,
+    /// Markdown rows: per clip and adaptation, the segments whose automatic
+    /// signs are wrong in over 10% of their frames.
+    pub sign_notes: Vec<String>,
+    pub worst_true_sign_mm: f32,
+    pub worst_sign_accuracy: f32,
+    pub worst_unadapted_accuracy: f32,
+}
+
+/// Runs every setting on every clip, each with a pose prior learned from
+/// the other bundled clips (never the one lifted).
+pub fn lift_table(files: &[std::path::PathBuf], seed: u64) -> Result<LiftTable> {
+    let mut t = LiftTable { worst_sign_accuracy: 1.0, worst_unadapted_accuracy: 1.0, ..Default::default() };
+    let bundled: Vec<std::path::PathBuf> = PRIOR_CLIPS.iter().map(|p| crate::assets::mocap(p)).collect();
+    let rounds = LiftOptions::default().adapt_rounds;
+    let ortho = View::Orthographic { s: 200.0, yaw_deg: 30.0 };
+    let persp = View::Perspective { distance: 4.0, yaw_deg: 30.0, figure_px: 400.0 };
+    let set = |view, noise_px, shape, true_signs, scale_rule, adapt_rounds| Setting {
+        view,
+        noise_px,
+        shape,
+        true_signs,
+        scale_rule,
+        adapt_rounds,
+    };
+    for f in files {
+        let clip = crate::mocap::load(f, &Default::default())?;
+        let name = f.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let others = bundled
+            .iter()
+            .filter(|b| b.file_name() != f.file_name())
+            .map(|b| crate::mocap::load(b, &Default::default()))
+            .collect::<Result<Vec<_>>>()?;
+        let pp = crate::prior::PosePrior::learn(&others)?;
+        let pp = Some(&pp);
+        let mut row = |camera: &str, lengths: &str, signs: &str, noise: f32, r: &LiftResult| {
+            t.rows.push(format!(
+                "| {name} | {camera} | {lengths} | {signs} | {noise} | {:.1} | {:.1} | {:.3} | {} |",
+                r.rel_mpjpe_mm, r.pa_mpjpe_mm, r.sign_accuracy, r.ambiguous_frames
+            ));
+        };
+        let r = lift_setting(&clip, &set(ortho, 0.0, None, true, ScaleRule::Max, rounds), pp, seed)?;
+        let worst_true = r.rel_mpjpe_mm;
+        row("orthographic", "fitted", "true", 0.0, &r);
+        let mut notes = Vec::new();
+        let mut accuracies = Vec::new();
+        for (signs, adapt) in [("auto", rounds), ("auto, prior as learned", 0)] {
+            let r = lift_setting(&clip, &set(ortho, 0.0, None, false, ScaleRule::Max, adapt), pp, seed)?;
+            accuracies.push((adapt, r.sign_accuracy));
+            let worst: Vec<String> = (1..body::NUM_JOINTS)
+                .filter(|&q| r.sign_counted[q] > 0 && r.sign_wrong[q] * 10 > r.sign_counted[q])
+                .map(|q| format!("{}={}/{}", body::JOINT_NAMES[q], r.sign_wrong[q], r.sign_counted[q]))
+                .collect();
+            let worst = if worst.is_empty() { "none".to_string() } else { worst.join(" ") };
+            notes.push(format!("| {name} | {adapt} | {:.3} | {worst} |", r.sign_accuracy));
+            row("orthographic", "fitted", signs, 0.0, &r);
+        }
+        let r = lift_setting(&clip, &set(ortho, 0.0, None, true, ScaleRule::Median, rounds), pp, seed)?;
+        row("orthographic, eq. 4 median scale", "fitted", "true", 0.0, &r);
+        for noise in NOISE_PX {
+            for (signs, adapt) in [("auto", rounds), ("auto, prior as learned", 0)] {
+                let s = set(persp, noise, Some(BodyShape::default()), false, ScaleRule::Max, adapt);
+                let r = lift_setting(&clip, &s, pp, seed)?;
+                row("perspective 4 m", "generic 1.75 m", signs, noise, &r);
+            }
+        }
+        t.worst_true_sign_mm = t.worst_true_sign_mm.max(worst_true);
+        for (adapt, acc) in accuracies {
+            if adapt > 0 {
+                t.worst_sign_accuracy = t.worst_sign_accuracy.min(acc);
+            } else {
+                t.worst_unadapted_accuracy = t.worst_unadapted_accuracy.min(acc);
+            }
+        }
+        t.sign_notes.extend(notes);
+    }
+    Ok(t)
 }

@@ -1,4 +1,4 @@
-//! The little dense linear algebra the priors need: eigenvectors of a
+//! The little dense linear algebra the priors, the lifting and the metrics need: eigenvectors of a
 //! symmetric matrix (cyclic Jacobi) and a small positive-definite solve.
 //! Sizes are tens to a few hundred, so clarity beats blocking.
 

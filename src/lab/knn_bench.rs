@@ -3,8 +3,8 @@
 //! tenfold. The windows are the bundled model's real ones, replicated with
 //! noise where the capture runs out.
 
-use super::kdtree::KdTree;
-use super::textural::{TexturalModel, SEARCH_LEAVES};
+use crate::prior::kdtree::KdTree;
+use crate::prior::textural::{TexturalModel, SEARCH_LEAVES};
 use crate::random::normal;
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
@@ -61,7 +61,12 @@ pub fn queries(model: &TexturalModel, count: usize, seed: u64) -> Vec<Vec<f32>> 
 }
 
 /// Times both searches at each size (`k` neighbours, `count` queries).
-pub fn run(model: &TexturalModel, sizes: &[usize], count: usize, progress: &mut dyn FnMut(&KnnRow)) -> Vec<KnnRow> {
+pub fn bench_knn(
+    model: &TexturalModel,
+    sizes: &[usize],
+    count: usize,
+    progress: &mut dyn FnMut(&KnnRow),
+) -> Vec<KnnRow> {
     let qs = queries(model, count, 7);
     let k = model.k;
     let mut rows = Vec::new();

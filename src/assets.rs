@@ -1,0 +1,35 @@
+//! Where the bundled data lives: `SILLYWALK_ASSETS`, or the crate's `assets/`.
+
+use std::path::{Path, PathBuf};
+
+/// The assets folder.
+pub fn assets_dir() -> PathBuf {
+    std::env::var_os("SILLYWALK_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
+}
+
+/// A bundled motion file, by its path under `assets/mocap/`.
+pub fn mocap(rel: &str) -> PathBuf {
+    assets_dir().join("mocap").join(rel)
+}
+
+/// The bundled motion priors (`assets/models/motion_priors.json`).
+pub fn motion_priors() -> PathBuf {
+    assets_dir().join("models/motion_priors.json")
+}
+
+/// The bundled pose distribution of the lifting (`assets/models/pose_prior.json`).
+pub fn pose_prior() -> PathBuf {
+    assets_dir().join("models/pose_prior.json")
+}
+
+/// The bundled likelihood model (`assets/models/likelihood.json`).
+pub fn likelihood_model() -> PathBuf {
+    assets_dir().join("models/likelihood.json")
+}
+
+/// The bundled photographs (`assets/images/`).
+pub fn images_dir() -> PathBuf {
+    assets_dir().join("images")
+}

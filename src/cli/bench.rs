@@ -1,0 +1,106 @@
+//! `sillywalk bench`: particles per second of the likelihood, CPU path
+//! against GPU path; with `--knn`, the textural prior's k-NN search.
+
+use super::{Printer, Summary};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Particle counts, comma-separated
+    #[arg(long, default_value = "256,1024,4096,16384,65536", value_delimiter = ',')]
+    particles: Vec<usize>,
+    /// Also write the figures as JSON
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// The CPU path only
+    #[arg(long)]
+    cpu: bool,
+    /// Also time the GPU kernel split one invocation per (particle, limb)
+    #[arg(long)]
+    both_decompositions: bool,
+    /// Instead: time the textural prior's k-NN search (k-d tree against every window) over these database sizes
+    #[arg(long, value_delimiter = ',')]
+    knn: Vec<usize>,
+}
+
+/// The largest particle count or k-NN database the bench sets up.
+const MAX_BENCH_SIZE: usize = 10_000_000;
+
+pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    if a.knn.is_empty() {
+        likelihood(a, p)
+    } else {
+        knn(a, p)
+    }
+}
+
+fn knn(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    if a.knn.iter().any(|&n| n == 0 || n > MAX_BENCH_SIZE) {
+        anyhow::bail!("--knn needs database sizes from 1 to {MAX_BENCH_SIZE}");
+    }
+    let models = sillywalk::prior::MotionModels::read(&sillywalk::assets::motion_priors())?;
+    let rows = sillywalk::lab::knn_bench::bench_knn(&models.textural, &a.knn, 500, &mut |r| {
+        p.note(format!(
+            "bench: windows={} tree_us={:.2} brute_us={:.1} recall={:.3} build_s={:.2}",
+            r.windows, r.tree_us_per_query, r.brute_us_per_query, r.recall, r.build_s
+        ))
+    });
+    if let Some(path) = &a.json {
+        sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    }
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    Ok(Summary::new("bench")
+        .val("kind", "knn")
+        .val("windows", format!("{}..{}", first.windows, last.windows))
+        .val("tree_us", format!("{:.2}..{:.2}", first.tree_us_per_query, last.tree_us_per_query))
+        .val("brute_us", format!("{:.1}..{:.1}", first.brute_us_per_query, last.brute_us_per_query))
+        .val("k", models.textural.k)
+        .val("leaves", sillywalk::prior::textural::SEARCH_LEAVES))
+}
+
+fn likelihood(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    if a.particles.is_empty() || a.particles.iter().any(|&n| n == 0 || n > MAX_BENCH_SIZE) {
+        anyhow::bail!("--particles needs counts from 1 to {MAX_BENCH_SIZE}");
+    }
+    let r =
+        sillywalk::lab::likelihood_bench::bench_likelihood(&a.particles, !a.cpu, a.both_decompositions, &mut |l| {
+            p.note(format!("bench: {l}"))
+        })?;
+    if let Some(e) = &r.gpu_error {
+        p.warn(format!("bench: no GPU path ({e}); the CPU path only"));
+    }
+    p.line(format!("| particles | CPU ({} threads) particles/s | GPU particles/s | GPU/CPU |", r.cpu_threads));
+    p.line("| ---: | ---: | ---: | ---: |");
+    for row in &r.rows {
+        p.line(match (row.gpu_per_s, row.gpu_per_limb_per_s) {
+            (Some(g), Some(gl)) => format!(
+                "| {} | {:.0} | {g:.0} (per limb: {gl:.0}) | {:.2} |",
+                row.particles,
+                row.cpu_per_s,
+                g / row.cpu_per_s
+            ),
+            (Some(g), None) => {
+                format!("| {} | {:.0} | {g:.0} | {:.2} |", row.particles, row.cpu_per_s, g / row.cpu_per_s)
+            }
+            _ => format!("| {} | {:.0} | - | - |", row.particles, row.cpu_per_s),
+        });
+    }
+    p.line(format!(
+        "reads per particle {:.0}; memory bandwidth {:.1} GB/s; bound if every read missed cache: {:.0} particles/s; cue upload {} ms a frame",
+        r.reads_per_particle,
+        r.bandwidth_gb_s,
+        r.bandwidth_bound_per_s,
+        r.cue_upload_ms.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into())
+    ));
+    if let Some(path) = &a.json {
+        sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&r)?.as_bytes())?;
+    }
+    let last = &r.rows[r.rows.len() - 1];
+    Ok(Summary::new("bench")
+        .val("kind", "likelihood")
+        .val("particles", last.particles)
+        .num("cpu_per_s", last.cpu_per_s, 0)
+        .opt_num("gpu_per_s", last.gpu_per_s, 0)
+        .opt_num("ratio", last.gpu_per_s.map(|g| g / last.cpu_per_s), 2)
+        .val("adapter", r.adapter.as_deref().unwrap_or("none")))
+}

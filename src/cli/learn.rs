@@ -1,0 +1,126 @@
+//! `sillywalk learn`: fit the pose prior, the motion priors or the likelihood tables.
+
+use super::{check_count, check_range, Printer, Summary};
+use sillywalk::mocap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Subcommand)]
+pub enum Cmd {
+    /// Learn the pose distribution the lifting scores depth signs by
+    PosePrior {
+        /// Motion files to learn from
+        #[arg(long, num_args = 1.., required = true)]
+        motion: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Learn the motion priors (smooth, walking, textural) from motion capture
+    Prior(PriorArgs),
+    /// Learn p_on/p_off tables of the filter responses from rendered sequences
+    Likelihood {
+        /// synth output folders to learn from (not those you evaluate on)
+        #[arg(long, num_args = 1.., required = true)]
+        train: Vec<PathBuf>,
+        /// Model file to write
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames used per sequence
+        #[arg(long, default_value_t = 10)]
+        frames_per_seq: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+#[derive(clap::Args)]
+pub struct PriorArgs {
+    /// Motion files to learn from (the smooth and textural priors learn from all)
+    #[arg(long, num_args = 1.., required = true)]
+    motion: Vec<PathBuf>,
+    /// The walking clips among them, which the walking model learns from (default: all of --motion)
+    #[arg(long, num_args = 1..)]
+    walking: Vec<PathBuf>,
+    #[arg(long)]
+    out: PathBuf,
+    /// Frame rate the tracker runs at
+    #[arg(long, default_value_t = 30.0)]
+    fps: f32,
+    /// Noise inflation over the learned σ
+    #[arg(long, default_value_t = 1.5)]
+    inflate: f32,
+    /// Clips not trained on: report each prior's one-step-ahead prediction error on each
+    #[arg(long, num_args = 1..)]
+    holdout: Vec<PathBuf>,
+}
+
+pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
+    match cmd {
+        Cmd::PosePrior { motion, out } => {
+            let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+            let pp = sillywalk::prior::PosePrior::learn(&clips)?;
+            pp.write(out)?;
+            Ok(Summary::new("learn").val("model", "pose_prior").val("clips", clips.len()).path("out", out))
+        }
+        Cmd::Prior(a) => prior(a, p),
+        Cmd::Likelihood { train, out, frames_per_seq, seed } => {
+            check_count("frames-per-seq", *frames_per_seq, 1..=10_000)?;
+            let opts = sillywalk::likelihood::train::TrainOptions {
+                frames_per_seq: *frames_per_seq,
+                seed: *seed,
+                ..Default::default()
+            };
+            let t = Instant::now();
+            let model = sillywalk::likelihood::train::train(train, &opts, &mut |l| p.note(format!("learn: {l}")))?;
+            model.write(out)?;
+            Ok(Summary::new("learn")
+                .val("model", "likelihood")
+                .val("sequences", train.len())
+                .num("seconds", t.elapsed().as_secs_f64(), 1)
+                .path("out", out))
+        }
+    }
+}
+
+fn prior(a: &PriorArgs, p: &Printer) -> anyhow::Result<Summary> {
+    use sillywalk::lab::prior_holdout::{holdout_errors, HOLDOUT_HEADER};
+    use sillywalk::prior::{LearnInput, MotionModels};
+    check_range("fps", a.fps, 1.0..=1000.0)?;
+    check_range("inflate", a.inflate, 0.01..=100.0)?;
+    let clips = a.motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+    let mut widx = Vec::new();
+    for w in &a.walking {
+        let i = a.motion.iter().position(|m| m == w);
+        widx.push(i.ok_or_else(|| anyhow::anyhow!("{}: a walking clip must also be a motion clip", w.display()))?);
+    }
+    if a.walking.is_empty() {
+        widx = (0..clips.len()).collect();
+    }
+    let input = LearnInput { clips: &clips, walking: &widx, walking_optional: a.walking.is_empty() };
+    let models = MotionModels::learn(&input, a.fps, a.inflate)?;
+    if models.walking.is_none() {
+        p.warn("learn: no walking model (the clips hold fewer than two walking cycles); name the walking clips");
+    }
+    // Held-out clips are read and measured before the model is written.
+    let holdout = holdout_errors(&models, &a.holdout, a.fps)?;
+    models.write(&a.out)?;
+    if !holdout.is_empty() {
+        for l in HOLDOUT_HEADER {
+            p.line(l);
+        }
+        for r in &holdout {
+            p.line(r.row());
+        }
+    }
+    let w = models.walking.as_ref();
+    Ok(Summary::new("learn")
+        .val("model", "motion_priors")
+        .val("clips", clips.len())
+        .val("walking_cycles", w.map(|w| w.cycles.len()).unwrap_or(0))
+        .val("walking_rank", w.map(|w| w.rank()).unwrap_or(0))
+        .opt_num("period_frames", w.map(|w| w.period_frames as f64), 1)
+        .val("svd_iterations", w.map(|w| w.iterations).unwrap_or(0))
+        .val("textural_windows", models.textural.levels.last().map(|l| l.next.len()).unwrap_or(0))
+        .val("holdout_clips", holdout.len())
+        .path("out", &a.out))
+}

@@ -1,0 +1,46 @@
+//! `sillywalk probe`: score poses around the truth — does the likelihood prefer it, and where does it peak?
+
+use super::{check_count, cue_names, cue_set, CueArg, Printer, Summary};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder of frames (a synth output's frames/)
+    #[arg(long)]
+    frames: PathBuf,
+    /// The sequence's truth.json
+    #[arg(long)]
+    truth: PathBuf,
+    /// Likelihood model (default: assets/models/likelihood.json)
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Cues to use (any of them, comma-separated, or all)
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    cues: Vec<CueArg>,
+    /// Frames to probe, spread over the sequence
+    #[arg(long, default_value_t = 6)]
+    probe_frames: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    check_count("probe-frames", a.probe_frames, 1..=10_000)?;
+    let model = match &a.model {
+        Some(m) => sillywalk::likelihood::LikelihoodModel::read(m)?,
+        None => sillywalk::likelihood::LikelihoodModel::bundled()?,
+    };
+    let truth = sillywalk::formats::truth::read(&a.truth)?;
+    let r = sillywalk::lab::probe::probe(&model, &a.frames, &truth, cue_set(&a.cues), a.probe_frames, a.seed)?;
+    for (name, m) in &r.per_dof {
+        p.line(format!("peak |offset| {name}: {m:.0} deg"));
+    }
+    Ok(Summary::new("probe")
+        .val("cues", cue_names(&a.cues))
+        .val("pairs", r.pairs)
+        .num("true_wins", r.true_wins, 3)
+        .num("true_wins_all_at_once", r.true_wins_all_at_once, 3)
+        .num("true_wins_per_joint", r.true_wins_per_joint, 3)
+        .num("peak_offset_deg_median", r.peak_offset_deg_median, 1)
+        .num("evals_per_s", r.evals_per_s, 0))
+}

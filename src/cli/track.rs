@@ -1,0 +1,208 @@
+//! `sillywalk track`: track a folder of frames from an initial pose.
+
+use super::{check_count, check_range, BackendArg, Printer, PriorArg, Summary};
+use sillywalk::filter::sequence::{prepare, track_sequence, write_outputs, Start, TrackSpec};
+use sillywalk::filter::FilterOptions;
+use sillywalk::gpu::{likelihood::GpuLikelihood, GpuContext};
+use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder of frames (*.png)
+    #[arg(long)]
+    pub frames: PathBuf,
+    /// The first frame's 2D joints (joints2d.json, COCO-17 or OpenPose), lifted to 3D
+    #[arg(long, conflicts_with = "truth", required_unless_present = "truth")]
+    pub init: Option<PathBuf>,
+    /// Start from the truth's first pose (for measuring); its cameras, body and frame rate are used
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+    /// A truth.json whose cameras and frame rate to use with --init (default: a camera at the origin, focal 1.25 × width)
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
+    #[arg(long, default_value_t = 2000)]
+    pub particles: usize,
+    /// Motion prior
+    #[arg(long, value_enum, default_value_t = PriorArg::Smooth)]
+    pub prior: PriorArg,
+    /// Motion-prior file (default: assets/models/motion_priors.json)
+    #[arg(long)]
+    pub prior_model: Option<PathBuf>,
+    /// Annealing layers per frame
+    #[arg(long, default_value_t = 1)]
+    pub layers: usize,
+    /// Annealing layers of the first frame (a search from the initial cloud)
+    #[arg(long, default_value_t = 1)]
+    pub first_layers: usize,
+    /// Where the likelihood runs
+    #[arg(long, value_enum, default_value_t = BackendArg::Gpu)]
+    pub backend: BackendArg,
+    /// Track with the prior alone (the control: how much does the image matter?)
+    #[arg(long)]
+    pub no_likelihood: bool,
+    /// Likelihood model (default: the bundled one)
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Stature of the generic body with --init, metres
+    #[arg(long, default_value_t = 1.75)]
+    pub stature: f32,
+    /// Frame rate of the frames (default: the truth's, else 30)
+    #[arg(long)]
+    pub fps: Option<f32>,
+    /// The prior's noise × this
+    #[arg(long, default_value_t = 1.0)]
+    pub prior_spread: f32,
+    /// Extra diffusion at the start: the spread × (1 + B·e^(−t/T)) at frame t (T: --start-frames)
+    #[arg(long, default_value_t = 0.0)]
+    pub start_boost: f32,
+    #[arg(long, default_value_t = 10.0)]
+    pub start_frames: f32,
+    /// Temper the likelihood so that at least this fraction of the particles stays effective (0: plain Condensation)
+    #[arg(long, default_value_t = 0.2)]
+    pub min_ess_fraction: f32,
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// What `track` measured, for the demo.
+pub struct Tracked {
+    pub frames: usize,
+    pub backend: String,
+    pub frames_per_s: f64,
+    /// The effective sample size before tempering, mean over frames.
+    pub mean_ess: f32,
+    /// The tempering's temperature β (1: none), mean over frames.
+    pub mean_temperature: f32,
+    pub summary: Summary,
+}
+
+impl Args {
+    /// The demo's track: from the sequence's first-frame keypoints, in its cameras.
+    pub fn from_keypoints(
+        seq: &sillywalk::lab::demo::DemoSequence,
+        particles: usize,
+        cpu: bool,
+        prior: PriorArg,
+        seed: u64,
+        out: PathBuf,
+    ) -> Args {
+        Args {
+            frames: seq.frames.clone(),
+            init: Some(seq.keypoints.clone()),
+            truth: None,
+            camera: Some(seq.truth_path.clone()),
+            particles,
+            prior,
+            prior_model: None,
+            layers: 1,
+            first_layers: 1,
+            backend: if cpu { BackendArg::Cpu } else { BackendArg::Gpu },
+            no_likelihood: false,
+            model: None,
+            stature: 1.75,
+            fps: None,
+            prior_spread: 1.0,
+            start_boost: 0.0,
+            start_frames: 10.0,
+            min_ess_fraction: 0.2,
+            out,
+            seed,
+        }
+    }
+
+    fn spec(&self) -> anyhow::Result<TrackSpec> {
+        check_count("particles", self.particles, 1..=sillywalk::filter::MAX_PARTICLES)?;
+        check_count("layers", self.layers, 1..=50)?;
+        check_count("first-layers", self.first_layers, 1..=50)?;
+        check_range("min-ess-fraction", self.min_ess_fraction, 0.0..=0.99)?;
+        check_range("stature", self.stature, 0.5..=3.0)?;
+        check_range("prior-spread", self.prior_spread, 0.0..=100.0)?;
+        check_range("start-boost", self.start_boost, 0.0..=1000.0)?;
+        check_range("start-frames", self.start_frames, 0.001..=1e6)?;
+        if let Some(f) = self.fps {
+            check_range("fps", f, 1.0..=1000.0)?;
+        }
+        let start = match (&self.truth, &self.init) {
+            (Some(t), _) => Start::Truth(t.clone()),
+            (None, Some(k)) => {
+                Start::Keypoints { keypoints: k.clone(), camera: self.camera.clone(), stature: self.stature }
+            }
+            (None, None) => anyhow::bail!("give --init FILE (2D joints of the first frame) or --truth FILE"),
+        };
+        Ok(TrackSpec {
+            frames_dir: self.frames.clone(),
+            start,
+            model: self.model.clone(),
+            prior_model: self.prior_model.clone(),
+            prior: self.prior.name().to_string(),
+            fps: self.fps,
+        })
+    }
+
+    fn filter_options(&self) -> FilterOptions {
+        FilterOptions {
+            particles: self.particles,
+            layers: self.layers,
+            first_layers: self.first_layers,
+            seed: self.seed,
+            prior_spread: self.prior_spread,
+            start_boost: self.start_boost,
+            start_frames: self.start_frames,
+            min_ess_fraction: self.min_ess_fraction,
+            ..Default::default()
+        }
+    }
+}
+
+pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
+    let prepared = prepare(&a.spec()?)?;
+    let opts = a.filter_options();
+    let mut cpu = CpuLikelihood { model: prepared.model.clone(), cues: CueSet::ALL };
+    let mut gpu = None;
+    if !a.no_likelihood && a.backend == BackendArg::Gpu {
+        match GpuContext::new().and_then(|ctx| GpuLikelihood::new(ctx, prepared.model.clone(), CueSet::ALL)) {
+            Ok(g) => gpu = Some(g),
+            Err(e) => p.warn(format!("track: no GPU ({e}); using the CPU path")),
+        }
+    }
+    let (backend, adapter) = match (&gpu, a.no_likelihood) {
+        (_, true) => ("none".to_string(), "none".to_string()),
+        (Some(g), _) => ("gpu".to_string(), g.backend()),
+        (None, _) => ("cpu".to_string(), "none".to_string()),
+    };
+    let lk: Option<&mut dyn Likelihood> = match (a.no_likelihood, gpu.as_mut()) {
+        (true, _) => None,
+        (false, Some(g)) => Some(g),
+        (false, None) => Some(&mut cpu),
+    };
+    let setup = &prepared.setup;
+    let pb = p.progress(setup.frames.len() as u64, "track");
+    let r = track_sequence(setup, &opts, prepared.prior.as_ref(), lk, &mut |k, _| pb.set_position(k as u64))?;
+    pb.finish_and_clear();
+    let lost = r.estimates.iter().filter(|e| e.lost).count();
+    if lost > 0 {
+        p.warn(format!("track: every particle was impossible in {lost} frames (kept the prior's prediction there)"));
+    }
+    write_outputs(&a.out, setup, &r, &backend, a.particles)?;
+    let n = r.estimates.len() as f32;
+    let mean_ess = r.estimates.iter().map(|e| e.ess).sum::<f32>() / n;
+    let mean_temperature = r.estimates.iter().map(|e| e.temperature).sum::<f32>() / n;
+    let frames_per_s = r.estimates.len() as f64 / r.seconds;
+    let summary = Summary::new("track")
+        .val("frames", r.estimates.len())
+        .val("particles", a.particles)
+        .val("layers", opts.layers)
+        .val("prior", prepared.prior.name())
+        .val("backend", &backend)
+        .val("adapter", &adapter)
+        .num("fps", setup.fps, 2)
+        .num("frames_per_s", frames_per_s, 2)
+        .num("mean_ess", mean_ess, 1)
+        .num("mean_temperature", mean_temperature, 3)
+        .val("lost_frames", lost)
+        .path("out", &a.out);
+    Ok(Tracked { frames: r.estimates.len(), backend, frames_per_s, mean_ess, mean_temperature, summary })
+}
