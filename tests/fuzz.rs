@@ -1,0 +1,253 @@
+//! Every reader of an outside file against deterministic mutations of the
+//! bundled files (truncations, byte flips, numbers made NaN / inf / huge /
+//! negative, keys removed, array entries dropped): no panic, and a failure
+//! is one line naming the file. Then the same through the command line:
+//! exit 1, one line, no output file. And, one by one, the bad inputs that
+//! once panicked, hung or wrote garbage.
+
+mod common;
+
+use common::{assert_clean_failure, asset, mutations, sillywalk, tmpdir};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+
+/// Mutations of each kind per file.
+const PER_KIND: usize = 12;
+
+/// Runs `read` on every mutation of `good` (written as `name` in `dir`):
+/// it may succeed, or fail with one line naming the file; it never panics.
+/// Returns how many mutations were rejected.
+fn fuzz_reader(dir: &Path, name: &str, good: &str, read: &dyn Fn(&Path) -> Result<(), String>) -> usize {
+    let path = dir.join(name);
+    let mut rejected = 0;
+    let muts = mutations(good, PER_KIND);
+    assert!(muts.len() > 4 * PER_KIND, "{name}: only {} mutations", muts.len());
+    for (what, bytes) in &muts {
+        std::fs::write(&path, bytes).unwrap();
+        match catch_unwind(AssertUnwindSafe(|| read(&path))) {
+            Err(_) => panic!("{name}, {what}: the reader panicked"),
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => {
+                rejected += 1;
+                assert!(e.contains(name) && !e.contains('\n'), "{name}, {what}: error '{e}'");
+            }
+        }
+    }
+    rejected
+}
+
+/// A small rendered sequence, its truth and poses written as files.
+fn sequence(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let p = sillywalk::synth::SynthParams { width: 64, height: 48, frames: Some(3), ..Default::default() };
+    let truth =
+        sillywalk::synth::synthesize(Path::new(&asset("deepmimic/humanoid3d_walk.txt")), dir, &p, &mut |_, _| {})
+            .unwrap();
+    let poses = sillywalk::formats::PosesFile {
+        fps: truth.fps,
+        joint_names: sillywalk::body::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        backend: "cpu".into(),
+        particles: 10,
+        shape: Some(truth.shape.clone()),
+        frames: truth
+            .frames
+            .iter()
+            .map(|f| {
+                sillywalk::formats::PoseFrame::of_pose(f.index, &truth.shape, &f.pose(), |j| {
+                    f.camera.project(j).map(|q| [q.x, q.y])
+                })
+            })
+            .collect(),
+    };
+    let poses_path = dir.join("poses.json");
+    sillywalk::formats::poses::write(&poses_path, &poses).unwrap();
+    let j2d: Vec<[glam::Vec2; 15]> =
+        truth.frames.iter().map(|f| std::array::from_fn(|j| glam::Vec2::from(f.joints2d_px[j]))).collect();
+    let j2d_path = dir.join("joints2d.json");
+    std::fs::write(&j2d_path, sillywalk::formats::joints2d::to_json(&j2d)).unwrap();
+    (dir.join("truth.json"), poses_path, j2d_path)
+}
+
+fn err_string<T, E: std::fmt::Display>(r: Result<T, E>) -> Result<(), String> {
+    r.map(|_| ()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn the_file_format_readers_never_panic() {
+    let d = tmpdir("fuzz-formats");
+    let (truth, poses, j2d) = sequence(&d);
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    let m = tmpdir("fuzz-formats-m");
+    let n = fuzz_reader(&m, "truth.json", &read(&truth), &|p| err_string(sillywalk::formats::truth::read(p)));
+    assert!(n > 3 * PER_KIND, "truth.json: only {n} mutations rejected");
+    let n = fuzz_reader(&m, "poses.json", &read(&poses), &|p| err_string(sillywalk::formats::poses::read(p)));
+    assert!(n > 3 * PER_KIND, "poses.json: only {n} rejected");
+    let n = fuzz_reader(&m, "joints2d.json", &read(&j2d), &|p| err_string(sillywalk::formats::joints2d::read(p)));
+    assert!(n > 2 * PER_KIND, "joints2d.json: only {n} rejected");
+}
+
+#[test]
+fn the_model_readers_never_panic() {
+    let m = tmpdir("fuzz-models");
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
+    let text = |f: &str| std::fs::read_to_string(models.join(f)).unwrap();
+    fuzz_reader(&m, "pose_prior.json", &text("pose_prior.json"), &|p| err_string(sillywalk::prior::PosePrior::read(p)));
+    fuzz_reader(&m, "likelihood.json", &text("likelihood.json"), &|p| {
+        err_string(sillywalk::likelihood::LikelihoodModel::read(p))
+    });
+    fuzz_reader(&m, "motion_priors.json", &text("motion_priors.json"), &|p| {
+        // A model that reads is used: every prior proposes a step.
+        let models = sillywalk::prior::MotionModels::read(p).map_err(|e| e.to_string())?;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+        for name in ["smooth", "walking", "textural"] {
+            if let Ok(prior) = models.prior(name) {
+                let pose = sillywalk::body::rest_pose(glam::Vec3::new(0.0, 0.9, 4.0));
+                let mut part = sillywalk::prior::Particle::new(pose, pose);
+                prior.init(&mut part, &mut rng);
+                prior.propose(&part, 1.0, &mut rng);
+            }
+        }
+        Ok(())
+    });
+}
+
+use rand::SeedableRng;
+
+#[test]
+fn the_motion_readers_never_panic() {
+    let m = tmpdir("fuzz-mocap");
+    let load = |p: &Path| {
+        let clip = sillywalk::mocap::load(p, &Default::default()).map_err(|e| e.to_string())?;
+        err_string(sillywalk::mocap::retarget::retarget(&clip, None))
+    };
+    let walk = std::fs::read_to_string(asset("deepmimic/humanoid3d_walk.txt")).unwrap();
+    fuzz_reader(&m, "walk.txt", &walk, &load);
+    let bvh = m.join("good.bvh");
+    assert!(sillywalk(&["mocap", "convert", &asset("deepmimic/humanoid3d_walk.txt"), "--out", bvh.to_str().unwrap()])
+        .status
+        .success());
+    fuzz_reader(&m, "walk.bvh", &std::fs::read_to_string(&bvh).unwrap(), &load);
+    // An ASF with a short AMC beside it; the ASF mutated.
+    let amc = std::fs::read_to_string(asset("cmu/01_01.amc")).unwrap();
+    let short: String = amc.split_inclusive('\n').take(200).collect();
+    std::fs::write(m.join("01_01.amc"), &short).unwrap();
+    let asf = std::fs::read_to_string(asset("cmu/01.asf")).unwrap();
+    fuzz_reader(&m, "01.asf", &asf, &|_| load(&m.join("01_01.amc")).map_err(|e| e.replace("01_01.amc", "01.asf")));
+}
+
+#[test]
+fn bad_files_fail_cleanly_through_the_command_line() {
+    let d = tmpdir("fuzz-cli");
+    let (truth, poses, j2d) = sequence(&d);
+    let m = tmpdir("fuzz-cli-m");
+    let out = m.join("out.json");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let mut failures = 0;
+    for (file, good) in [("truth.json", &truth), ("poses.json", &poses), ("joints2d.json", &j2d)] {
+        let text = std::fs::read_to_string(good).unwrap();
+        for (what, bytes) in mutations(&text, 4) {
+            let bad = m.join(file);
+            std::fs::write(&bad, &bytes).unwrap();
+            let o = match file {
+                "truth.json" => sillywalk(&["eval", "--truth", &s(&bad), "--poses", &s(&poses), "--plot", &s(&out)]),
+                "poses.json" => sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&bad), "--plot", &s(&out)]),
+                _ => sillywalk(&["lift", "--joints2d", &s(&bad), "--out", &s(&out)]),
+            };
+            assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"), "{file}, {what}: panicked");
+            if !o.status.success() {
+                failures += 1;
+                assert_clean_failure(&o, file, "", Some(&out));
+            } else {
+                std::fs::remove_file(&out).ok();
+            }
+        }
+    }
+    assert!(failures > 20, "only {failures} mutations failed");
+}
+
+/// The bad inputs that once panicked, hung or wrote what their readers reject.
+#[test]
+fn inputs_that_once_broke_it_now_fail_cleanly() {
+    let d = tmpdir("fuzz-regress");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let out = d.join("out.bvh");
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        s(&p)
+    };
+    let bvh_head = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 0\n End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\n";
+    let zero = write("zero.bvh", &format!("{bvh_head}Frames: 1e30\nFrame Time: 0.03\n"));
+    assert_clean_failure(&sillywalk(&["mocap", "info", &zero]), "zero.bvh", "", None);
+    let many = write(
+        "many.bvh",
+        &format!(
+            "{}Frames: 1000000000\nFrame Time: 0.03\n",
+            bvh_head.replace("CHANNELS 0", "CHANNELS 3 Xrotation Yrotation Zrotation")
+        ),
+    );
+    assert_clean_failure(&sillywalk(&["mocap", "info", &many]), "many.bvh", "number", None);
+    let mut deep = String::from("HIERARCHY\nROOT j\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n");
+    for _ in 0..20_000 {
+        deep.push_str("JOINT j\n{\nOFFSET 0 1 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n");
+    }
+    let deep = write("deep.bvh", &deep);
+    assert_clean_failure(&sillywalk(&["mocap", "info", &deep]), "deep.bvh", "deep", None);
+    // ASF axis orders of four letters and repeated dofs.
+    let asf = std::fs::read_to_string(asset("cmu/01.asf")).unwrap();
+    let amc: String =
+        std::fs::read_to_string(asset("cmu/01_01.amc")).unwrap().split_inclusive('\n').take(100).collect();
+    for (name, bad) in
+        [("axis", asf.replacen(" XYZ", " XYZX", 3)), ("dof", asf.replacen("dof rx ry rz", "dof rx ry rz rx", 1))]
+    {
+        let sub = d.join(name);
+        std::fs::create_dir_all(&sub).unwrap();
+        std::fs::write(sub.join("01.asf"), &bad).unwrap();
+        std::fs::write(sub.join("01_01.amc"), &amc).unwrap();
+        let o = sillywalk(&["mocap", "convert", &s(&sub.join("01_01.amc")), "--out", &s(&out)]);
+        assert_clean_failure(&o, "01.asf", "", Some(&out));
+    }
+    // A root 3.4e38 away: no NaN written.
+    let huge = std::fs::read_to_string(asset("deepmimic/humanoid3d_walk.txt")).unwrap();
+    // The first frame's root x: the number after the frame time.
+    let at = huge.find("[        0.0333").unwrap();
+    let comma = at + huge[at..].find(',').unwrap();
+    let next = comma + 1 + huge[comma + 1..].find(',').unwrap();
+    let huge = format!("{},3.4e38{}", &huge[..comma], &huge[next..]);
+    let huge = write("huge.txt", &huge);
+    let o = sillywalk(&["mocap", "convert", &huge, "--out", &s(&out)]);
+    assert_clean_failure(&o, "huge.txt", "", Some(&out));
+    // Arguments out of range: one line, exit 1.
+    for args in [
+        vec!["mocap", "cycles", "--sample-fps", "0"],
+        vec!["mocap", "cycles", "--sample-fps", "NaN"],
+        vec!["mocap", "convert", "--fps", "0", "--out"],
+    ] {
+        let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        if a.last().map(|s| s == "--out").unwrap_or(false) {
+            a.push(s(&out));
+        }
+        a.insert(2, asset("cmu/01_01.amc"));
+        let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        let o = sillywalk(&a);
+        assert_eq!(o.status.code(), Some(1), "{a:?}");
+        assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1, "{a:?}");
+        assert!(!out.exists());
+    }
+    // A file name with a newline: the error stays on one line.
+    let nl = d.join("two\nlines.json");
+    let o = sillywalk(&["lift", "--joints2d", &s(&nl), "--out", &s(&d.join("p.json"))]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1, "{}", String::from_utf8_lossy(&o.stderr));
+    // lift --bvh into a missing folder leaves no poses.json.
+    let (_, _, j2d) = sequence(&d.join("seq"));
+    let poses = d.join("lifted.json");
+    let o = sillywalk(&["lift", "--joints2d", &s(&j2d), "--out", &s(&poses), "--bvh", &s(&d.join("missing/x.bvh"))]);
+    assert_clean_failure(&o, "x.bvh", "", Some(&poses));
+    // lift with a keypoint at 1e38, and a smoothing beyond its range.
+    let far = std::fs::read_to_string(&j2d).unwrap();
+    let first = far.find("[[").unwrap() + 2;
+    let far = write("far.json", &format!("{}1e38{}", &far[..first], &far[first + far[first..].find(',').unwrap()..]));
+    assert_clean_failure(&sillywalk(&["lift", "--joints2d", &far, "--out", &s(&poses)]), "far.json", "", Some(&poses));
+    let o = sillywalk(&["lift", "--joints2d", &s(&j2d), "--out", &s(&poses), "--smooth", "65"]);
+    assert_clean_failure(&o, "--smooth", "", Some(&poses));
+}
