@@ -39,7 +39,7 @@ fn a_hand_made_pose_lifts_to_its_depths() {
         scale_window: 0,
         ..Default::default()
     };
-    let l = lift::lift(&[f.clone()], &opts);
+    let l = lift::lift(std::slice::from_ref(&f), &opts);
     for (a, b) in l.joints[0].iter().zip(&j) {
         assert!((*a - l.joints[0][0]).distance(*b - j[0]) < 1e-3, "{a} vs {b}");
     }

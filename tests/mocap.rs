@@ -179,7 +179,9 @@ fn lafan1_walk_from_the_cache() {
     // Fetched by assets/fetch-lafan1.sh (CC BY-NC-ND: never committed).
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("cache/lafan1/walk.bvh");
     if !p.exists() {
-        eprintln!("skipped: {} is absent (run bash assets/fetch-lafan1.sh)", p.display());
+        // Straight to stderr, past the test harness's capture, so the skip shows.
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "skipped: {} is absent (run bash assets/fetch-lafan1.sh)", p.display());
         return;
     }
     let clip = mocap::load(&p, &LoadOptions::default()).unwrap();

@@ -57,16 +57,19 @@ fn jumps_are_not_a_walk_at_the_walking_model_scale() {
     let clip = load("cmu/01_01.amc");
     let (_, poses) = poses_at(&clip, 30.0).unwrap();
     let cc = find_cycles(&poses, false, 30.0, WalkingOptions::default().period_s);
-    if let Some(p) = cc.period {
-        assert!(p.frames > 45.0, "jump period {}", p.frames);
-    }
+    // The comment above says what is found: a period, and a long one. (A
+    // broken period search finding nothing would not pass.)
+    let p = cc.period.expect("the jumps repeat: a period is found");
+    assert!(p.frames > 45.0, "jump period {}", p.frames);
 }
 
 #[test]
 fn real_capture_with_many_cycles_is_cut_into_them() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("cache/lafan1/walk.bvh");
     if !path.exists() {
-        eprintln!("skipped: {} is not fetched (bash assets/fetch-lafan1.sh)", path.display());
+        // Straight to stderr, past the test harness's capture, so the skip shows.
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "skipped: {} is not fetched (bash assets/fetch-lafan1.sh)", path.display());
         return;
     }
     let clip = mocap::load(&path, &Default::default()).unwrap();
@@ -186,7 +189,7 @@ fn every_sampled_pose_is_within_the_limits_and_seeds_repeat() {
             assert!(
                 a.iter().all(body::is_valid),
                 "{name} at spread {spread} left the limits: {:?}",
-                a.iter().find(|q| !body::is_valid(q)).map(|q| body::check_limits(q))
+                a.iter().find(|q| !body::is_valid(q)).map(body::check_limits)
             );
             assert_eq!(a, run_prior(p.as_ref(), &poses, 60, 9, spread), "{name}: the same seed gave other samples");
             assert_ne!(a, run_prior(p.as_ref(), &poses, 60, 10, spread), "{name}: another seed gave the same samples");

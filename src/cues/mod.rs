@@ -104,10 +104,7 @@ impl CueParams {
         if !(1..=16).contains(&n) || !increasing || self.scales.iter().any(|s| !(0.3..=MAX_SCALE_PX).contains(s)) {
             return Err(format!("scales: 1 to 16 increasing values from 0.3 to {MAX_SCALE_PX} pixels"));
         }
-        if !(self.edge_gamma.is_finite() && self.ridge_gamma.is_finite())
-            || !(0.0..=2.0).contains(&self.edge_gamma)
-            || !(0.0..=2.0).contains(&self.ridge_gamma)
-        {
+        if ![self.edge_gamma, self.ridge_gamma].iter().all(|g| (0.0..=2.0).contains(g)) {
             return Err("edge_gamma and ridge_gamma: numbers from 0 to 2".into());
         }
         if let Some(c) = &self.norm {

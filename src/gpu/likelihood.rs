@@ -95,11 +95,11 @@ pub fn params_for(
     }
     let mut p = LkParams::zeroed();
     p.count = count as u32;
-    p.flags = (cues.edge as u32) * FLAG_EDGE
-        | (cues.ridge as u32) * FLAG_RIDGE
-        | (cues.motion as u32) * FLAG_MOTION
-        | (frame.prev.is_some() as u32) * FLAG_HAS_PREV
-        | (per_limb as u32) * FLAG_PER_LIMB;
+    p.flags = ((cues.edge as u32) * FLAG_EDGE)
+        | ((cues.ridge as u32) * FLAG_RIDGE)
+        | ((cues.motion as u32) * FLAG_MOTION)
+        | ((frame.prev.is_some() as u32) * FLAG_HAS_PREV)
+        | ((per_limb as u32) * FLAG_PER_LIMB);
     p.n_scales = scales.len() as u32;
     p.max_points = model.max_points;
     p.width = frame.cues.width;

@@ -158,7 +158,10 @@ pub fn context_or_skip() -> Option<GpuContext> {
         Ok(c) => Some(c),
         Err(e) if gpu_required() => panic!("SILLYWALK_REQUIRE_GPU=1 but no GPU: {e}"),
         Err(e) => {
-            eprintln!("skipped: no GPU adapter ({e})");
+            // Straight to stderr, past the test harness's capture of
+            // `eprintln!`, so that a skipped GPU test shows as skipped.
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "skipped: no GPU adapter ({e})");
             None
         }
     }

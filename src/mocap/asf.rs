@@ -169,10 +169,8 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
                 }
                 _ => {}
             },
-            "hierarchy" => {
-                if w[0] != "begin" && w[0] != "end" {
-                    hierarchy.push((w[0].to_string(), w[1..].iter().map(|s| s.to_string()).collect()));
-                }
+            "hierarchy" if w[0] != "begin" && w[0] != "end" => {
+                hierarchy.push((w[0].to_string(), w[1..].iter().map(|s| s.to_string()).collect()));
             }
             _ => {}
         }

@@ -24,9 +24,19 @@ pub struct KdTree {
     nodes: Vec<Node>,
 }
 
-#[derive(PartialEq, PartialOrd)]
+/// A distance ordered totally (`total_cmp`), so that the heap's order is one order.
 struct Key(f32);
+impl PartialEq for Key {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == std::cmp::Ordering::Equal
+    }
+}
 impl Eq for Key {}
+impl PartialOrd for Key {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
 impl Ord for Key {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         self.0.total_cmp(&o.0)
