@@ -9,7 +9,7 @@
 // sum for the host to add). Every invocation needs all ten limb views for
 // the occlusion tests, so the split form repeats forward kinematics and
 // the views ten times to spread the sample points wider; `sillywalk bench
-// --decomposition both` measures the two (README, "GPU"), and the default
+// --both-decompositions` measures the two (README, "GPU"), and the default
 // is the one that was faster where measured.
 
 // @include shared/pose.wgsl

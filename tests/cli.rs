@@ -1,36 +1,14 @@
 //! The command line: summary lines and bad input (one-line error naming the
 //! file, non-zero exit, no panic, no partial output).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn sillywalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(args).output().expect("runs")
-}
+use common::{assert_clean_failure, asset, field, sillywalk, summary_line, tmpdir};
+use std::path::Path;
 
-fn asset(p: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap").join(p).to_string_lossy().into_owned()
-}
-
-/// A folder of the test's own: the tests run in parallel, and one checks
-/// that a failed write left no temporary file beside its output.
-fn tmpdir(test: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sillywalk-cli-{test}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn summary(out: &Output, prefix: &str) -> String {
-    let s = String::from_utf8_lossy(&out.stdout);
-    s.lines().find(|l| l.starts_with(prefix)).unwrap_or_else(|| panic!("no '{prefix}' line in:\n{s}")).to_string()
-}
-
-fn field(line: &str, key: &str) -> f64 {
-    line.split_whitespace()
-        .find_map(|kv| kv.strip_prefix(&format!("{key}=")))
-        .unwrap_or_else(|| panic!("no {key} in {line}"))
-        .parse()
-        .unwrap()
+/// The summary line named `prefix` (`"mocap:"`), checked to be the one summary line and the last.
+fn summary(out: &std::process::Output, prefix: &str) -> String {
+    summary_line(out, prefix.trim_end_matches(':'))
 }
 
 #[test]
@@ -58,26 +36,6 @@ fn mocap_convert_reads_back() {
     let l = summary(&back, "mocap:");
     assert_eq!(field(&l, "frames"), 2751.0);
     assert!(field(&l, "retarget_max_mm") < 1.0, "{l}");
-}
-
-/// A failure: non-zero exit, exactly one line on stderr that names `file`
-/// and says `what`, no panic, and `out` not written.
-fn assert_clean_failure(o: &Output, file: &str, what: &str, out: Option<&Path>) {
-    assert!(!o.status.success());
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "one line of error, got:\n{err}");
-    assert!(lines[0].contains(file), "error names {file}: {err}");
-    assert!(lines[0].contains(what), "error says '{what}': {err}");
-    assert!(!err.contains("panicked"));
-    if let Some(p) = out {
-        assert!(!p.exists(), "{} was written", p.display());
-        let tmp_left = std::fs::read_dir(p.parent().unwrap())
-            .unwrap()
-            .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".tmp"));
-        assert!(!tmp_left, "a temporary file was left behind");
-    }
 }
 
 #[test]
@@ -136,4 +94,43 @@ fn bad_input_fails_cleanly() {
     std::fs::write(&renamed, text.replace("JOINT l_wrist", "JOINT paw")).unwrap();
     let r = sillywalk(&["mocap", "convert", renamed.to_str().unwrap(), "--out", o]);
     assert_clean_failure(&r, "renamed.bvh", "l_wrist", Some(&out));
+}
+
+/// DESIGN.md's convention, command by command: exactly one `name: key=value …`
+/// line, and it is the last line printed.
+#[test]
+fn every_command_ends_with_its_one_summary_line() {
+    let d = tmpdir("summaries");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let walk = asset("deepmimic/humanoid3d_walk.txt");
+    let seq = d.join("seq");
+    let o =
+        sillywalk(&["synth", "--motion", &walk, "--out", &s(&seq), "--frames", "3", "--width", "64", "--height", "48"]);
+    summary_line(&o, "synth");
+    let j2d = d.join("j2d.json");
+    let truth = sillywalk::formats::truth::read(&seq.join("truth.json")).unwrap();
+    let frames: Vec<[glam::Vec2; 15]> =
+        truth.frames.iter().map(|f| std::array::from_fn(|j| glam::Vec2::from(f.joints2d_px[j]))).collect();
+    std::fs::write(&j2d, sillywalk::formats::joints2d::to_json(&frames)).unwrap();
+    let lifted = d.join("lifted.json");
+    let l = summary_line(&sillywalk(&["lift", "--joints2d", &s(&j2d), "--out", &s(&lifted)]), "lift");
+    assert_eq!(field(&l, "frames"), 3.0);
+    let e = summary_line(&sillywalk(&["eval", "--truth", &s(&seq.join("truth.json")), "--poses", &s(&lifted)]), "eval");
+    assert!(field(&e, "pa_mpjpe_mm") < 200.0, "{e}");
+    let c = summary_line(&sillywalk(&["eval", "--poses", &s(&lifted), "--against", &s(&lifted)]), "eval");
+    assert_eq!(field(&c, "mean_mm"), 0.0);
+    summary_line(&sillywalk(&["mocap", "info", &walk]), "mocap");
+    summary_line(&sillywalk(&["mocap", "cycles", &walk]), "mocap");
+    summary_line(&sillywalk(&["mocap", "convert", &walk, "--out", &s(&d.join("w.bvh"))]), "mocap");
+    let w = summary_line(&sillywalk(&["walk", "--frames", "30", "--out", &s(&d.join("walk.bvh"))]), "walk");
+    assert_eq!(field(&w, "frames"), 30.0);
+    let pp = d.join("pp.json");
+    summary_line(&sillywalk(&["learn", "pose-prior", "--motion", &walk, "--out", &s(&pp)]), "learn");
+    let held = asset("deepmimic/walker/0walk_forward.txt");
+    let o = sillywalk(&["learn", "prior", "--motion", &walk, "--out", &s(&d.join("mp.json")), "--holdout", &held]);
+    let l = summary_line(&o, "learn");
+    assert_eq!(field(&l, "holdout_clips"), 1.0);
+    // --quiet: the summary line alone.
+    let q = sillywalk(&["--quiet", "mocap", "info", &walk]);
+    assert_eq!(String::from_utf8_lossy(&q.stdout).lines().count(), 1);
 }
