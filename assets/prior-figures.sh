@@ -23,12 +23,12 @@ fold() {
   local held=$1; shift
   local train=() c
   for c in "${clips[@]}"; do [ "$c" = "$held" ] || train+=("$w/$c.txt"); done
-  "$bin" learn prior --quiet --motion "${train[@]}" "$cmu" "$@" --walking "${train[@]}" "$@" \
-    --holdout "$w/$held.txt" "$walk" --out "$tmp/p.json" | grep '^prior_eval' |
-    awk -v held="$held" -v extra="${*:+ + LaFAN1}" '{
-      for (i = 1; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-      n = split(v["holdout"], p, "/"); name = p[n]; sub(/\.txt$/, "", name)
-      printf "| 4 walker clips%s (not %s) | %s | %s | %s | %s |\n", extra, held, name, v["smooth_mpjpe_mm"], v["walking_mpjpe_mm"], v["textural_mpjpe_mm"]
+  # The holdout table's rows: | clip | frames | smooth mm | walking mm | textural mm |
+  "$bin" learn prior --motion "${train[@]}" "$cmu" "$@" --walking "${train[@]}" "$@" \
+    --holdout "$w/$held.txt" "$walk" --out "$tmp/p.json" 2>/dev/null | grep '^| /' |
+    awk -F' *[|] *' -v held="$held" -v extra="${*:+ + LaFAN1}" '{
+      n = split($2, p, "/"); name = p[n]; sub(/\.txt$/, "", name)
+      printf "| 4 walker clips%s (not %s) | %s | %s | %s | %s |\n", extra, held, name, $4, $5, $6
     }'
 }
 for held in "${clips[@]}"; do fold "$held"; done
