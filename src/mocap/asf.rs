@@ -45,9 +45,6 @@ pub fn find_asf(amc: &Path) -> Result<PathBuf> {
 }
 
 fn euler(order: &str, deg: [f32; 3], radians: bool) -> Result<Mat3> {
-    if order.chars().count() != 3 {
-        return Err(Error::Invalid(format!("bad axis order '{order}' (three of X, Y, Z)")));
-    }
     let mut m = Mat3::IDENTITY;
     for (i, c) in order.chars().enumerate() {
         let a = if radians { deg[i] } else { deg[i].to_radians() };
@@ -161,10 +158,7 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
                             .iter()
                             .map(|c| channel(c))
                             .collect::<Option<Vec<_>>>()
-                            .filter(|d| d.iter().enumerate().all(|(i, c)| !d[..i].contains(c)))
-                            .ok_or_else(|| {
-                                bad(ln, format!("bad dof '{line}' (each of rx ry rz tx ty tz l at most once)"))
-                            })?
+                            .ok_or_else(|| bad(ln, format!("bad dof '{line}'")))?
                     }
                 }
                 _ => {}
