@@ -35,3 +35,19 @@ pub fn parse<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<
     let text = crate::error::read_text(path)?;
     serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not {what}: {e}")))
 }
+
+/// What every per-frame file of the 15 joints starts with: a frame rate,
+/// the joints' names in order, at least one frame.
+pub fn header(path: &Path, fps: f32, joint_names: &[String], frames: usize) -> Result<()> {
+    within(path, "fps", fps, 0.1, 1000.0)?;
+    if joint_names != crate::body::JOINT_NAMES {
+        return Err(Error::file(
+            path,
+            format!("joint_names: not the {} sillywalk joints in order", crate::body::NUM_JOINTS),
+        ));
+    }
+    if frames == 0 {
+        return Err(Error::file(path, "frames: none"));
+    }
+    Ok(())
+}

@@ -7,7 +7,7 @@
 //! a lifting `scale_px_per_m, depth_signs, ambiguous`.
 
 use super::check;
-use crate::body::{self, BodyShape, Pose, JOINT_NAMES, NUM_JOINTS, POSE_DIM};
+use crate::body::{self, BodyShape, Pose, NUM_JOINTS, POSE_DIM};
 use crate::error::{write_atomic, Error, Result};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -98,15 +98,9 @@ impl PosesFile {
     /// order, at least one frame, 15 joints and 28 pose entries per frame,
     /// finite numbers.
     pub fn validate(&self, path: &Path) -> Result<()> {
-        check::within(path, "fps", self.fps, 0.1, 1000.0)?;
-        if self.joint_names != JOINT_NAMES {
-            return Err(Error::file(path, format!("joint_names: not the {NUM_JOINTS} sillywalk joints in order")));
-        }
+        check::header(path, self.fps, &self.joint_names, self.frames.len())?;
         if let Some(s) = &self.shape {
             s.validate().map_err(|e| Error::file(path, format!("shape: {e}")))?;
-        }
-        if self.frames.is_empty() {
-            return Err(Error::file(path, "frames: none"));
         }
         for (k, f) in self.frames.iter().enumerate() {
             let at = |field: &str| format!("frames[{k}].{field}");

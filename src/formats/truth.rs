@@ -6,7 +6,7 @@
 //! visible: [bool; 15], pose: [..; 28], camera}]}`.
 
 use super::check;
-use crate::body::{BodyShape, Pose, JOINT_NAMES, NUM_JOINTS, POSE_DIM};
+use crate::body::{BodyShape, Pose, NUM_JOINTS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::error::{write_atomic, Error, Result};
 use glam::Vec3;
@@ -66,18 +66,12 @@ impl Truth {
     /// least one frame, 15 joints and 28 pose entries per frame, finite
     /// numbers, cameras and a body that make sense.
     pub fn validate(&self, path: &Path) -> Result<()> {
-        check::within(path, "fps", self.fps, 0.1, 1000.0)?;
-        if self.joint_names != JOINT_NAMES {
-            return Err(Error::file(path, format!("joint_names: not the {NUM_JOINTS} sillywalk joints in order")));
-        }
+        check::header(path, self.fps, &self.joint_names, self.frames.len())?;
         self.camera.validate().map_err(|e| Error::file(path, format!("camera: {e}")))?;
         if (self.camera.width, self.camera.height) != (self.width, self.height) {
             return Err(Error::file(path, "camera: its image size is not the frames' width and height"));
         }
         self.shape.validate().map_err(|e| Error::file(path, format!("shape: {e}")))?;
-        if self.frames.is_empty() {
-            return Err(Error::file(path, "frames: none"));
-        }
         for (k, f) in self.frames.iter().enumerate() {
             let at = |field: &str| format!("frames[{k}].{field}");
             check::count(path, &at("joints3d_mm"), &f.joints3d_mm, NUM_JOINTS)?;
