@@ -192,6 +192,20 @@ fn inputs_that_once_broke_it_now_fail_cleanly() {
     }
     let deep = write("deep.bvh", &deep);
     assert_clean_failure(&sillywalk(&["mocap", "info", &deep]), "deep.bvh", "deep", None);
+    // ASF axis orders of four letters and repeated dofs.
+    let asf = std::fs::read_to_string(asset("cmu/01.asf")).unwrap();
+    let amc: String =
+        std::fs::read_to_string(asset("cmu/01_01.amc")).unwrap().split_inclusive('\n').take(100).collect();
+    for (name, bad) in
+        [("axis", asf.replacen(" XYZ", " XYZX", 3)), ("dof", asf.replacen("dof rx ry rz", "dof rx ry rz rx", 1))]
+    {
+        let sub = d.join(name);
+        std::fs::create_dir_all(&sub).unwrap();
+        std::fs::write(sub.join("01.asf"), &bad).unwrap();
+        std::fs::write(sub.join("01_01.amc"), &amc).unwrap();
+        let o = sillywalk(&["mocap", "convert", &s(&sub.join("01_01.amc")), "--out", &s(&out)]);
+        assert_clean_failure(&o, "01.asf", "", Some(&out));
+    }
     // A root 3.4e38 away: no NaN written.
     let huge = std::fs::read_to_string(asset("deepmimic/humanoid3d_walk.txt")).unwrap();
     // The first frame's root x: the number after the frame time.

@@ -44,7 +44,13 @@ pub fn find_asf(amc: &Path) -> Result<PathBuf> {
     })
 }
 
+/// Rotation about up to three axes in the order listed (a bone with one or
+/// two rotation channels passes a shorter order; the parser has already
+/// refused an order longer than three or one that repeats a channel).
 fn euler(order: &str, deg: [f32; 3], radians: bool) -> Result<Mat3> {
+    if order.chars().count() > 3 {
+        return Err(Error::Invalid(format!("bad axis order '{order}' (at most three of X, Y, Z)")));
+    }
     let mut m = Mat3::IDENTITY;
     for (i, c) in order.chars().enumerate() {
         let a = if radians { deg[i] } else { deg[i].to_radians() };
@@ -107,9 +113,15 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
                         .iter()
                         .map(|c| channel(c))
                         .collect::<Option<Vec<_>>>()
-                        .ok_or_else(|| bad(ln, format!("bad root order '{line}'")))?
+                        .filter(|d| d.iter().enumerate().all(|(i, c)| !d[..i].contains(c)))
+                        .ok_or_else(|| bad(ln, format!("bad root order '{line}' (each channel at most once)")))?
                 }
-                "axis" if w.len() > 1 => root_axis = w[1].to_string(),
+                "axis" if w.len() > 1 => {
+                    if w[1].chars().count() != 3 {
+                        return Err(bad(ln, format!("bad root axis order '{}' (three of X, Y, Z)", w[1])));
+                    }
+                    root_axis = w[1].to_string()
+                }
                 "orientation" if w.len() > 3 => root_orient = [num(ln, w[1])?, num(ln, w[2])?, num(ln, w[3])?],
                 _ => {}
             },
@@ -150,6 +162,9 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
                     }
                 }
                 "axis" if w.len() > 4 => {
+                    if w[4].chars().count() != 3 {
+                        return Err(bad(ln, format!("bad axis order '{}' (three of X, Y, Z)", w[4])));
+                    }
                     cur_axis = Some((w[4].to_string(), [num(ln, w[1])?, num(ln, w[2])?, num(ln, w[3])?]))
                 }
                 "dof" => {
@@ -158,7 +173,10 @@ fn parse_asf(path: &Path) -> Result<Skeleton> {
                             .iter()
                             .map(|c| channel(c))
                             .collect::<Option<Vec<_>>>()
-                            .ok_or_else(|| bad(ln, format!("bad dof '{line}'")))?
+                            .filter(|d| d.iter().enumerate().all(|(i, c)| !d[..i].contains(c)))
+                            .ok_or_else(|| {
+                                bad(ln, format!("bad dof '{line}' (each of rx ry rz tx ty tz l at most once)"))
+                            })?
                     }
                 }
                 _ => {}
