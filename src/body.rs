@@ -349,7 +349,7 @@ impl BodyShape {
         }
     }
 
-    /// Stature implied by the leg and trunk lengths (inverse of [`from_stature`]).
+    /// Stature implied by the leg and trunk lengths (inverse of [`Self::from_stature`]).
     pub fn stature(&self) -> f32 {
         let leg = 0.5 * (self.thigh[0] + self.thigh[1] + self.shin[0] + self.shin[1]);
         (leg + self.torso + self.head) / proportion::LEG_PLUS_TRUNK

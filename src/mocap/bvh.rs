@@ -26,7 +26,7 @@ struct Joint {
 const UNITS: [(f32, &str); 5] = [(1.0, "m"), (0.01, "cm"), (0.0254, "in"), (0.0254 / 0.45, "cmu"), (0.001, "mm")];
 
 /// Reads a BVH file. End sites are named after their joint, `NAME_end`.
-/// With `unit_m` absent, the length unit is the one of [`UNITS`] that makes
+/// With `unit_m` absent, the length unit is the one of `UNITS` that makes
 /// the rest skeleton's extent closest to a 1.6 m adult.
 pub fn read(path: &Path, unit_m: Option<f32>) -> Result<Clip> {
     let text = read_text(path)?;
@@ -254,7 +254,7 @@ pub fn write(path: &Path, shape: &BodyShape, poses: &[Pose], fps: f32) -> Result
     write_atomic(path, text.as_bytes())
 }
 
-/// The BVH text of [`write`].
+/// The BVH text of [`write()`].
 pub fn to_string(path: &Path, shape: &BodyShape, poses: &[Pose], fps: f32) -> Result<String> {
     if !(fps.is_finite() && (0.1..=1000.0).contains(&fps)) {
         return Err(Error::file(path, format!("frame rate {fps} is not 0.1 to 1000 frames a second")));

@@ -1,0 +1,175 @@
+//! One frame's filter bank: every channel at every scale in one buffer, computed row-parallel.
+
+use super::{bilinear, bilinear_weights, gauss, Channel, CueParams, GrayImage, CHANNELS, NUM_CHANNELS};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Where one channel × scale image lies in [`FrameCues::data`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlaneIndex {
+    /// Offset in f32 elements.
+    pub offset: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// One frame's responses: planar f32 images in one contiguous buffer, with
+/// an index of (channel, scale) → offset, width, height. These bytes are
+/// what the GPU samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameCues {
+    /// Unique per computed frame (so a GPU upload can be reused while the frame stays).
+    pub id: u64,
+    pub width: u32,
+    pub height: u32,
+    pub scales: Vec<f32>,
+    /// `index[scale * NUM_CHANNELS + channel]`.
+    pub index: Vec<PlaneIndex>,
+    pub data: Vec<f32>,
+}
+
+impl FrameCues {
+    /// Runs the filter bank on a grayscale frame (grey levels 0..1), using all cores.
+    pub fn compute(img: &GrayImage, params: &CueParams) -> FrameCues {
+        let (w, h) = (img.width as usize, img.height as usize);
+        let plane = w * h;
+        let n = params.scales.len() * NUM_CHANNELS;
+        let mut data = vec![0.0f32; n * plane];
+        let mut index = Vec::with_capacity(n);
+        for i in 0..n {
+            index.push(PlaneIndex { offset: (i * plane) as u32, width: w as u32, height: h as u32 });
+        }
+        data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
+            scale_planes(img, sigma, params, out);
+        });
+        FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
+    }
+
+    /// The image of one channel at one scale (by scale index).
+    pub fn plane(&self, channel: Channel, scale: usize) -> (&[f32], PlaneIndex) {
+        let ix = self.index[scale * NUM_CHANNELS + channel as usize];
+        let start = ix.offset as usize;
+        (&self.data[start..start + (ix.width * ix.height) as usize], ix)
+    }
+
+    /// Bilinear sample of a channel at image point (u, v) (pixel centres at
+    /// +0.5). `None` outside the image: beyond the outermost pixel centres
+    /// no sample is made up.
+    pub fn sample(&self, channel: Channel, scale: usize, u: f32, v: f32) -> Option<f32> {
+        let (p, ix) = self.plane(channel, scale);
+        bilinear(p, ix.width, ix.height, u, v)
+    }
+
+    /// Several channels of one scale at one point, sharing the bilinear
+    /// weights (all planes of a frame have one size). `None` outside.
+    pub fn sample_channels<const N: usize>(
+        &self,
+        channels: [Channel; N],
+        scale: usize,
+        u: f32,
+        v: f32,
+    ) -> Option<[f32; N]> {
+        let first = self.index[scale * NUM_CHANNELS];
+        let (i00, i01, i10, i11, fx, fy) = bilinear_weights(first.width, first.height, u, v)?;
+        Some(channels.map(|c| {
+            let p = &self.data[self.index[scale * NUM_CHANNELS + c as usize].offset as usize..];
+            let top = p[i00] + fx * (p[i01] - p[i00]);
+            let bot = p[i10] + fx * (p[i11] - p[i10]);
+            top + fy * (bot - top)
+        }))
+    }
+
+    /// `[fx, fy]` at a point (the edge cue's basis).
+    pub fn edge_basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 2]> {
+        self.sample_channels([Channel::Fx, Channel::Fy], scale, u, v)
+    }
+
+    /// `[fxx, fxy, fyy]` at a point (the ridge cue's basis).
+    pub fn ridge_basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 3]> {
+        self.sample_channels([Channel::Fxx, Channel::Fxy, Channel::Fyy], scale, u, v)
+    }
+
+    /// The five basis responses at a point, `[fx, fy, fxx, fxy, fyy]`.
+    pub fn basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 5]> {
+        let mut b = [0.0; 5];
+        for (k, c) in CHANNELS[..5].iter().enumerate() {
+            b[k] = self.sample(*c, scale, u, v)?;
+        }
+        Some(b)
+    }
+
+    /// The scale index nearest (in log σ) to `sigma`.
+    pub fn nearest_scale(&self, sigma: f32) -> usize {
+        let mut best = 0;
+        for (i, s) in self.scales.iter().enumerate() {
+            if (s.ln() - sigma.ln()).abs() < (self.scales[best].ln() - sigma.ln()).abs() {
+                best = i;
+            }
+        }
+        best
+    }
+}
+
+/// A fresh frame id (never 0).
+pub fn next_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+/// The six planes of one scale: derivatives by separable convolution with
+/// sampled Gaussian-derivative kernels (3 horizontal passes, 6 vertical),
+/// then scale normalisation and contrast normalisation.
+fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let plane = w * h;
+    let k = gauss::Kernels::new(sigma);
+    let mut hg = vec![0.0f32; plane];
+    let mut hd = vec![0.0f32; plane];
+    let mut hdd = vec![0.0f32; plane];
+    gauss::horizontal3(&img.data, w, h, &k, &mut hg, &mut hd, &mut hdd);
+    let (fx, rest) = out.split_at_mut(plane);
+    let (fy, rest) = rest.split_at_mut(plane);
+    let (fxx, rest) = rest.split_at_mut(plane);
+    let (fxy, rest) = rest.split_at_mut(plane);
+    let (fyy, smooth) = rest.split_at_mut(plane);
+    gauss::vertical3(&hg, w, h, &k, smooth, fy, fyy);
+    gauss::vertical2(&hd, w, h, &k, fx, fxy);
+    gauss::vertical1(&hdd, w, h, &k.g, fxx);
+    let se = sigma.powf(params.edge_gamma);
+    let sr = sigma.powf(2.0 * params.ridge_gamma);
+    fx.iter_mut().chain(fy.iter_mut()).for_each(|v| *v *= se);
+    fxx.iter_mut().chain(fxy.iter_mut()).chain(fyy.iter_mut()).for_each(|v| *v *= sr);
+    if let Some(norm) = params.norm {
+        // Local contrast: windowed RMS of the gradient (edges) and of the
+        // Hessian's Frobenius norm (ridges), at this scale.
+        let mut e2 = vec![0.0f32; plane];
+        let mut r2 = vec![0.0f32; plane];
+        e2.par_chunks_mut(w).zip(r2.par_chunks_mut(w)).enumerate().for_each(|(y, (e, r))| {
+            let o = y * w;
+            for x in 0..w {
+                let i = o + x;
+                e[x] = fx[i] * fx[i] + fy[i] * fy[i];
+                r[x] = fxx[i] * fxx[i] + 2.0 * fxy[i] * fxy[i] + fyy[i] * fyy[i];
+            }
+        });
+        let mut tmp = vec![0.0f32; plane];
+        // The window is wide (2σ by default: 129 taps at σ = 8), so it is
+        // smoothed by three box passes, whose cost does not grow with σ.
+        gauss::box_smooth(&mut e2, w, h, norm.window * sigma, &mut tmp);
+        gauss::box_smooth(&mut r2, w, h, norm.window * sigma, &mut tmp);
+        let rows = fx.par_chunks_mut(w).zip(fy.par_chunks_mut(w)).zip(fxx.par_chunks_mut(w));
+        rows.zip(fxy.par_chunks_mut(w)).zip(fyy.par_chunks_mut(w)).enumerate().for_each(
+            |(y, ((((fx, fy), fxx), fxy), fyy))| {
+                for x in 0..w {
+                    let fe = norm.factor(e2[y * w + x].max(0.0).sqrt());
+                    fx[x] *= fe;
+                    fy[x] *= fe;
+                    let fr = norm.factor(r2[y * w + x].max(0.0).sqrt());
+                    fxx[x] *= fr;
+                    fxy[x] *= fr;
+                    fyy[x] *= fr;
+                }
+            },
+        );
+    }
+}

@@ -1,0 +1,200 @@
+//! The per-particle log-likelihood (the CPU reference of `shaders/likelihood.wgsl`): the occlusion mix, the ridge scale blend, the breakdown by limb and cue, and the CPU backend.
+
+use super::{border_fade, limb_views, line_samples, occlusion, CueSet, FrameObs, LikelihoodModel};
+use crate::body::{BodyShape, Pose, NUM_LIMBS};
+use crate::cues::{steer_edge_dir, steer_ridge_dir, Channel};
+use crate::error::{Error, Result};
+use glam::Vec2;
+use rayon::prelude::*;
+
+/// The occlusion term: `ln(q·e^lr + 1 − q)` with q between `q_visible`
+/// and `q_occluded` by how hidden the point is.
+pub fn mix_term(lr: f32, hidden: f32, model: &LikelihoodModel) -> f32 {
+    let q = model.q_visible + (model.q_occluded - model.q_visible) * hidden;
+    (q * lr.exp() + 1.0 - q).ln()
+}
+
+/// The two scales (indices) and blend weight for a ridge of projected
+/// width `w_px`: the scale the bar theory wants is `σ = w/√6` (γ = 3/4),
+/// interpolated in log σ between the bank's scales.
+pub fn ridge_scales(scales: &[f32], w_px: f32) -> (usize, usize, f32) {
+    let target = (w_px / 6f32.sqrt()).max(1e-3).ln();
+    let n = scales.len();
+    if n == 1 || target <= scales[0].ln() {
+        return (0, 0, 0.0);
+    }
+    for k in 0..n - 1 {
+        let (a, b) = (scales[k].ln(), scales[k + 1].ln());
+        if target <= b {
+            return (k, k + 1, (target - a) / (b - a));
+        }
+    }
+    (n - 1, n - 1, 0.0)
+}
+
+/// Per-limb contributions of one particle, each cue apart.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Breakdown {
+    pub edge: [f32; NUM_LIMBS],
+    pub ridge: [f32; NUM_LIMBS],
+    pub motion: [f32; NUM_LIMBS],
+}
+
+impl Breakdown {
+    /// The total log-likelihood.
+    pub fn total(&self) -> f32 {
+        self.edge.iter().chain(self.ridge.iter()).chain(self.motion.iter()).sum()
+    }
+
+    /// Limb `l`'s total.
+    pub fn limb(&self, l: usize) -> f32 {
+        self.edge[l] + self.ridge[l] + self.motion[l]
+    }
+}
+
+/// The log-likelihood of one particle, by limb and cue: the CPU reference.
+pub fn evaluate(
+    model: &LikelihoodModel,
+    frame: &FrameObs,
+    shape: &BodyShape,
+    pose: &Pose,
+    prev: &Pose,
+    cues: CueSet,
+) -> Breakdown {
+    let cam = &frame.camera;
+    let views = limb_views(shape, pose, cam);
+    let (w, h) = (frame.cues.width, frame.cues.height);
+    let mut out = Breakdown::default();
+    let mut pts = Vec::with_capacity(64);
+    let prev_views =
+        if cues.motion && frame.prev.is_some() { Some(limb_views(shape, prev, &frame.prev_camera)) } else { None };
+    for l in 0..NUM_LIMBS {
+        let v = &views[l];
+        if !v.valid {
+            continue;
+        }
+        if cues.edge && v.side > 0.0 {
+            let mut acc = 0.0f32;
+            for (p0, p1) in v.lines {
+                let d = p1 - p0;
+                let len = d.length();
+                line_samples(len, model.spacing_px, model.max_points, &mut pts);
+                if pts.is_empty() {
+                    continue;
+                }
+                let (dc, ds) = (d.x / len, d.y / len);
+                for &(t, wgt) in &pts {
+                    let p = p0 + d * t;
+                    let fade = border_fade(p.x, p.y, w, h);
+                    if fade <= 0.0 {
+                        continue;
+                    }
+                    let z = v.a.z + t * (v.b.z - v.a.z);
+                    // End-on limbs and hidden points both lean on the occlusion term.
+                    let hidden = 1.0 - (1.0 - occlusion(&views, l, p, z, cam)) * v.side;
+                    for &s in &model.edge_scales {
+                        let b = frame.cues.edge_basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
+                        let lr = model.edge[s as usize].lookup(steer_edge_dir(&b, dc, ds).abs());
+                        acc += wgt * fade * mix_term(lr, hidden, model);
+                    }
+                }
+            }
+            out.edge[l] = acc;
+        }
+        if cues.ridge || (cues.motion && prev_views.is_some()) {
+            let d = v.pb - v.pa;
+            let len = d.length();
+            line_samples(len, model.spacing_px, model.max_points, &mut pts);
+            let (dc, ds) = if len > 1e-6 { (d.x / len, d.y / len) } else { (1.0, 0.0) };
+            let zmid = 0.5 * (v.a.z + v.b.z);
+            let w_px = (v.ra + v.rb) * cam.fx / zmid;
+            let (s0, s1, bw) = ridge_scales(&frame.cues.scales, w_px);
+            let (mut racc, mut macc) = (0.0f32, 0.0f32);
+            for &(t, wgt) in &pts {
+                let p = v.pa + d * t;
+                let fade = border_fade(p.x, p.y, w, h);
+                if fade <= 0.0 {
+                    continue;
+                }
+                let z = v.a.z + t * (v.b.z - v.a.z);
+                let hidden = occlusion(&views, l, p, z, cam);
+                if cues.ridge {
+                    let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
+                    let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
+                    let lr0 = model.ridge[s0].lookup(steer_ridge_dir(&b0, dc, ds));
+                    let lr1 = model.ridge[s1].lookup(steer_ridge_dir(&b1, dc, ds));
+                    racc += wgt * fade * mix_term(lr0 + bw * (lr1 - lr0), hidden, model);
+                }
+                if let (true, Some(pv), Some(prev_cues)) = (cues.motion, prev_views.as_ref(), frame.prev) {
+                    // The same 3D point of the limb, a fraction t along its
+                    // axis, at t (this pose) and at t − 1 (the previous pose).
+                    let pvl = &pv[l];
+                    if !pvl.valid {
+                        continue;
+                    }
+                    let xc = v.a.lerp(v.b, t);
+                    let xp = pvl.a.lerp(pvl.b, t);
+                    let pc = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
+                    let pcam = &frame.prev_camera;
+                    let pp = Vec2::new(pcam.fx * xp.x / xp.z + pcam.cx, pcam.fy * xp.y / xp.z + pcam.cy);
+                    let fade2 = fade.min(border_fade(pc.x, pc.y, w, h)).min(border_fade(pp.x, pp.y, w, h));
+                    if fade2 <= 0.0 {
+                        continue;
+                    }
+                    let ms = model.motion_scale as usize;
+                    let now = frame.cues.sample(Channel::Smooth, ms, pc.x, pc.y).expect("inside");
+                    let then = prev_cues.sample(Channel::Smooth, ms, pp.x, pp.y).expect("inside");
+                    macc += wgt * fade2 * mix_term(model.motion.lookup(now - then), hidden, model);
+                }
+            }
+            out.ridge[l] = racc;
+            out.motion[l] = macc;
+        }
+    }
+    out
+}
+
+/// Scores a batch of particles on one frame into log-weights.
+pub trait Likelihood {
+    /// `out[i]` = log-likelihood of `poses[i]` (previous pose `prev[i]`).
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()>;
+    /// What runs it (`cpu`, or the adapter's name).
+    fn backend(&self) -> String;
+}
+
+/// The CPU path: the reference, one particle per task on all cores.
+pub struct CpuLikelihood {
+    pub model: LikelihoodModel,
+    pub cues: CueSet,
+}
+
+impl Likelihood for CpuLikelihood {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> Result<()> {
+        if poses.len() != prev.len() || poses.len() != out.len() {
+            return Err(Error::Invalid("poses, previous poses and outputs differ in number".into()));
+        }
+        let (m, c) = (&self.model, self.cues);
+        out.par_iter_mut()
+            .zip(poses.par_iter().zip(prev.par_iter()))
+            .for_each(|(o, (p, q))| *o = evaluate(m, frame, shape, p, q, c).total());
+        Ok(())
+    }
+
+    fn backend(&self) -> String {
+        "cpu".into()
+    }
+}

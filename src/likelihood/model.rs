@@ -1,0 +1,143 @@
+//! The learned model: log-ratio tables per cue, the cue set, and the model file (read, validated, written).
+
+use crate::cues::CueParams;
+use crate::error::{read_text, write_atomic, Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Version of the model file format this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A learned log-ratio `ln p_on(f) − ln p_off(f)` at the centres of equal bins on `[lo, hi]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table {
+    pub lo: f32,
+    pub hi: f32,
+    pub log_ratio: Vec<f32>,
+}
+
+impl Table {
+    /// Linear interpolation between bin centres, constant beyond the outer ones.
+    pub fn lookup(&self, f: f32) -> f32 {
+        let n = self.log_ratio.len();
+        let x = ((f - self.lo) / (self.hi - self.lo) * n as f32 - 0.5).clamp(0.0, (n - 1) as f32);
+        let i0 = (x.floor() as usize).min(n.saturating_sub(2));
+        let t = x - i0 as f32;
+        let a = self.log_ratio[i0];
+        let b = self.log_ratio[(i0 + 1).min(n - 1)];
+        a + t * (b - a)
+    }
+}
+
+/// Which cues take part.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CueSet {
+    pub edge: bool,
+    pub ridge: bool,
+    pub motion: bool,
+}
+
+impl CueSet {
+    pub const ALL: CueSet = CueSet { edge: true, ridge: true, motion: true };
+    pub const EDGE: CueSet = CueSet { edge: true, ridge: false, motion: false };
+    pub const RIDGE: CueSet = CueSet { edge: false, ridge: true, motion: false };
+    pub const MOTION: CueSet = CueSet { edge: false, ridge: false, motion: true };
+
+    /// Parses `edge,ridge,motion` (any subset) or `all`.
+    pub fn parse(s: &str) -> Result<CueSet> {
+        if s == "all" {
+            return Ok(CueSet::ALL);
+        }
+        let mut c = CueSet { edge: false, ridge: false, motion: false };
+        for part in s.split(',') {
+            match part.trim() {
+                "edge" | "edges" => c.edge = true,
+                "ridge" | "ridges" => c.ridge = true,
+                "motion" => c.motion = true,
+                other => return Err(Error::Invalid(format!("unknown cue '{other}' (edge, ridge, motion, all)"))),
+            }
+        }
+        Ok(c)
+    }
+}
+
+/// A trained likelihood model (`assets/models/likelihood.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LikelihoodModel {
+    pub format_version: u32,
+    /// The filter bank the tables were learned under (contrast normalisation fitted).
+    pub cues: CueParams,
+    /// Spacing of sample points along lines, pixels.
+    pub spacing_px: f32,
+    /// At most this many points a line; longer lines space them wider.
+    pub max_points: u32,
+    /// q of a point the model says is seen, and of one it says is hidden.
+    pub q_visible: f32,
+    pub q_occluded: f32,
+    /// Scale indices the edge cue reads (one term per scale).
+    pub edge_scales: Vec<u32>,
+    /// Scale index of the smoothed frames the motion cue compares.
+    pub motion_scale: u32,
+    /// Edge log-ratio of |steered edge response|, one table per scale of `cues.scales`.
+    pub edge: Vec<Table>,
+    /// Ridge log-ratio of the steered ridge response, one table per scale.
+    pub ridge: Vec<Table>,
+    /// Motion log-ratio of the brightness difference I_t(x_t) − I_{t−1}(x_{t−1}).
+    pub motion: Table,
+    /// How it was trained, for the record.
+    pub notes: serde_json::Value,
+}
+
+impl LikelihoodModel {
+    /// Reads a model, checking its version.
+    pub fn read(path: &Path) -> Result<LikelihoodModel> {
+        let text = read_text(path)?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| Error::file(path, format!("not a likelihood model (JSON): {e}")))?;
+        match v.get("format_version").and_then(|x| x.as_u64()) {
+            Some(n) if n == FORMAT_VERSION as u64 => {}
+            Some(n) => {
+                return Err(Error::file(
+                    path,
+                    format!("likelihood model format_version {n}, this build reads {FORMAT_VERSION}"),
+                ))
+            }
+            None => return Err(Error::file(path, "not a likelihood model: no format_version")),
+        }
+        let m: LikelihoodModel =
+            serde_json::from_value(v).map_err(|e| Error::file(path, format!("malformed likelihood model: {e}")))?;
+        m.check().map_err(|e| Error::file(path, e))?;
+        Ok(m)
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        let n = self.cues.scales.len();
+        if n == 0 || self.edge.len() != n || self.ridge.len() != n {
+            return Err(format!("tables for {} / {} scales, the bank has {n}", self.edge.len(), self.ridge.len()));
+        }
+        if self.edge_scales.iter().any(|&s| s as usize >= n) || self.motion_scale as usize >= n {
+            return Err("a scale index is out of range".into());
+        }
+        let tables = self.edge.iter().chain(self.ridge.iter()).chain(std::iter::once(&self.motion));
+        for t in tables {
+            if t.log_ratio.len() < 2 || !(t.hi > t.lo) || t.log_ratio.iter().any(|v| !v.is_finite()) {
+                return Err("a table is empty, inverted or not finite".into());
+            }
+        }
+        if !(self.spacing_px > 0.0 && self.spacing_px <= 1000.0) || self.max_points == 0 || self.max_points > 100_000 {
+            return Err("spacing_px must be 0 to 1000 pixels and max_points 1 to 100 000".into());
+        }
+        self.cues.validate()
+    }
+
+    /// Writes the model as JSON (atomically).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let s = serde_json::to_string_pretty(self).map_err(|e| Error::Invalid(e.to_string()))?;
+        write_atomic(path, s.as_bytes())
+    }
+
+    /// The bundled model.
+    pub fn bundled() -> Result<LikelihoodModel> {
+        LikelihoodModel::read(&crate::assets::likelihood_model())
+    }
+}

@@ -1,0 +1,156 @@
+//! Limbs as the image sees them: projected outlines and axes, the sample points along a line, the border fade and the occlusion between limbs.
+
+use crate::body::{self, BodyShape, Pose, LIMB_JOINTS, NUM_LIMBS};
+use crate::camera::{silhouette, Cone, PinholeCamera};
+use crate::cues::FrameCues;
+use glam::{Vec2, Vec3};
+
+/// One frame as the likelihood sees it: its cues, the previous frame's
+/// (for the motion cue) and the cameras.
+pub struct FrameObs<'a> {
+    pub cues: &'a FrameCues,
+    pub prev: Option<&'a FrameCues>,
+    pub camera: PinholeCamera,
+    pub prev_camera: PinholeCamera,
+}
+
+/// Near plane: limbs with an end closer to the camera than this are left out.
+pub const NEAR_M: f32 = 0.05;
+
+/// A limb in the camera frame, projected.
+#[derive(Debug, Clone, Copy)]
+pub struct LimbView {
+    /// End points in camera coordinates.
+    pub a: Vec3,
+    pub b: Vec3,
+    pub pa: Vec2,
+    pub pb: Vec2,
+    pub ra: f32,
+    pub rb: f32,
+    /// The two boundary lines (zero-length when there are none).
+    pub lines: [(Vec2, Vec2); 2],
+    /// √(1 − c²): how much outline the limb shows (0 end-on).
+    pub side: f32,
+    /// Both ends in front of the near plane.
+    pub valid: bool,
+    /// Where the limb can hide anything: its axis' bounding box grown by
+    /// its largest projected radius + ½ px, and its nearest depth. Outside
+    /// these the occlusion term is exactly zero, so tests can stop early.
+    pub reach_min: Vec2,
+    pub reach_max: Vec2,
+    pub z_min: f32,
+}
+
+/// The projected limbs of a pose.
+pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbView; NUM_LIMBS] {
+    let sk = body::forward_kinematics(shape, pose);
+    let project = |p: Vec3| Vec2::new(cam.fx * p.x / p.z + cam.cx, cam.fy * p.y / p.z + cam.cy);
+    std::array::from_fn(|l| {
+        let (ja, jb) = LIMB_JOINTS[l];
+        let a = cam.to_camera(sk.joints[ja]);
+        let b = cam.to_camera(sk.joints[jb]);
+        let (ra, rb) = (shape.radii[l][0], shape.radii[l][1]);
+        let valid = a.z > NEAR_M && b.z > NEAR_M;
+        if !valid {
+            let z = Vec2::ZERO;
+            return LimbView {
+                a,
+                b,
+                pa: z,
+                pb: z,
+                ra,
+                rb,
+                lines: [(z, z); 2],
+                side: 0.0,
+                valid,
+                reach_min: z,
+                reach_max: z,
+                z_min: 0.0,
+            };
+        }
+        let cone = Cone { a, b, ra, rb };
+        // In camera coordinates the camera centre is the origin, so w = a.
+        let (gens, c) = silhouette(&cone, a, ra);
+        let side = (1.0 - c * c).max(0.0).sqrt();
+        let lines = match gens {
+            Some(g) if g.iter().all(|(p, q)| p.z > NEAR_M && q.z > NEAR_M) => g.map(|(p, q)| (project(p), project(q))),
+            _ => [(Vec2::ZERO, Vec2::ZERO); 2],
+        };
+        let (pa, pb) = (project(a), project(b));
+        let z_min = a.z.min(b.z);
+        let grow = Vec2::splat(ra.max(rb) * cam.fx / z_min + 0.5);
+        LimbView {
+            a,
+            b,
+            pa,
+            pb,
+            ra,
+            rb,
+            lines,
+            side,
+            valid,
+            reach_min: pa.min(pb) - grow,
+            reach_max: pa.max(pb) + grow,
+            z_min,
+        }
+    })
+}
+
+/// Sample points along a 2D line: `(fraction along it, weight)`. Points sit
+/// at `(i + ½)·s` with spacing `s = max(spacing, len / max_points)`; the last,
+/// partial one carries the fractional part of `len / s` as its weight and
+/// moves with it, so the sum is continuous in the line's length.
+pub fn line_samples(len: f32, spacing: f32, max_points: u32, out: &mut Vec<(f32, f32)>) {
+    out.clear();
+    if !(len > 1e-6) {
+        return;
+    }
+    let s = spacing.max(len / max_points as f32);
+    let n = len / s;
+    let full = (n.floor() as u32).min(max_points);
+    let frac = (n - full as f32).max(0.0);
+    for i in 0..full {
+        out.push(((i as f32 + 0.5) * s / len, 1.0));
+    }
+    if frac > 0.0 && full < max_points {
+        out.push(((full as f32 + 0.5 * frac) * s / len, frac));
+    }
+}
+
+/// Fade of a point near the image border: 0 beyond the outermost pixel
+/// centres, 1 from 2 px inside them.
+pub fn border_fade(u: f32, v: f32, w: u32, h: u32) -> f32 {
+    let m = (u - 0.5).min(v - 0.5).min(w as f32 - 0.5 - u).min(h as f32 - 0.5 - v);
+    (m * 0.5).clamp(0.0, 1.0)
+}
+
+/// How hidden a point of limb `l` at image point `p`, depth `z` is behind
+/// the other limbs (those not sharing a joint with it): the largest, over
+/// nearer limbs, of a 1 px soft step at the occluder's outline times a 3 cm
+/// soft step in depth.
+pub fn occlusion(views: &[LimbView; NUM_LIMBS], l: usize, p: Vec2, z: f32, cam: &PinholeCamera) -> f32 {
+    let (la, lb) = LIMB_JOINTS[l];
+    let mut occ = 0.0f32;
+    for (m, v) in views.iter().enumerate() {
+        let (ma, mb) = LIMB_JOINTS[m];
+        if m == l || !v.valid || ma == la || ma == lb || mb == la || mb == lb {
+            continue;
+        }
+        // Exact early outs: the occluder is wholly behind the point, or the
+        // point is beyond its reach (both make `front` or `inside` zero).
+        if v.z_min >= z || p.x < v.reach_min.x || p.y < v.reach_min.y || p.x > v.reach_max.x || p.y > v.reach_max.y {
+            continue;
+        }
+        let d = v.pb - v.pa;
+        let dd = d.dot(d);
+        let t = if dd > 1e-9 { ((p - v.pa).dot(d) / dd).clamp(0.0, 1.0) } else { 0.0 };
+        let q = v.pa + d * t;
+        let dist = p.distance(q);
+        let zm = v.a.z + t * (v.b.z - v.a.z);
+        let r_px = (v.ra + t * (v.rb - v.ra)) * cam.fx / zm;
+        let inside = (r_px - dist + 0.5).clamp(0.0, 1.0);
+        let front = ((z - zm) / 0.03).clamp(0.0, 1.0);
+        occ = occ.max(inside * front);
+    }
+    occ
+}
