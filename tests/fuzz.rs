@@ -175,6 +175,13 @@ fn inputs_that_once_broke_it_now_fail_cleanly() {
         std::fs::write(&p, text).unwrap();
         s(&p)
     };
+    // A walking model keeping 32 harmonics (its basis once overran a buffer of 64).
+    let priors = std::fs::read_to_string(sillywalk::assets::motion_priors()).unwrap();
+    assert!(priors.contains("\"harmonics\":6"));
+    let h32 = d.join("h32.json");
+    std::fs::write(&h32, priors.replacen("\"harmonics\":6", "\"harmonics\":32", 1)).unwrap();
+    let e = sillywalk::prior::MotionModels::read(&h32).expect_err("32 harmonics read").to_string();
+    assert!(e.contains("h32.json") && e.contains("harmonics") && !e.contains('\n'), "{e}");
     let bvh_head = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 0\n End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\n";
     let zero = write("zero.bvh", &format!("{bvh_head}Frames: 1e30\nFrame Time: 0.03\n"));
     assert_clean_failure(&sillywalk(&["mocap", "info", &zero]), "zero.bvh", "", None);
@@ -250,4 +257,75 @@ fn inputs_that_once_broke_it_now_fail_cleanly() {
     assert_clean_failure(&sillywalk(&["lift", "--joints2d", &far, "--out", &s(&poses)]), "far.json", "", Some(&poses));
     let o = sillywalk(&["lift", "--joints2d", &s(&j2d), "--out", &s(&poses), "--smooth", "65"]);
     assert_clean_failure(&o, "--smooth", "", Some(&poses));
+}
+
+/// A PNG with its header's width and height replaced (the CRC recomputed).
+fn png_with_size(png: &[u8], w: u32, h: u32) -> Vec<u8> {
+    let mut out = png.to_vec();
+    // Signature (8), IHDR length (4), "IHDR" (4), then width and height.
+    out[16..20].copy_from_slice(&w.to_be_bytes());
+    out[20..24].copy_from_slice(&h.to_be_bytes());
+    let crc = crc32(&out[12..29]);
+    out[29..33].copy_from_slice(&crc.to_be_bytes());
+    out
+}
+
+/// The CRC-32 of PNG chunks (ISO 3309), bit by bit: small inputs only.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xffff_ffffu32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 == 1 { 0xedb8_8320 ^ (c >> 1) } else { c >> 1 };
+        }
+    }
+    !c
+}
+
+#[test]
+fn the_frame_reader_never_panics() {
+    let d = tmpdir("fuzz-png");
+    let (truth, _, _) = sequence(&d);
+    let frames = d.join("frames");
+    let good = std::fs::read(frames.join("000000.png")).unwrap();
+    let (w0, h0) = image::image_dimensions(frames.join("000000.png")).unwrap();
+    // The header rewrite must give back the same image when the size is kept.
+    assert_eq!(png_with_size(&good, w0, h0), good, "the CRC is not PNG's");
+    let path = d.join("bad.png");
+    let mut cases: Vec<(String, Vec<u8>)> = Vec::new();
+    for k in 1..24 {
+        cases.push((format!("cut at {k}/24"), good[..good.len() * k / 24].to_vec()));
+    }
+    for k in 0..64 {
+        let mut b = good.clone();
+        let at = (k * 7919) % b.len();
+        b[at] ^= 0x5a;
+        cases.push((format!("byte {at} flipped"), b));
+    }
+    for (w, h) in [(16000, 16000), (u32::MAX, 1), (0, 48), (1 << 20, 1 << 20)] {
+        cases.push((format!("declares {w}×{h}"), png_with_size(&good, w, h)));
+    }
+    let mut rejected = 0;
+    for (what, bytes) in &cases {
+        std::fs::write(&path, bytes).unwrap();
+        match catch_unwind(AssertUnwindSafe(|| sillywalk::cues::load_gray(&path))) {
+            Err(_) => panic!("{what}: the frame reader panicked"),
+            Ok(Ok(img)) => assert!(img.width > 0 && img.height > 0, "{what}: an empty image read"),
+            Ok(Err(e)) => {
+                rejected += 1;
+                let e = e.to_string();
+                assert!(e.contains("bad.png") && !e.contains('\n'), "{what}: error '{e}'");
+            }
+        }
+    }
+    assert!(rejected >= 30, "only {rejected} of {} broken frames rejected", cases.len());
+    // A 700 KB file that declares 16000 × 16000 is refused by its header,
+    // through the command line too, before anything is decoded.
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let big = d.join("big");
+    std::fs::create_dir_all(&big).unwrap();
+    std::fs::write(big.join("000000.png"), png_with_size(&good, 16000, 16000)).unwrap();
+    let out = d.join("out");
+    let o = sillywalk(&["track", "--frames", &s(&big), "--truth", &s(&truth), "--out", &s(&out), "--quiet"]);
+    assert_clean_failure(&o, "000000.png", "pixels", Some(&out));
 }

@@ -38,17 +38,36 @@ impl GrayImage {
     }
 }
 
+/// The most pixels a frame may have (4096 × 4096; a 4K video frame has half).
+pub const MAX_FRAME_PIXELS: u64 = 4096 * 4096;
+
+/// Refuses a frame larger than [`MAX_FRAME_PIXELS`].
+pub fn check_frame_size(path: &Path, w: u32, h: u32) -> Result<()> {
+    if u64::from(w) * u64::from(h) > MAX_FRAME_PIXELS {
+        return Err(Error::file(
+            path,
+            format!("the image is {w}×{h}, more than the {MAX_FRAME_PIXELS} pixels a frame may have (scale it down)"),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads an image file as grayscale (colour images by their luma).
 pub fn load_gray(path: &Path) -> Result<GrayImage> {
     if !path.exists() {
         return Err(Error::file(path, "no such file"));
     }
-    let img = image::ImageReader::open(path)
-        .map_err(|e| Error::file(path, e.to_string()))?
-        .with_guessed_format()
-        .map_err(|e| Error::file(path, e.to_string()))?
-        .decode()
-        .map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;
+    let reader = || {
+        image::ImageReader::open(path)
+            .map_err(|e| Error::file(path, e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| Error::file(path, e.to_string()))
+    };
+    // The size from the header first, so that a small file declaring a huge
+    // image is refused before anything is allocated for it.
+    let (w, h) = reader()?.into_dimensions().map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;
+    check_frame_size(path, w, h)?;
+    let img = reader()?.decode().map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;
     if img.width() == 0 || img.height() == 0 {
         return Err(Error::file(path, "the image is empty"));
     }
@@ -70,6 +89,7 @@ pub fn read_frame_dir(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut size = None;
     for f in &frames {
         let (w, h) = image::image_dimensions(f).map_err(|e| Error::file(f, format!("not a readable image: {e}")))?;
+        check_frame_size(f, w, h)?;
         match size {
             None => size = Some((w, h, f.clone())),
             Some((w0, h0, ref first)) if (w0, h0) != (w, h) => {

@@ -32,6 +32,9 @@ const FIT_NOISE: f64 = 0.25;
 
 /// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
 pub const MAX_RANK: usize = STATE_LEN - 2;
+/// The most Fourier harmonics a walking model may keep (the curve's
+/// basis is evaluated into a fixed buffer of `2·MAX_HARMONICS + 1`).
+pub const MAX_HARMONICS: usize = 31;
 
 /// How to learn the walking model.
 #[derive(Debug, Clone)]
@@ -172,6 +175,12 @@ impl WalkingModel {
     pub fn learn(clips: &[WalkingClip], opts: &WalkingOptions) -> Result<WalkingModel> {
         let m = opts.phases;
         let d = POSE_DIM;
+        if opts.harmonics > MAX_HARMONICS || m <= 2 * opts.harmonics {
+            return Err(Error::Invalid(format!(
+                "{} harmonics over {m} phases: at most {MAX_HARMONICS}, and fewer than half the phases",
+                opts.harmonics
+            )));
+        }
         // (features, start, frames, clip name) of every cycle.
         let mut found: Vec<(Vec<Pose>, f32, f32, String)> = Vec::new();
         for c in clips {
@@ -305,6 +314,12 @@ impl WalkingModel {
     pub fn validate(&self) -> std::result::Result<(), String> {
         let h = fourier_svd::coefficient_count(self.harmonics);
         let d = POSE_DIM;
+        if self.harmonics > MAX_HARMONICS {
+            return Err(format!(
+                "the walking model keeps {} harmonics, at most {MAX_HARMONICS} are read",
+                self.harmonics
+            ));
+        }
         if self.phases <= 2 * self.harmonics
             || self.mean.len() != h * d
             || self.weight.len() != d
@@ -342,7 +357,7 @@ impl WalkingModel {
     /// entries as angles and heights, the step entries per whole cycle.
     pub fn curve(&self, psi: f32, c: &[f32]) -> Pose {
         let h = fourier_svd::coefficient_count(self.harmonics);
-        let mut b = [0.0f64; 64];
+        let mut b = [0.0f64; 2 * MAX_HARMONICS + 1];
         fourier_svd::basis_at(psi as f64, self.harmonics, self.phases, &mut b[..h]);
         let d = POSE_DIM;
         let mut out = [0.0f32; POSE_DIM];
@@ -473,7 +488,7 @@ impl WalkingModel {
         let mut ata = vec![0.0f64; q * q];
         let mut atb = vec![0.0f64; q];
         let mut bb = 0.0f64;
-        let mut b = [0.0f64; 64];
+        let mut b = [0.0f64; 2 * MAX_HARMONICS + 1];
         let mut basis_k = [0.0f64; MAX_RANK];
         for (i, pose) in hist.iter().enumerate() {
             let psi = ph - (n - 1 - i) as f32 * r;
