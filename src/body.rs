@@ -508,15 +508,6 @@ pub fn forward_kinematics(shape: &BodyShape, p: &Pose) -> Skeleton {
     }
 }
 
-/// Rest direction of each limb in its own frame (+y for torso and head, −y for the rest).
-pub fn limb_rest_direction(limb: usize) -> Vec3 {
-    if limb <= limb::HEAD {
-        Vec3::Y
-    } else {
-        Vec3::NEG_Y
-    }
-}
-
 /// Puts a pose inside the limits: the yaw wraps round, every other entry
 /// reflects off its limits (so that probability mass is not piled on them).
 pub fn enforce_limits(p: &mut Pose) {

@@ -97,17 +97,6 @@ impl FrameCues {
         }
         Some(b)
     }
-
-    /// The scale index nearest (in log σ) to `sigma`.
-    pub fn nearest_scale(&self, sigma: f32) -> usize {
-        let mut best = 0;
-        for (i, s) in self.scales.iter().enumerate() {
-            if (s.ln() - sigma.ln()).abs() < (self.scales[best].ln() - sigma.ln()).abs() {
-                best = i;
-            }
-        }
-        best
-    }
 }
 
 /// A fresh frame id (never 0).

@@ -210,28 +210,6 @@ pub fn iterative_svd(
 }
 
 impl PeriodicBasis {
-    /// The curve with coefficients `c` (missing trailing ones count as 0)
-    /// at phase `psi` (cycles), for `m` phases per cycle.
-    pub fn eval(&self, psi: f64, c: &[f64], m: usize, out: &mut [f64]) {
-        let h = coefficient_count(self.harmonics);
-        let mut b = vec![0.0; h];
-        basis_at(psi, self.harmonics, m, &mut b);
-        let d = self.dims;
-        for k in 0..d {
-            let mut s = 0.0;
-            for r in 0..h {
-                let mut coef = self.mean[r * d + k];
-                for (v, a) in self.components.iter().zip(c) {
-                    coef += a * v[r * d + k];
-                }
-                s += b[r] * coef;
-            }
-            out[k] = s;
-        }
-    }
-}
-
-impl PeriodicBasis {
     /// The coefficients of a complete cycle (`m × d` values) along this
     /// basis: its Fourier coefficients, less the mean, onto each component.
     pub fn project(&self, curve: &[f64], m: usize) -> Vec<f64> {

@@ -278,11 +278,6 @@ impl TexturalPrior {
         let found = self.trees[frames - 1].knn(&q, self.model.k, Some(SEARCH_LEAVES));
         (frames - 1, found.into_iter().map(|x| x.1).collect())
     }
-
-    /// The search tree of windows `frames` long and its points' dimension.
-    pub fn tree(&self, frames: usize) -> &KdTree {
-        &self.trees[frames - 1]
-    }
 }
 
 impl MotionPrior for TexturalPrior {
