@@ -37,7 +37,7 @@ pub struct ProbeReport {
     pub true_wins: f32,
     pub true_wins_all_at_once: f32,
     pub true_wins_per_joint: f32,
-    /// Median over angles (and frames) of |offset of the peak| in degrees.
+    /// Median over angles of each angle's median (over frames) |offset of the peak| in degrees.
     pub peak_offset_deg_median: f32,
     /// Median |peak offset| per angle name.
     pub per_dof: Vec<(String, f32)>,

@@ -50,10 +50,17 @@ fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f32 {
     p.distance(a + d * t)
 }
 
-/// Interpenetration, metres × 10: an arm's elbow, forearm and wrist inside
-/// the torso (a 12 cm capsule), a leg's knee, shin and ankle inside the
-/// other leg (two 6 cm capsules). A limb mirrored through the image plane
-/// often passes through the body; a real one does not.
+/// The torso as a capsule round the pelvis–thorax axis, metres of radius.
+const TORSO_RADIUS_M: f32 = 0.12;
+/// How close a point of one leg may come to the other leg's axis: two legs
+/// of 6 cm radius touch when their axes are 12 cm apart.
+const LEG_CONTACT_M: f32 = 0.12;
+
+/// Interpenetration, metres × 10: an arm's elbow, forearm and wrist within
+/// [`TORSO_RADIUS_M`] of the torso's axis, a leg's knee, shin and ankle
+/// within [`LEG_CONTACT_M`] of the other leg's thigh or shin. A limb
+/// mirrored through the image plane often passes through the body; a real
+/// one does not.
 fn collision_cost(j: &[Vec3; NUM_JOINTS], chain: usize) -> f32 {
     let (a, b, _) = LIMB_CHAINS[chain];
     let pts = [j[a], 0.5 * (j[a] + j[b]), j[b]];
@@ -61,11 +68,11 @@ fn collision_cost(j: &[Vec3; NUM_JOINTS], chain: usize) -> f32 {
     let mut c = 0.0;
     for p in pts {
         c += if chain < 2 {
-            pen(p, j[J::PELVIS], j[J::THORAX], 0.12)
+            pen(p, j[J::PELVIS], j[J::THORAX], TORSO_RADIUS_M)
         } else {
             let (h, k, an) =
                 if chain == 2 { (J::R_HIP, J::R_KNEE, J::R_ANKLE) } else { (J::L_HIP, J::L_KNEE, J::L_ANKLE) };
-            pen(p, j[h], j[k], 0.12).max(pen(p, j[k], j[an], 0.12))
+            pen(p, j[h], j[k], LEG_CONTACT_M).max(pen(p, j[k], j[an], LEG_CONTACT_M))
         };
     }
     10.0 * c

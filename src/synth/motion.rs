@@ -51,11 +51,11 @@ pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
     let rt = retarget::retarget(clip, None)?;
     let fps = params.fps.unwrap_or(clip.fps);
     if !(fps > 0.0) {
-        return Err(Error::Invalid(format!("--fps must be positive, got {fps}")));
+        return Err(Error::Invalid(format!("the output frame rate must be positive, got {fps}")));
     }
     let n_src = clip.frames.len();
     if params.start >= n_src {
-        return Err(Error::file(&clip.path, format!("--start {} is beyond the clip's {n_src} frames", params.start)));
+        return Err(Error::file(&clip.path, format!("start frame {} is beyond the clip's {n_src} frames", params.start)));
     }
     let step = clip.fps / fps;
     let available =
@@ -63,13 +63,13 @@ pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
     let default_frames = if clip.looped { (((n_src - 1) as f32) / step).round().max(1.0) as usize } else { available };
     let frames = params.frames.unwrap_or(default_frames);
     if frames == 0 {
-        return Err(Error::Invalid("--frames must be at least 1".into()));
+        return Err(Error::Invalid("a sequence needs at least 1 frame".into()));
     }
     if frames > available {
         return Err(Error::file(
             &clip.path,
             format!(
-                "--frames {frames} at {fps} fps from frame {} runs past the clip's end (at most {available})",
+                "{frames} frames at {fps} fps from frame {} run past the clip's end (at most {available})",
                 params.start
             ),
         ));

@@ -31,7 +31,7 @@ pub fn synthesize(
         || !params.camera_height.is_finite()
     {
         return Err(Error::Invalid(
-            "--distance must be over 0.1 m, --noise at least 0, angles and heights finite".into(),
+            "the camera distance must be over 0.1 m, the noise at least 0, angles and heights finite".into(),
         ));
     }
     let clip = mocap::load(motion_file, &Default::default())?;
