@@ -144,7 +144,7 @@ fn bad_input_leaves_nothing_behind() {
     let cmu = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap/cmu/01_01.amc");
     one_line_error(
         &sillywalk(&["synth", "--motion", cmu.to_str().unwrap(), "--out", o, "--frames", "5000"]),
-        "runs past the clip's end",
+        "run past the clip's end",
     );
     nothing_written();
     let blocked = junk.join("sub");
