@@ -101,13 +101,7 @@ impl GpuForwardKinematics {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
         let dev = &ctx.device;
         ctx.scoped("building forward_kinematics.wgsl", || {
-            use super::Binding::*;
-            let (pipeline, layout) = super::compute_pipeline(
-                dev,
-                "forward_kinematics.wgsl",
-                &[Uniform, ReadOnly, ReadOnly, ReadWrite],
-                &[],
-            )?;
+            let (pipeline, layout) = super::compute_pipeline(dev, "forward_kinematics.wgsl", &[])?;
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("fk params"),
                 size: std::mem::size_of::<FkParams>() as u64,

@@ -195,14 +195,8 @@ impl GpuLikelihood {
         let split = [("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
         let (tables_data, _, _) = flatten_tables(&model);
         let built = ctx.scoped("building likelihood.wgsl", || -> Result<_> {
-            use super::Binding::*;
             let dev = &ctx.device;
-            let (pipeline, layout) = super::compute_pipeline(
-                dev,
-                "likelihood.wgsl",
-                &[Uniform, ReadOnly, ReadOnly, ReadOnly, ReadOnly, ReadOnly, ReadWrite, ReadWrite],
-                &split,
-            )?;
+            let (pipeline, layout) = super::compute_pipeline(dev, "likelihood.wgsl", &split)?;
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("lk params"),
                 size: std::mem::size_of::<LkParams>() as u64,

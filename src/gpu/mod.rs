@@ -92,21 +92,15 @@ fn list(names: &[String]) -> String {
     }
 }
 
-/// How a kernel's binding `i` is bound: the uniform parameter block, or a storage buffer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Binding {
-    Uniform,
-    ReadOnly,
-    ReadWrite,
-}
-
-/// Builds a kernel's compute pipeline (entry point `main`, one bind group
-/// with `bindings` in order) from a `shaders/` file, with override
-/// `constants`. Call inside an error scope.
+/// Builds a kernel's compute pipeline (entry point `main`, one bind group)
+/// from a `shaders/` file, with override `constants`. The bind group's
+/// layout is the one naga derives from the shader's own `@binding`
+/// declarations (`layout: None`), so the host never restates which binding
+/// is a uniform and which a read-only or writable storage buffer. Call
+/// inside an error scope.
 pub fn compute_pipeline(
     dev: &wgpu::Device,
     name: &str,
-    bindings: &[Binding],
     constants: &[(&str, f64)],
 ) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout)> {
     let src = shaders::source(name)?;
@@ -114,39 +108,15 @@ pub fn compute_pipeline(
         label: Some(name),
         source: wgpu::ShaderSource::Wgsl(src.into()),
     });
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
-        .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
-            binding: i as u32,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match b {
-                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
-                    Binding::ReadOnly => wgpu::BufferBindingType::Storage { read_only: true },
-                    Binding::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
-                },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        })
-        .collect();
-    let layout =
-        dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
-    let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(name),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
     let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(name),
-        layout: Some(&pl),
+        layout: None,
         module: &module,
         entry_point: Some("main"),
         compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
         cache: None,
     });
+    let layout = pipeline.get_bind_group_layout(0);
     Ok((pipeline, layout))
 }
 
