@@ -199,6 +199,9 @@ pose_table! {
 
 /// Length of the pose vector.
 pub const POSE_DIM: usize = POSE_TABLE.len();
+/// The pose entries before this one are the root's translation (metres),
+/// the rest angles (radians).
+pub const NUM_TRANSLATION: usize = 3;
 
 /// A pose: the values of [`POSE_TABLE`] in order.
 pub type Pose = [f32; POSE_DIM];

@@ -17,7 +17,7 @@ pub fn normal<R: Rng + ?Sized>(rng: &mut R) -> f32 {
 pub fn pose_around<R: Rng + ?Sized>(p: &[f32], trans: f32, angle: f32, rng: &mut R) -> crate::body::Pose {
     let mut q = [0.0f32; crate::body::POSE_DIM];
     for (k, d) in crate::body::POSE_TABLE.iter().enumerate() {
-        let s = if k < 3 { trans } else { angle };
+        let s = if k < crate::body::NUM_TRANSLATION { trans } else { angle };
         q[k] = (p[k] + s * normal(rng)).clamp(d.lower, d.upper);
     }
     q

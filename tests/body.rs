@@ -144,3 +144,11 @@ fn limb_chains_in_closed_form() {
         }
     }
 }
+
+#[test]
+fn the_translation_entries_come_first_and_are_the_only_ones() {
+    for (k, d) in POSE_TABLE.iter().enumerate() {
+        let is_t = ["root_tx", "root_ty", "root_tz"].contains(&d.name);
+        assert_eq!(k < body::NUM_TRANSLATION, is_t, "entry {k} ({})", d.name);
+    }
+}

@@ -3,7 +3,7 @@
 use super::{anneal_beta, ess, normalise, spread_of, systematic_resample, weighted_mean, Particle};
 use crate::body::enforce_limits;
 use crate::body::BodyShape;
-use crate::body::{Pose, POSE_DIM};
+use crate::body::{Pose, NUM_TRANSLATION, POSE_DIM};
 use crate::error::{Error, Result};
 use crate::likelihood::{FrameObs, Likelihood};
 use crate::prior::MotionPrior;
@@ -100,7 +100,7 @@ impl ParticleFilter {
             let mut p = *init;
             if i > 0 {
                 for k in 0..POSE_DIM {
-                    let s = if k < 3 { opts.init_spread.0 } else { opts.init_spread.1 };
+                    let s = if k < NUM_TRANSLATION { opts.init_spread.0 } else { opts.init_spread.1 };
                     p[k] += s * normal(&mut rng);
                 }
                 enforce_limits(&mut p);
@@ -120,7 +120,7 @@ impl ParticleFilter {
             let mut before = h;
             if i >= inits.len() {
                 for k in 0..POSE_DIM {
-                    let (s, v) = if k < 3 {
+                    let (s, v) = if k < NUM_TRANSLATION {
                         (f.opts.init_spread.0, f.opts.init_velocity.0)
                     } else {
                         (f.opts.init_spread.1, f.opts.init_velocity.1)

@@ -1,7 +1,7 @@
 //! Weights of a particle cloud: normalisation in log space, effective sample size, systematic resampling, the weighted mean pose, the annealing temperature and the cloud's spread.
 
 use super::Particle;
-use crate::body::{Pose, POSE_DIM};
+use crate::body::{Pose, NUM_TRANSLATION, POSE_DIM};
 
 /// Normalised weights from log-weights, in log space (max subtracted).
 /// `None` when no particle has a finite log-weight.
@@ -42,7 +42,7 @@ pub fn systematic_resample(w: &[f32], n: usize, u0: f32) -> Vec<usize> {
 pub fn weighted_mean(particles: &[Particle], w: &[f32]) -> Pose {
     let mut mean = [0.0f32; POSE_DIM];
     for k in 0..POSE_DIM {
-        if k < 3 {
+        if k < NUM_TRANSLATION {
             mean[k] = particles.iter().zip(w).map(|(p, wi)| p.pose[k] * wi).sum();
         } else {
             let (s, c) = particles

@@ -1,7 +1,7 @@
 //! The tracker's starting hypotheses from one frame's 2D joints in a known camera, refined in that camera.
 
 use super::{build, fill_missing, lift, relative_depths, segment_lengths, Frame2d, LiftOptions, LIMB_CHAINS};
-use crate::body::{self, joint as J, BodyShape, Pose, NUM_JOINTS};
+use crate::body::{self, joint as J, BodyShape, Pose, NUM_JOINTS, NUM_TRANSLATION};
 use crate::mocap::retarget::Retargeter;
 use glam::Vec3;
 
@@ -110,7 +110,7 @@ pub fn refine_in_camera(
                 }
             }
         }
-        for k in 3..POSE_DIM {
+        for k in NUM_TRANSLATION..POSE_DIM {
             let mut d = p[k] - start[k];
             if k == crate::body::Dof::RootYaw as usize {
                 d = crate::math::wrap_angle(d);

@@ -4,7 +4,7 @@
 use super::poses_at;
 use super::{MotionPrior, Particle};
 use crate::body::enforce_limits;
-use crate::body::{Pose, POSE_DIM};
+use crate::body::{self, Pose, POSE_DIM};
 use crate::error::{Error, Result};
 use crate::math::wrap_angle;
 use crate::mocap::Clip;
@@ -87,7 +87,7 @@ impl SmoothPrior {
             if k == crate::body::Dof::RootYaw as usize {
                 v = wrap_angle(v);
             }
-            let d = if k < 3 { self.damping_translation } else { self.damping };
+            let d = if k < body::NUM_TRANSLATION { self.damping_translation } else { self.damping };
             let z = match noise.as_mut() {
                 Some((s, rng)) => *s * self.sigma[k] * normal(*rng),
                 None => 0.0,

@@ -55,7 +55,10 @@ pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
     }
     let n_src = clip.frames.len();
     if params.start >= n_src {
-        return Err(Error::file(&clip.path, format!("start frame {} is beyond the clip's {n_src} frames", params.start)));
+        return Err(Error::file(
+            &clip.path,
+            format!("start frame {} is beyond the clip's {n_src} frames", params.start),
+        ));
     }
     let step = clip.fps / fps;
     let available =
