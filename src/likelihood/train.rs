@@ -87,6 +87,23 @@ fn pose_of(f: &crate::formats::TruthFrame) -> Pose {
     f.pose()
 }
 
+/// Spacing of the training's sample points along a limb's lines, pixels,
+/// and the most points a line gets.
+const SAMPLE_SPACING_PX: f32 = 6.0;
+const SAMPLE_MAX_POINTS: u32 = 64;
+/// Wrong poses (the truth disturbed) sampled per frame for the off-limb
+/// distributions, beside the background samples.
+const WRONG_POSES_PER_FRAME: usize = 3;
+/// Background samples per frame at random places and orientations.
+const BACKGROUND_SAMPLES_PER_FRAME: usize = 3000;
+/// Bins of each learned log-ratio table.
+const TABLE_BINS: usize = 48;
+/// Frames per sequence on which the contrast normalisation is chosen.
+const NORM_FIT_FRAMES: usize = 3;
+/// The edge tables' scales (indices into the bank), and the motion cue's.
+const EDGE_SCALES: [u32; 2] = [1, 2];
+const MOTION_SCALE: usize = 1;
+
 /// Edge and ridge samples along a pose's limbs (on: visible points of the
 /// truth; off: any point of a wrong pose).
 fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &mut Samples) {
@@ -102,7 +119,7 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
         for (p0, p1) in v.lines {
             let d = p1 - p0;
             let len = d.length();
-            line_samples(len, 6.0, 64, &mut pts);
+            line_samples(len, SAMPLE_SPACING_PX, SAMPLE_MAX_POINTS, &mut pts);
             let (dc, ds) = (d.x / len.max(1e-6), d.y / len.max(1e-6));
             for &(t, _) in &pts {
                 let p = p0 + d * t;
@@ -123,7 +140,7 @@ fn limb_samples(fd: &FrameData, pose: &Pose, on: bool, edge_scales: &[u32], s: &
         }
         let d = v.pb - v.pa;
         let len = d.length();
-        line_samples(len, 6.0, 64, &mut pts);
+        line_samples(len, SAMPLE_SPACING_PX, SAMPLE_MAX_POINTS, &mut pts);
         let (dc, ds) = (d.x / len.max(1e-6), d.y / len.max(1e-6));
         let w_px = (v.ra + v.rb) * cam.fx / (0.5 * (v.a.z + v.b.z));
         let (s0, s1, bw) = ridge_scales(&fd.cues.scales, w_px);
@@ -159,7 +176,7 @@ fn motion_samples(fd: &FrameData, now: &Pose, then: &Pose, scale: usize, on: boo
         if !v.valid || !pv.valid {
             continue;
         }
-        line_samples((v.pb - v.pa).length(), 6.0, 64, &mut pts);
+        line_samples((v.pb - v.pa).length(), SAMPLE_SPACING_PX, SAMPLE_MAX_POINTS, &mut pts);
         for &(t, _) in &pts {
             let xc = v.a.lerp(v.b, t);
             let xp = pv.a.lerp(pv.b, t);
@@ -312,15 +329,15 @@ fn collect(
             };
             let truth = pose_of(fd.truth);
             limb_samples(&fd, &truth, true, edge_scales, &mut s);
-            for _ in 0..3 {
+            for _ in 0..WRONG_POSES_PER_FRAME {
                 let wrong = wrong_pose(&truth, &mut rng);
                 limb_samples(&fd, &wrong, false, edge_scales, &mut s);
             }
-            background_samples(&fd, 3000, edge_scales, motion_scale, &mut rng, &mut s);
+            background_samples(&fd, BACKGROUND_SAMPLES_PER_FRAME, edge_scales, motion_scale, &mut rng, &mut s);
             if let Some(pt) = fd.prev_truth {
                 let then = pose_of(pt);
                 motion_samples(&fd, &truth, &then, motion_scale, true, &mut s);
-                for _ in 0..3 {
+                for _ in 0..WRONG_POSES_PER_FRAME {
                     let (a, b) = (wrong_pose(&truth, &mut rng), wrong_pose(&then, &mut rng));
                     motion_samples(&fd, &a, &b, motion_scale, false, &mut s);
                 }
@@ -347,12 +364,12 @@ pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String))
     }
     let seqs = dirs.iter().map(|d| TrainSeq::open(d)).collect::<Result<Vec<_>>>()?;
     let base = CueParams::default();
-    let edge_scales: Vec<u32> = vec![1, 2];
-    let motion_scale = 1usize;
-    let bins = 48;
+    let edge_scales: Vec<u32> = EDGE_SCALES.to_vec();
+    let motion_scale = MOTION_SCALE;
+    let bins = TABLE_BINS;
     // Choose the contrast normalisation on a few frames per sequence, by the
     // mean Bhattacharyya distance of the edge and ridge tables.
-    let fit_opts = TrainOptions { frames_per_seq: 3, seed: opts.seed, norm_grid: vec![] };
+    let fit_opts = TrainOptions { frames_per_seq: NORM_FIT_FRAMES, seed: opts.seed, norm_grid: vec![] };
     let mut best = (f32::MIN, base.norm.unwrap_or_default());
     for &(slope, offset) in &opts.norm_grid {
         let params =
