@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 /// Number of joints (HumanEva's 15 markers).
 pub const NUM_JOINTS: usize = 15;
 /// Number of segments (edges of the joint tree).
-pub const NUM_SEGMENTS: usize = 14;
+pub(crate) const NUM_SEGMENTS: usize = 14;
 /// Number of limbs drawn as truncated cones.
 pub const NUM_LIMBS: usize = 10;
 
@@ -62,7 +62,7 @@ pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
 ];
 
 /// Parent of each joint in the tree (the pelvis is the root).
-pub const JOINT_PARENT: [Option<usize>; NUM_JOINTS] = [
+pub(crate) const JOINT_PARENT: [Option<usize>; NUM_JOINTS] = [
     None,
     Some(joint::PELVIS),
     Some(joint::THORAX),
@@ -132,7 +132,7 @@ pub const LIMB_JOINTS: [(usize, usize); NUM_LIMBS] = [
 ];
 
 /// Index of a joint by name.
-pub fn joint_index(name: &str) -> Option<usize> {
+pub(crate) fn joint_index(name: &str) -> Option<usize> {
     JOINT_NAMES.iter().position(|n| *n == name)
 }
 
@@ -299,7 +299,7 @@ mod proportion {
 }
 
 /// Default stature, metres.
-pub const DEFAULT_STATURE: f32 = 1.75;
+pub(crate) const DEFAULT_STATURE: f32 = 1.75;
 
 impl Default for BodyShape {
     fn default() -> Self {
@@ -383,17 +383,17 @@ impl BodyShape {
 }
 
 /// Rotation about x by `a` radians.
-pub fn rot_x(a: f32) -> Mat3 {
+pub(crate) fn rot_x(a: f32) -> Mat3 {
     Mat3::from_rotation_x(a)
 }
 
 /// Rotation about y by `a` radians.
-pub fn rot_y(a: f32) -> Mat3 {
+pub(crate) fn rot_y(a: f32) -> Mat3 {
     Mat3::from_rotation_y(a)
 }
 
 /// Rotation about z by `a` radians.
-pub fn rot_z(a: f32) -> Mat3 {
+pub(crate) fn rot_z(a: f32) -> Mat3 {
     Mat3::from_rotation_z(a)
 }
 
@@ -413,7 +413,7 @@ pub fn root_angles(r: Mat3) -> (f32, f32, f32) {
 
 /// Swing as a rotation vector `(sx, 0, sz)`, by Rodrigues' formula written
 /// with the unnormalised vector so that it stays smooth through zero.
-pub fn swing(sx: f32, sz: f32) -> Mat3 {
+pub(crate) fn swing(sx: f32, sz: f32) -> Mat3 {
     let a2 = sx * sx + sz * sz;
     let (s, c) = if a2 < 1e-8 {
         // Taylor series of sin(a)/a and (1 − cos a)/a².

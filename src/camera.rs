@@ -37,9 +37,9 @@ pub struct Cone {
 pub type Segment2 = (Vec2, Vec2);
 
 /// The largest image side a camera may have, pixels.
-pub const MAX_IMAGE_SIDE: u32 = 16384;
+pub(crate) const MAX_IMAGE_SIDE: u32 = 16384;
 /// The farthest a camera centre may be from the origin, metres.
-pub const MAX_CENTER_M: f32 = 1e5;
+pub(crate) const MAX_CENTER_M: f32 = 1e5;
 
 impl PinholeCamera {
     /// What projection assumes: a positive focal length, finite numbers, an
@@ -155,7 +155,7 @@ fn cone_silhouette_generators(cone: &Cone, w: Vec3, r0: f32) -> Option<[(Vec3, V
 /// that places them (`φ = β ± acos c`). `|c| → 1` as the cone turns end-on,
 /// where the two lines merge and then vanish; `√(1 − c²)` is a continuous
 /// measure of how much outline there is.
-pub fn silhouette(cone: &Cone, w: Vec3, r0: f32) -> (Option<[(Vec3, Vec3); 2]>, f32) {
+pub(crate) fn silhouette(cone: &Cone, w: Vec3, r0: f32) -> (Option<[(Vec3, Vec3); 2]>, f32) {
     let axis_v = cone.b - cone.a;
     let len = axis_v.length();
     if len < 1e-9 {

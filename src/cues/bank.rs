@@ -100,7 +100,7 @@ impl FrameCues {
 }
 
 /// A fresh frame id (never 0).
-pub fn next_id() -> u64 {
+pub(crate) fn next_id() -> u64 {
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }

@@ -57,7 +57,7 @@ fn padded_row(src: &[f32], r: usize, buf: &mut Vec<f32>) {
 }
 
 /// Horizontal passes of G, G' and G'' over every row at once.
-pub fn horizontal3(src: &[f32], w: usize, _h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32], odd: &mut [f32]) {
+pub(crate) fn horizontal3(src: &[f32], w: usize, _h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32], odd: &mut [f32]) {
     let r = k.radius;
     og.par_chunks_mut(w).zip(od.par_chunks_mut(w)).zip(odd.par_chunks_mut(w)).zip(src.par_chunks(w)).for_each_init(
         Vec::new,
@@ -90,7 +90,7 @@ fn row(src: &[f32], w: usize, h: usize, y: isize) -> &[f32] {
 }
 
 /// Vertical passes of G, G' and G'' of one image.
-pub fn vertical3(src: &[f32], w: usize, h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32], odd: &mut [f32]) {
+pub(crate) fn vertical3(src: &[f32], w: usize, h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32], odd: &mut [f32]) {
     let r = k.radius as isize;
     og.par_chunks_mut(w).zip(od.par_chunks_mut(w)).zip(odd.par_chunks_mut(w)).enumerate().for_each(
         |(y, ((g, d), dd))| {
@@ -117,7 +117,7 @@ pub fn vertical3(src: &[f32], w: usize, h: usize, k: &Kernels, og: &mut [f32], o
 }
 
 /// Vertical passes of G and G' of one image.
-pub fn vertical2(src: &[f32], w: usize, h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32]) {
+pub(crate) fn vertical2(src: &[f32], w: usize, h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32]) {
     let r = k.radius as isize;
     og.par_chunks_mut(w).zip(od.par_chunks_mut(w)).enumerate().for_each(|(y, (g, d))| {
         let y = y as isize;
@@ -139,7 +139,7 @@ pub fn vertical2(src: &[f32], w: usize, h: usize, k: &Kernels, og: &mut [f32], o
 }
 
 /// Vertical pass of one even kernel.
-pub fn vertical1(src: &[f32], w: usize, h: usize, k: &[f32], out: &mut [f32]) {
+pub(crate) fn vertical1(src: &[f32], w: usize, h: usize, k: &[f32], out: &mut [f32]) {
     let r = (k.len() - 1) as isize;
     out.par_chunks_mut(w).enumerate().for_each(|(y, o)| {
         let y = y as isize;
@@ -183,7 +183,7 @@ pub fn smooth(img: &mut [f32], w: usize, h: usize, k: &[f32], tmp: &mut [f32]) {
 
 /// Radius of each of three box passes approximating G_σ (Wells 1986: three
 /// boxes of width `w` have variance `3·(w² − 1)/12`, so `w = √(4σ² + 1)`).
-pub fn box_radius(sigma: f32) -> usize {
+pub(crate) fn box_radius(sigma: f32) -> usize {
     let w = (4.0 * sigma * sigma + 1.0).sqrt();
     (((w - 1.0) / 2.0).round() as usize).max(1)
 }

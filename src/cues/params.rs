@@ -73,7 +73,7 @@ pub struct CueParams {
 }
 
 /// The largest filter scale σ, pixels.
-pub const MAX_SCALE_PX: f32 = 256.0;
+pub(crate) const MAX_SCALE_PX: f32 = 256.0;
 
 impl CueParams {
     /// What the filter bank assumes: 1 to 16 increasing scales from 0.3 to

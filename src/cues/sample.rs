@@ -3,7 +3,7 @@
 /// The four pixel indices and two weights of a bilinear read at (u, v):
 /// inside the square of the outermost pixel centres `[0.5, w − 0.5] ×
 /// [0.5, h − 0.5]` only, else `None`.
-pub fn bilinear_weights(w: u32, h: u32, u: f32, v: f32) -> Option<(usize, usize, usize, usize, f32, f32)> {
+pub(crate) fn bilinear_weights(w: u32, h: u32, u: f32, v: f32) -> Option<(usize, usize, usize, usize, f32, f32)> {
     let x = u - 0.5;
     let y = v - 0.5;
     let (wf, hf) = ((w - 1) as f32, (h - 1) as f32);
@@ -21,7 +21,7 @@ pub fn bilinear_weights(w: u32, h: u32, u: f32, v: f32) -> Option<(usize, usize,
 }
 
 /// Bilinear interpolation with explicit borders (see [`bilinear_weights`]).
-pub fn bilinear(p: &[f32], w: u32, h: u32, u: f32, v: f32) -> Option<f32> {
+pub(crate) fn bilinear(p: &[f32], w: u32, h: u32, u: f32, v: f32) -> Option<f32> {
     let (i00, i01, i10, i11, fx, fy) = bilinear_weights(w, h, u, v)?;
     let top = p[i00] + fx * (p[i01] - p[i00]);
     let bot = p[i10] + fx * (p[i11] - p[i10]);
@@ -38,7 +38,7 @@ pub fn steer_edge(b: &[f32; 5], theta: f32) -> f32 {
 
 /// [`steer_edge`] for the direction `(cos θ, sin θ)` given as a unit
 /// vector, from `[fx, fy]` (the first two basis responses).
-pub fn steer_edge_dir(b: &[f32], c: f32, s: f32) -> f32 {
+pub(crate) fn steer_edge_dir(b: &[f32], c: f32, s: f32) -> f32 {
     s * b[0] - c * b[1]
 }
 
@@ -54,7 +54,7 @@ pub fn steer_ridge(b: &[f32; 5], theta: f32) -> f32 {
 
 /// [`steer_ridge`] for the direction `(cos θ, sin θ)` given as a unit
 /// vector, from `[fxx, fxy, fyy]`.
-pub fn steer_ridge_dir(h: &[f32], c: f32, s: f32) -> f32 {
+pub(crate) fn steer_ridge_dir(h: &[f32], c: f32, s: f32) -> f32 {
     let (fxx, fxy, fyy) = (h[0], h[1], h[2]);
     let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
     let along = c * c * fxx + s * s * fyy + 2.0 * s * c * fxy;

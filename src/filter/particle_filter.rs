@@ -14,10 +14,10 @@ use rand::{RngExt, SeedableRng};
 pub const MAX_PARTICLES: usize = 1_000_000;
 /// The fraction of the initial cloud the prior's opinion of the starting
 /// poses keeps (by effective sample size) when it weighs them.
-pub const START_KEEP: f32 = 0.25;
+pub(crate) const START_KEEP: f32 = 0.25;
 /// The fraction of the cloud an intermediate annealing layer keeps
 /// (Deutscher et al.'s survival rate α = 0.5).
-pub const LAYER_KEEP: f32 = 0.5;
+pub(crate) const LAYER_KEEP: f32 = 0.5;
 
 /// Options of the filter.
 #[derive(Debug, Clone)]

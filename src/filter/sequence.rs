@@ -122,7 +122,7 @@ fn line(img: &mut image::RgbImage, a: glam::Vec2, b: glam::Vec2, c: [u8; 3]) {
 
 /// Writes `od/NNNNNN.png`: the frame with the estimated skeleton
 /// (the weighted mean, red) and a sample of the particle cloud's joints (blue).
-pub fn write_overlays(od: &Path, setup: &TrackSetup, r: &TrackResult) -> Result<()> {
+pub(crate) fn write_overlays(od: &Path, setup: &TrackSetup, r: &TrackResult) -> Result<()> {
     std::fs::create_dir_all(od).map_err(|e| Error::file(od, format!("cannot create: {e}")))?;
     for (k, e) in r.estimates.iter().enumerate() {
         let base = image::open(&setup.frames[k]).map_err(|er| Error::file(&setup.frames[k], er.to_string()))?.to_rgb8();

@@ -57,7 +57,7 @@ pub fn weighted_mean(particles: &[Particle], w: &[f32]) -> Pose {
 
 /// The temperature β ∈ (0, 1] at which `exp(β·logw)` keeps about `target`
 /// of the particles (by effective sample size), found by bisection.
-pub fn anneal_beta(logw: &[f32], target: f32) -> f32 {
+pub(crate) fn anneal_beta(logw: &[f32], target: f32) -> f32 {
     let scaled = |b: f32| -> f32 {
         let lw: Vec<f32> = logw.iter().map(|v| v * b).collect();
         normalise(&lw).map(|w| ess(&w) / w.len() as f32).unwrap_or(0.0)

@@ -15,7 +15,7 @@ use crate::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
 use bytemuck::{Pod, Zeroable};
 
 /// Most scales the parameter block holds.
-pub const MAX_SCALES: usize = 8;
+pub(crate) const MAX_SCALES: usize = 8;
 
 /// The kernel's parameters. WGSL twin: `LkParams` in `shaders/likelihood.wgsl`.
 #[repr(C)]

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 /// Frames of `sillywalk demo`.
 pub const DEMO_FRAMES: usize = 60;
 /// The demo's camera angle around the walker, degrees.
-pub const DEMO_VIEW_DEG: f32 = 45.0;
+pub(crate) const DEMO_VIEW_DEG: f32 = 45.0;
 
 /// A rendered sequence and the files a track of it reads.
 pub struct DemoSequence {

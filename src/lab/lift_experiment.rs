@@ -152,7 +152,7 @@ pub const TABLE_HEADER: [&str; 2] = [
 ];
 
 /// The clips a clip's pose prior is learned from (all bundled ones but itself).
-pub const PRIOR_CLIPS: [&str; 7] = [
+pub(crate) const PRIOR_CLIPS: [&str; 7] = [
     "deepmimic/walker/0walk_forward.txt",
     "deepmimic/walker/turn_left0.txt",
     "deepmimic/walker/turn_left1.txt",
@@ -163,7 +163,7 @@ pub const PRIOR_CLIPS: [&str; 7] = [
 ];
 
 /// The pixel noise levels of the perspective rows.
-pub const NOISE_PX: [f32; 4] = [0.0, 1.0, 2.0, 4.0];
+pub(crate) const NOISE_PX: [f32; 4] = [0.0, 1.0, 2.0, 4.0];
 
 /// The lifting experiment's table and its worst cases.
 #[derive(Debug, Clone, Default)]

@@ -58,7 +58,7 @@ pub fn reads_per_particle(model: &LikelihoodModel, obs: &FrameObs, shape: &BodyS
 }
 
 /// Memory bandwidth by summing a 256 MiB buffer on all cores.
-pub fn measure_bandwidth() -> f64 {
+pub(crate) fn measure_bandwidth() -> f64 {
     use rayon::prelude::*;
     let n = 64 << 20; // f32s
     let buf = vec![1.0f32; n];

@@ -15,7 +15,7 @@ use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
 
 /// Joint groups of the pose vector: (name, first index, count).
-pub const GROUPS: [(&str, usize, usize); 11] = [
+pub(crate) const GROUPS: [(&str, usize, usize); 11] = [
     ("root_rotation", 3, 3),
     ("torso", 6, 3),
     ("neck", 9, 3),

@@ -44,7 +44,7 @@ pub struct LiftOptions {
 
 /// Weight of the learned pose prior against the sequence's own poses when
 /// it is adapted, in frames.
-pub const ADAPT_PSEUDO_FRAMES: f32 = 10.0;
+pub(crate) const ADAPT_PSEUDO_FRAMES: f32 = 10.0;
 
 impl Default for LiftOptions {
     fn default() -> Self {

@@ -15,7 +15,7 @@ pub fn segment_lengths(shape: &BodyShape) -> [f32; NUM_JOINTS] {
 }
 
 /// The eight arm and leg segments of eq. 3 (by child joint).
-pub const LIMB_SEGMENTS: [usize; 8] =
+pub(crate) const LIMB_SEGMENTS: [usize; 8] =
     [J::L_ELBOW, J::L_WRIST, J::R_ELBOW, J::R_WRIST, J::L_KNEE, J::L_ANKLE, J::R_KNEE, J::R_ANKLE];
 
 /// The per-frame scale bound of eq. 3 under a rule.

@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 
 /// Fills missing joints (confidence 0) by linear interpolation in time,
 /// or, where a joint is never seen, at its parent.
-pub fn fill_missing(frames: &mut [Frame2d]) {
+pub(crate) fn fill_missing(frames: &mut [Frame2d]) {
     for j in 0..NUM_JOINTS {
         let seen: Vec<usize> = (0..frames.len()).filter(|&k| frames[k].confidence[j] > 0.0).collect();
         for k in 0..frames.len() {
@@ -132,7 +132,7 @@ pub fn lift(frames_in: &[Frame2d], opts: &LiftOptions) -> Lifted {
 }
 
 /// Binomial smoothing of every joint's trajectory (half-width `h` frames).
-pub fn smooth_trajectories(joints: &[[Vec3; NUM_JOINTS]], h: usize) -> Vec<[Vec3; NUM_JOINTS]> {
+pub(crate) fn smooth_trajectories(joints: &[[Vec3; NUM_JOINTS]], h: usize) -> Vec<[Vec3; NUM_JOINTS]> {
     let n = joints.len();
     // Binomial weights C(2h, h + d).
     let mut w = vec![1.0f32];

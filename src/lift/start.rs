@@ -12,7 +12,7 @@ use glam::Vec3;
 /// each limb chain and the torso's facing mirrored through the image
 /// plane — the ambiguities the lifting cannot settle, left for the
 /// likelihood to judge.
-pub fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
+pub(crate) fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
     let opts = LiftOptions { shape: shape.clone(), scale_window: 0, ..Default::default() };
     let lifted = lift(std::slice::from_ref(frame), &opts);
     let s = lifted.scale[0];
@@ -61,9 +61,9 @@ pub fn initial_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camer
 }
 
 /// Levenberg–Marquardt iterations of the start's refinement in the camera.
-pub const START_REFINE_ITERATIONS: usize = 30;
+pub(crate) const START_REFINE_ITERATIONS: usize = 30;
 /// The refinement's pull of every angle towards the lifted one, pixels per radian.
-pub const START_PULL_PX_PER_RAD: f32 = 20.0;
+pub(crate) const START_PULL_PX_PER_RAD: f32 = 20.0;
 /// The largest trajectory smoothing half-width, frames (the smoothing costs
 /// grow with its square).
 pub const MAX_SMOOTH: usize = 30;
@@ -71,7 +71,7 @@ pub const MAX_SMOOTH: usize = 30;
 /// The tracker's starting hypotheses from one frame's 2D joints in a known
 /// camera: every depth-sign alternative of the lifting, each refined in
 /// the camera ([`refine_in_camera`]).
-pub fn start_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
+pub(crate) fn start_hypotheses(frame: &Frame2d, shape: &BodyShape, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
     initial_hypotheses(frame, shape, cam)
         .iter()
         .map(|h| refine_in_camera(h, frame, shape, cam, START_REFINE_ITERATIONS, START_PULL_PX_PER_RAD))

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 /// The occlusion term: `ln(q·e^lr + 1 − q)` with q between `q_visible`
 /// and `q_occluded` by how hidden the point is.
-pub fn mix_term(lr: f32, hidden: f32, model: &LikelihoodModel) -> f32 {
+pub(crate) fn mix_term(lr: f32, hidden: f32, model: &LikelihoodModel) -> f32 {
     let q = model.q_visible + (model.q_occluded - model.q_visible) * hidden;
     (q * lr.exp() + 1.0 - q).ln()
 }
@@ -17,7 +17,7 @@ pub fn mix_term(lr: f32, hidden: f32, model: &LikelihoodModel) -> f32 {
 /// The two scales (indices) and blend weight for a ridge of projected
 /// width `w_px`: the scale the bar theory wants is `σ = w/√6` (γ = 3/4),
 /// interpolated in log σ between the bank's scales.
-pub fn ridge_scales(scales: &[f32], w_px: f32) -> (usize, usize, f32) {
+pub(crate) fn ridge_scales(scales: &[f32], w_px: f32) -> (usize, usize, f32) {
     let target = (w_px / 6f32.sqrt()).max(1e-3).ln();
     let n = scales.len();
     if n == 1 || target <= scales[0].ln() {

@@ -100,7 +100,7 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
 /// at `(i + ½)·s` with spacing `s = max(spacing, len / max_points)`; the last,
 /// partial one carries the fractional part of `len / s` as its weight and
 /// moves with it, so the sum is continuous in the line's length.
-pub fn line_samples(len: f32, spacing: f32, max_points: u32, out: &mut Vec<(f32, f32)>) {
+pub(crate) fn line_samples(len: f32, spacing: f32, max_points: u32, out: &mut Vec<(f32, f32)>) {
     out.clear();
     if !(len > 1e-6) {
         return;

@@ -15,7 +15,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// AMC files store no frame rate; the CMU database records at 120 fps.
-pub const DEFAULT_AMC_FPS: f32 = 120.0;
+pub(crate) const DEFAULT_AMC_FPS: f32 = 120.0;
 
 #[derive(Debug, Clone)]
 struct Bone {
@@ -29,7 +29,7 @@ struct Bone {
 }
 
 /// The ASF skeleton of an AMC file: `NAME.asf`, or CMU's `SUBJECT.asf` for `SUBJECT_TRIAL.amc`.
-pub fn find_asf(amc: &Path) -> Result<PathBuf> {
+pub(crate) fn find_asf(amc: &Path) -> Result<PathBuf> {
     let stem = amc.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
     let mut tried = vec![amc.with_extension("asf")];
     if let Some((subject, _)) = stem.split_once('_') {

@@ -13,7 +13,7 @@ use glam::{Mat3, Quat, Vec3};
 use std::path::Path;
 
 /// Numbers per frame.
-pub const FRAME_LEN: usize = 44;
+pub(crate) const FRAME_LEN: usize = 44;
 
 /// Scale of `humanoid.urdf`'s lengths in the motion files (pybullet loads
 /// the humanoid with `globalScaling=0.25`).
@@ -32,7 +32,7 @@ const ELBOW: [f32; 3] = [0.0, -1.099152, 0.0];
 const WRIST: [f32; 3] = [0.0, -1.035788, 0.0];
 
 /// Names of the positions a DeepMimic clip yields.
-pub const JOINTS: [&str; 16] = [
+pub(crate) const JOINTS: [&str; 16] = [
     "root",
     "chest",
     "neck",
@@ -60,7 +60,7 @@ fn quat(f: &[f32], i: usize) -> Mat3 {
 }
 
 /// Joint positions of one frame, in [`JOINTS`] order.
-pub fn frame_positions(f: &[f32]) -> Vec<Vec3> {
+pub(crate) fn frame_positions(f: &[f32]) -> Vec<Vec3> {
     let root = Vec3::new(f[1], f[2], f[3]);
     let r_root = quat(f, 4);
     let chest = root + r_root * off(CHEST, 1.0);

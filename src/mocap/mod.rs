@@ -56,7 +56,7 @@ pub struct LoadOptions {
 
 /// The largest number a motion file may hold (a length of 10 km in mm, a
 /// frame count of ten million): anything larger is a corrupt file.
-pub const MAX_NUMBER: f32 = 1e7;
+pub(crate) const MAX_NUMBER: f32 = 1e7;
 
 /// Reads a motion file, choosing the reader by its extension (`.bvh`, `.amc`)
 /// or, for anything else, by its content (a DeepMimic JSON object with `Frames`).

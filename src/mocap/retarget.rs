@@ -31,7 +31,7 @@ fn rig(name: &str, names: [&[&str]; NUM_JOINTS - 1]) -> RigMap {
 /// The rigs recognised without a joint map: sillywalk's own BVH, CMU's ASF,
 /// BVH rigs named like CMU's BVH conversions and LaFAN1 (`Hips, LeftUpLeg,
 /// …`), Mixamo (`mixamorig:` prefixes; fingers are ignored) and DeepMimic.
-pub fn builtin_rigs() -> Vec<RigMap> {
+pub(crate) fn builtin_rigs() -> Vec<RigMap> {
     let head: &[&str] = &["head_end", "headtop_end", "head"];
     vec![
         rig("sillywalk", {
@@ -103,7 +103,7 @@ pub fn builtin_rigs() -> Vec<RigMap> {
 
 /// A source joint name as rigs are matched: lower case, without a
 /// namespace prefix (`mixamorig:Hips`, `mixamorig_Hips` → `hips`).
-pub fn normalize_name(n: &str) -> String {
+pub(crate) fn normalize_name(n: &str) -> String {
     let n = n.rsplit(':').next().unwrap_or(n).to_lowercase();
     n.strip_prefix("mixamorig_").map(str::to_string).unwrap_or(n)
 }
@@ -161,7 +161,7 @@ fn resolve(clip: &Clip, rig: &RigMap) -> std::result::Result<[usize; NUM_JOINTS 
 /// Chooses the rig: the given joint map, or the first built-in rig whose
 /// joints the clip has all of. The error lists the sillywalk joints the
 /// closest rig could not find.
-pub fn choose_rig(clip: &Clip, map: Option<&RigMap>) -> Result<(RigMap, [usize; NUM_JOINTS - 1])> {
+pub(crate) fn choose_rig(clip: &Clip, map: Option<&RigMap>) -> Result<(RigMap, [usize; NUM_JOINTS - 1])> {
     let candidates = match map {
         Some(m) => vec![m.clone()],
         None => builtin_rigs(),
@@ -188,7 +188,7 @@ pub fn choose_rig(clip: &Clip, map: Option<&RigMap>) -> Result<(RigMap, [usize; 
 }
 
 /// The 15 sillywalk joints of every frame of a clip under a resolved rig.
-pub fn source_joints(clip: &Clip, idx: &[usize; NUM_JOINTS - 1]) -> Vec<[Vec3; NUM_JOINTS]> {
+pub(crate) fn source_joints(clip: &Clip, idx: &[usize; NUM_JOINTS - 1]) -> Vec<[Vec3; NUM_JOINTS]> {
     clip.frames
         .iter()
         .map(|f| {
@@ -232,7 +232,7 @@ fn thorax_frame(j: &[Vec3; NUM_JOINTS]) -> Mat3 {
 
 /// Fits the body to source joints: mean segment lengths, mean hip and
 /// shoulder offsets; radii from the stature those lengths imply.
-pub fn fit_shape(frames: &[[Vec3; NUM_JOINTS]]) -> BodyShape {
+pub(crate) fn fit_shape(frames: &[[Vec3; NUM_JOINTS]]) -> BodyShape {
     let n = frames.len().max(1) as f32;
     let mean_dist = |a: usize, b: usize| frames.iter().map(|j| j[a].distance(j[b])).sum::<f32>() / n;
     let mean_local = |joint: usize, origin: usize, frame: &dyn Fn(&[Vec3; NUM_JOINTS]) -> Mat3| {
@@ -402,7 +402,7 @@ pub fn retarget(clip: &Clip, map: Option<&RigMap>) -> Result<Retargeted> {
 }
 
 /// Mean and max joint distance (metres) between poses and target joints.
-pub fn joint_errors(shape: &BodyShape, poses: &[Pose], target: &[[Vec3; NUM_JOINTS]]) -> (f32, f32) {
+pub(crate) fn joint_errors(shape: &BodyShape, poses: &[Pose], target: &[[Vec3; NUM_JOINTS]]) -> (f32, f32) {
     let mut sum = 0.0f64;
     let mut max = 0.0f32;
     let mut n = 0usize;

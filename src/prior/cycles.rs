@@ -13,19 +13,19 @@ use crate::math::wrap_angle;
 use glam::Vec3;
 
 /// Feature entry: the step along the body's facing direction (m per frame).
-pub const F_FORWARD: usize = Dof::RootTx as usize;
+pub(crate) const F_FORWARD: usize = Dof::RootTx as usize;
 /// Feature entry: the step to the body's side (m per frame).
-pub const F_SIDE: usize = Dof::RootTz as usize;
+pub(crate) const F_SIDE: usize = Dof::RootTz as usize;
 /// Feature entry: the turn about the vertical (rad per frame).
-pub const F_TURN: usize = Dof::RootYaw as usize;
+pub(crate) const F_TURN: usize = Dof::RootYaw as usize;
 /// The step entries (moved by the phase rate); the others are poses.
-pub const STEP_ENTRIES: [usize; 3] = [F_FORWARD, F_SIDE, F_TURN];
+pub(crate) const STEP_ENTRIES: [usize; 3] = [F_FORWARD, F_SIDE, F_TURN];
 /// First entry of the angles (pitch onwards).
-pub const SHAPE_FROM: usize = Dof::RootPitch as usize;
+pub(crate) const SHAPE_FROM: usize = Dof::RootPitch as usize;
 /// The entries compared when looking for the gait's repetition: the legs'
 /// swings and bends (arms, torso and twists vary more from cycle to cycle
 /// in real capture than the legs do).
-pub const GAIT_ENTRIES: [usize; 6] = [
+pub(crate) const GAIT_ENTRIES: [usize; 6] = [
     Dof::LHipSwingX as usize,
     Dof::LHipSwingZ as usize,
     Dof::LKneeFlex as usize,
@@ -35,7 +35,7 @@ pub const GAIT_ENTRIES: [usize; 6] = [
 ];
 
 /// The step from `a` to `b` in `a`'s heading frame: (forward, side, turn).
-pub fn body_step(a: &Pose, b: &Pose) -> (f32, f32, f32) {
+pub(crate) fn body_step(a: &Pose, b: &Pose) -> (f32, f32, f32) {
     let yaw = a[Dof::RootYaw as usize];
     let d = Vec3::new(b[0] - a[0], 0.0, b[2] - a[2]);
     let local = rot_y(yaw).transpose() * d;
@@ -43,7 +43,7 @@ pub fn body_step(a: &Pose, b: &Pose) -> (f32, f32, f32) {
 }
 
 /// Moves `pose`'s root on by a step given in its heading frame.
-pub fn apply_step(pose: &mut Pose, forward: f32, side: f32, turn: f32) {
+pub(crate) fn apply_step(pose: &mut Pose, forward: f32, side: f32, turn: f32) {
     let yaw = pose[Dof::RootYaw as usize];
     let d = rot_y(yaw) * Vec3::new(side, 0.0, forward);
     pose[0] += d.x;
@@ -67,7 +67,7 @@ pub fn features(poses: &[Pose]) -> Vec<Pose> {
 }
 
 /// Squared distance of two frames' gaits (the legs' angles).
-pub fn shape_dist2(a: &Pose, b: &Pose) -> f32 {
+pub(crate) fn shape_dist2(a: &Pose, b: &Pose) -> f32 {
     GAIT_ENTRIES.iter().map(|&k| (a[k] - b[k]).powi(2)).sum()
 }
 
@@ -85,7 +85,7 @@ fn shape_variance(x: &[Pose]) -> f32 {
 /// The normalised self-difference at lag `lag`: mean ‖x(t+lag) − x(t)‖²
 /// over 2 × the total variance (0 for a perfectly periodic signal, about
 /// 1 for unrelated frames).
-pub fn lag_difference(x: &[Pose], lag: usize) -> f32 {
+pub(crate) fn lag_difference(x: &[Pose], lag: usize) -> f32 {
     if lag == 0 || lag >= x.len() {
         return f32::INFINITY;
     }
@@ -107,7 +107,7 @@ pub struct Period {
 /// good as the best one (so that two cycles are not taken for one), refined
 /// by a parabola through its neighbours. `None` when nothing repeats
 /// (score above 0.35) or the sequence holds fewer than two such cycles.
-pub fn detect_period(x: &[Pose], min: usize, max: usize) -> Option<Period> {
+pub(crate) fn detect_period(x: &[Pose], min: usize, max: usize) -> Option<Period> {
     let max = max.min(x.len() / 2);
     if min < 2 || max <= min {
         return None;
@@ -199,7 +199,7 @@ pub fn unroll_loop(poses: &[Pose], times: usize) -> Vec<Pose> {
 /// length) and which were observed. `start` may be negative and the end
 /// may run past the data (a partial cycle at a sequence's ends): those
 /// phases are marked missing.
-pub fn resample_cycle(f: &[Pose], start: f32, frames: f32, phases: usize) -> (Vec<Pose>, Vec<bool>) {
+pub(crate) fn resample_cycle(f: &[Pose], start: f32, frames: f32, phases: usize) -> (Vec<Pose>, Vec<bool>) {
     let mut vals = Vec::with_capacity(phases);
     let mut seen = Vec::with_capacity(phases);
     for j in 0..phases {

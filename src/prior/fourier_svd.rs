@@ -38,7 +38,7 @@ pub struct PeriodicBasis {
 }
 
 /// Number of real Fourier coefficients per dimension.
-pub fn coefficient_count(harmonics: usize) -> usize {
+pub(crate) fn coefficient_count(harmonics: usize) -> usize {
     2 * harmonics + 1
 }
 
@@ -46,7 +46,7 @@ pub fn coefficient_count(harmonics: usize) -> usize {
 /// √(2/m)·cos(2πhψ), √(2/m)·sin(2πhψ). At the sample phases j/m the rows
 /// are orthonormal, so distances between coefficient vectors are distances
 /// between the low-passed curves.
-pub fn basis_at(psi: f64, harmonics: usize, m: usize, out: &mut [f64]) {
+pub(crate) fn basis_at(psi: f64, harmonics: usize, m: usize, out: &mut [f64]) {
     let a = (1.0 / m as f64).sqrt();
     let b = (2.0 / m as f64).sqrt();
     out[0] = a;

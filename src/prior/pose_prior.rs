@@ -8,12 +8,12 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Version of the pose-prior file.
-pub const POSE_PRIOR_VERSION: u32 = 1;
+pub(crate) const POSE_PRIOR_VERSION: u32 = 1;
 /// The first pose entry the pose prior speaks of: the joint angles after
 /// the root's translation and rotation.
-pub const FIRST_JOINT_ANGLE: usize = 6;
+pub(crate) const FIRST_JOINT_ANGLE: usize = 6;
 /// σ floor of every angle, radians.
-pub const SIGMA_FLOOR: f32 = 0.05;
+pub(crate) const SIGMA_FLOOR: f32 = 0.05;
 
 /// A learned distribution of single poses: each joint angle's mean and σ
 /// over real capture. The lifting uses it to tell a limb from its mirror

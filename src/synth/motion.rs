@@ -47,7 +47,7 @@ pub struct Motion {
 }
 
 /// Samples a clip at the output rate from `start`; checks the clip is long enough.
-pub fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
+pub(crate) fn sample_motion(clip: &Clip, params: &SynthParams) -> Result<Motion> {
     let rt = retarget::retarget(clip, None)?;
     let fps = params.fps.unwrap_or(clip.fps);
     if !(fps > 0.0) {

@@ -1,7 +1,7 @@
 //! How to render a sequence: the parameters and the bundled photographs.
 
 /// Bundled photographs (in `assets/images/`), by name.
-pub const BUNDLED_IMAGES: [&str; 8] =
+pub(crate) const BUNDLED_IMAGES: [&str; 8] =
     ["motorcycle_left", "coffee", "rocket", "chelsea", "astronaut", "brick", "grass", "gravel"];
 
 /// How to render a sequence.

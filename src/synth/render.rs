@@ -124,7 +124,7 @@ fn part(a: Vec3, b: Vec3, frame: Mat3, cross: (f32, f32), extend: f32, dress: Dr
 }
 
 /// The ellipsoids of one pose.
-pub fn body_parts(sk: &Skeleton, shape: &BodyShape, actor: &Actor) -> Vec<Part> {
+pub(crate) fn body_parts(sk: &Skeleton, shape: &BodyShape, actor: &Actor) -> Vec<Part> {
     let j = &sk.joints;
     let f = &sk.limb_frames;
     let rs = &actor.radius_scale;
@@ -279,7 +279,7 @@ const SUBPIXELS: [(f32, f32); 4] = [(0.375, 0.125), (0.875, 0.375), (0.625, 0.87
 
 /// Renders one image (grey levels 0..1) of the parts over the background,
 /// accumulating into `out` with weight `weight` (for motion blur).
-pub fn render_into(scene: &Scene, parts: &[Part], out: &mut [f32], weight: f32) {
+pub(crate) fn render_into(scene: &Scene, parts: &[Part], out: &mut [f32], weight: f32) {
     let cam = &scene.camera;
     let w = cam.width as usize;
     let bounds = screen_bounds(cam, parts);
@@ -317,7 +317,7 @@ pub fn render_into(scene: &Scene, parts: &[Part], out: &mut [f32], weight: f32) 
 /// surface. The joint lies inside its own parts, so a surface in front of
 /// it counts only when it is farther from the joint than the thickness of
 /// the parts around that joint.
-pub fn visibility(cam: &PinholeCamera, parts: &[Part], joints: &[Vec3; NUM_JOINTS]) -> [bool; NUM_JOINTS] {
+pub(crate) fn visibility(cam: &PinholeCamera, parts: &[Part], joints: &[Vec3; NUM_JOINTS]) -> [bool; NUM_JOINTS] {
     let all: Vec<usize> = (0..parts.len()).collect();
     let mut vis = [false; NUM_JOINTS];
     for (jn, p) in joints.iter().enumerate() {

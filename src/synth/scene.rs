@@ -9,7 +9,7 @@ use glam::Vec3;
 use std::path::PathBuf;
 
 /// A bundled image by name, or an image file.
-pub fn image_path(name_or_file: &str) -> PathBuf {
+pub(crate) fn image_path(name_or_file: &str) -> PathBuf {
     if BUNDLED_IMAGES.contains(&name_or_file) {
         let dir = crate::assets::images_dir();
         let png = dir.join(format!("{name_or_file}.png"));
@@ -24,7 +24,7 @@ pub fn image_path(name_or_file: &str) -> PathBuf {
 }
 
 /// Scales and crops an image to cover `w × h`, the crop placed by `pick` in [0, 1]².
-pub fn cover(img: &GrayImage, w: u32, h: u32, pick: (f32, f32)) -> GrayImage {
+pub(crate) fn cover(img: &GrayImage, w: u32, h: u32, pick: (f32, f32)) -> GrayImage {
     let s = (w as f32 / img.width as f32).max(h as f32 / img.height as f32) * 1.1;
     let (sw, sh) = (img.width as f32 * s, img.height as f32 * s);
     let (ox, oy) = ((sw - w as f32) * pick.0, (sh - h as f32) * pick.1);
