@@ -22,5 +22,6 @@ pub mod mocap;
 pub mod prior;
 pub mod random;
 pub mod synth;
+pub mod video;
 
 pub use error::{Error, Result};

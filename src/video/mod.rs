@@ -1,0 +1,9 @@
+//! Frames in: a folder of images or a video file decoded by the `ffmpeg`
+//! program as the frames are needed, with the same selection for both
+//! (first frame, count, every K-th, resize).
+
+mod ffmpeg;
+mod source;
+
+pub use ffmpeg::{probe, VideoInfo};
+pub use source::{FrameSelection, FrameSource};
