@@ -105,7 +105,8 @@ fn short_sequence(
     let model = LikelihoodModel::bundled().unwrap();
     let init = truth.frames[0].pose();
     let setup = track::TrackSetup {
-        frames: sillywalk::cues::read_frame_dir(&out.join("frames")).unwrap(),
+        frames: sillywalk::video::FrameSource::folder(&out.join("frames"), &Default::default()).unwrap(),
+        keypoints: None,
         cameras: truth.frames.iter().map(|f| f.camera).collect(),
         shape: truth.shape.clone(),
         init: vec![init],

@@ -20,7 +20,7 @@ pub struct Args {
     plot: Option<PathBuf>,
 }
 
-pub fn run(a: &Args, _p: &Printer) -> anyhow::Result<Summary> {
+pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     let track = poses::read(&a.poses)?;
     if let Some(other) = &a.against {
         let r = sillywalk::eval::compare(&track, &poses::read(other)?)?;
@@ -35,6 +35,11 @@ pub fn run(a: &Args, _p: &Printer) -> anyhow::Result<Summary> {
     let truth_path = a.truth.as_ref().ok_or_else(|| anyhow::anyhow!("give --truth FILE or --against FILE"))?;
     let t = truth::read(truth_path)?;
     let r = sillywalk::eval::evaluate(&t, &track)?;
+    p.line("| joint | root-aligned mm | PA mm |");
+    p.line("| --- | ---: | ---: |");
+    for (j, name) in sillywalk::body::JOINT_NAMES.iter().enumerate() {
+        p.line(format!("| {name} | {:.1} | {:.1} |", r.per_joint_rel_mm[j], r.per_joint_pa_mm[j]));
+    }
     if let Some(p) = &a.plot {
         sillywalk::eval::write_plot(p, &r.per_frame_rel_mm)?;
     }

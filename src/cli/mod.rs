@@ -5,6 +5,8 @@ mod agreement;
 mod bench;
 mod demo;
 mod eval;
+mod import;
+mod inputs;
 mod learn;
 mod lift;
 mod lift_eval;
@@ -55,6 +57,11 @@ enum Cmd {
     LiftEval(lift_eval::Args),
     /// Particles per second of the likelihood: CPU path against GPU path (or the k-NN search with --knn)
     Bench(bench::Args),
+    /// Real recordings as a truth.json
+    Import {
+        #[command(subcommand)]
+        cmd: import::Cmd,
+    },
     /// Inspect and convert motion files
     Mocap {
         #[command(subcommand)]
@@ -77,6 +84,7 @@ pub fn dispatch(cli: &Cli) -> anyhow::Result<Summary> {
         Cmd::Lift(a) => lift::run(a, &p),
         Cmd::LiftEval(a) => lift_eval::run(a, &p),
         Cmd::Bench(a) => bench::run(a, &p),
+        Cmd::Import { cmd } => import::run(cmd, &p),
         Cmd::Mocap { cmd } => mocap::run(cmd, &p),
     }
 }

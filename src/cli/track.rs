@@ -1,7 +1,8 @@
-//! `sillywalk track`: track a folder of frames from an initial pose.
+//! `sillywalk track`: track a folder of frames or a video from its first frame's keypoints (or a truth's pose).
 
+use super::inputs::{CameraArgs, FrameArgs, KeypointArgs};
 use super::{check_count, check_range, BackendArg, Printer, PriorArg, Summary};
-use sillywalk::filter::sequence::{prepare, track_sequence, write_outputs, Start, TrackSpec};
+use sillywalk::filter::sequence::{prepare, track_sequence, write_outputs, CameraSource, Start, TrackSpec};
 use sillywalk::filter::FilterOptions;
 use sillywalk::gpu::{likelihood::GpuLikelihood, GpuContext};
 use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
@@ -9,17 +10,18 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Folder of frames (*.png)
-    #[arg(long)]
-    pub frames: PathBuf,
-    /// The first frame's 2D joints (joints2d.json, COCO-17 or OpenPose), lifted to 3D
-    #[arg(long, conflicts_with = "truth", required_unless_present = "truth")]
-    pub init: Option<PathBuf>,
-    /// Start from the truth's first pose (for measuring); its cameras, body and frame rate are used
-    #[arg(long)]
+    #[command(flatten)]
+    pub input: FrameArgs,
+    /// The subject's keypoints; the first frame's are lifted to 3D to start from
+    #[command(flatten)]
+    pub keypoints: KeypointArgs,
+    /// Start from the truth's pose at the first frame instead (for measuring); its cameras and body are used
+    #[arg(long, conflicts_with = "keypoints", required_unless_present = "keypoints")]
     pub truth: Option<PathBuf>,
-    /// A truth.json whose cameras and frame rate to use with --init (default: a camera at the origin, focal 1.25 × width)
-    #[arg(long)]
+    #[command(flatten)]
+    pub camera_args: CameraArgs,
+    /// A truth.json whose cameras and frame rate to use with --keypoints (a rendered sequence's)
+    #[arg(long, conflicts_with_all = ["calib", "fov_deg"])]
     pub camera: Option<PathBuf>,
     #[arg(long, default_value_t = 2000)]
     pub particles: usize,
@@ -90,9 +92,10 @@ impl Args {
         out: PathBuf,
     ) -> Args {
         Args {
-            frames: seq.frames.clone(),
-            init: Some(seq.keypoints.clone()),
+            input: FrameArgs { frames: Some(seq.frames.clone()), every: 1, scale: 1.0, ..Default::default() },
+            keypoints: KeypointArgs { keypoints: Some(seq.keypoints.clone()), ..Default::default() },
             truth: None,
+            camera_args: CameraArgs::default(),
             camera: Some(seq.truth_path.clone()),
             particles,
             prior,
@@ -113,7 +116,7 @@ impl Args {
         }
     }
 
-    fn spec(&self) -> anyhow::Result<TrackSpec> {
+    fn spec(&self, p: &Printer) -> anyhow::Result<TrackSpec> {
         check_count("particles", self.particles, 1..=sillywalk::filter::MAX_PARTICLES)?;
         check_count("layers", self.layers, 1..=50)?;
         check_count("first-layers", self.first_layers, 1..=50)?;
@@ -125,15 +128,30 @@ impl Args {
         if let Some(f) = self.fps {
             check_range("fps", f, 1.0..=1000.0)?;
         }
-        let start = match (&self.truth, &self.init) {
-            (Some(t), _) => Start::Truth(t.clone()),
-            (None, Some(k)) => {
-                Start::Keypoints { keypoints: k.clone(), camera: self.camera.clone(), stature: self.stature }
+        let frames = self.input.source()?;
+        let calib = self.camera_args.calibration()?;
+        let start = match &self.truth {
+            Some(t) => Start::Truth(t.clone()),
+            None => {
+                let keypoints = self
+                    .keypoints
+                    .read(calib.as_ref(), frames.scale(), p)?
+                    .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
+                let camera = match &self.camera {
+                    Some(t) => CameraSource::Truth(t.clone()),
+                    None => CameraSource::Fixed(self.camera_args.camera(
+                        calib.as_ref(),
+                        &frames.origin(0),
+                        frames.size(),
+                        frames.scale(),
+                        p,
+                    )?),
+                };
+                Start::Keypoints { keypoints, camera, stature: self.stature }
             }
-            (None, None) => anyhow::bail!("give --init FILE (2D joints of the first frame) or --truth FILE"),
         };
         Ok(TrackSpec {
-            frames_dir: self.frames.clone(),
+            frames,
             start,
             model: self.model.clone(),
             prior_model: self.prior_model.clone(),
@@ -158,7 +176,14 @@ impl Args {
 }
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
-    let prepared = prepare(&a.spec()?)?;
+    let prepared = prepare(a.spec(p)?)?;
+    let (track_fps, prior_fps) = (prepared.setup.fps, prepared.prior_fps);
+    if (track_fps / prior_fps - 1.0).abs() > 0.25 {
+        p.warn(format!(
+            "track: {track_fps:.1} frames/s, the motion priors were learned at {prior_fps:.1}: their per-frame dynamics are used as learned (try --every {})",
+            ((track_fps / prior_fps).round() as usize).max(1)
+        ));
+    }
     let opts = a.filter_options();
     let mut cpu = CpuLikelihood { model: prepared.model.clone(), cues: CueSet::ALL };
     let mut gpu = None;

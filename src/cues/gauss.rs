@@ -57,7 +57,15 @@ fn padded_row(src: &[f32], r: usize, buf: &mut Vec<f32>) {
 }
 
 /// Horizontal passes of G, G' and G'' over every row at once.
-pub(crate) fn horizontal3(src: &[f32], w: usize, _h: usize, k: &Kernels, og: &mut [f32], od: &mut [f32], odd: &mut [f32]) {
+pub(crate) fn horizontal3(
+    src: &[f32],
+    w: usize,
+    _h: usize,
+    k: &Kernels,
+    og: &mut [f32],
+    od: &mut [f32],
+    odd: &mut [f32],
+) {
     let r = k.radius;
     og.par_chunks_mut(w).zip(od.par_chunks_mut(w)).zip(odd.par_chunks_mut(w)).zip(src.par_chunks(w)).for_each_init(
         Vec::new,

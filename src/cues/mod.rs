@@ -14,9 +14,8 @@
 //! screen); its direction is `d = (cos θ, sin θ)` and its normal
 //! `n = (sin θ, −cos θ)`.
 
-pub mod frames;
 pub mod gauss;
-pub use frames::{load_gray, read_frame_dir, GrayImage};
+pub use crate::video::{load_gray, read_frame_dir, GrayImage};
 
 mod bank;
 mod params;

@@ -1,7 +1,9 @@
 //! Measuring a track against a truth (or another track): metrics per frame and joint, the error plot.
 
 mod plot;
+mod reprojection;
 mod sequence;
 
 pub use plot::{plot, write_plot};
+pub use reprojection::{reprojection, Reprojection};
 pub use sequence::{compare, evaluate, CompareReport, EvalReport};

@@ -4,7 +4,7 @@
 use crate::body::NUM_JOINTS;
 use crate::error::{Error, Result};
 use crate::formats::{PosesFile, Truth};
-use crate::math::{mpjpe, procrustes_mpjpe, root_aligned_mpjpe};
+use crate::math::{mpjpe, procrustes_align, procrustes_mpjpe, root_aligned_mpjpe};
 use glam::Vec3;
 
 /// Per-frame and mean errors.
@@ -17,31 +17,54 @@ pub struct EvalReport {
     pub err2d_px: f32,
     /// Fraction of joints within 150 mm (root-aligned).
     pub pck150: f32,
+    /// The video frame index of each frame compared.
+    pub per_frame_index: Vec<usize>,
     pub per_frame_rel_mm: Vec<f32>,
+    pub per_frame_pa_mm: Vec<f32>,
+    /// Each joint's mean root-aligned and Procrustes-aligned error, mm.
+    pub per_joint_rel_mm: [f32; NUM_JOINTS],
+    pub per_joint_pa_mm: [f32; NUM_JOINTS],
 }
 
-/// Compares the frames both files have (by index).
+/// Compares the frames both files have, matched by their video frame
+/// index (a track of every second frame is scored on those frames).
 pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
-    let n = poses.frames.len().min(truth.frames.len());
+    let pairs: Vec<(usize, usize)> = poses
+        .frames
+        .iter()
+        .enumerate()
+        .filter_map(|(k, f)| truth.frames.iter().position(|t| t.index == f.index).map(|t| (k, t)))
+        .collect();
+    let n = pairs.len();
     if n == 0 {
-        return Err(Error::Invalid("no frames to compare".into()));
+        return Err(Error::Invalid("no frame of the track is in the truth (no video frame index in common)".into()));
     }
     let (mut a, mut r, mut p, mut e2, mut pck) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize);
-    let mut per = Vec::with_capacity(n);
-    for k in 0..n {
+    let (mut per, mut per_pa, mut idx) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut joint_rel, mut joint_pa) = ([0.0f64; NUM_JOINTS], [0.0f64; NUM_JOINTS]);
+    for &(k, t) in &pairs {
         let est = poses.frames[k].joints3d_m();
-        let tru = truth.frames[k].joints3d_m();
+        let tf = &truth.frames[t];
+        let tru = tf.joints3d_m();
+        idx.push(tf.index);
         a += mpjpe(&est, &tru) as f64;
         let rel = root_aligned_mpjpe(&est, &tru);
         r += rel as f64;
         per.push(rel * 1000.0);
-        p += procrustes_mpjpe(&est, &tru) as f64;
+        let pa = procrustes_mpjpe(&est, &tru);
+        p += pa as f64;
+        per_pa.push(pa * 1000.0);
         let d = tru[0] - est[0];
         pck += est.iter().zip(&tru).filter(|(x, y)| (**x + d).distance(**y) <= 0.150).count();
-        let cam = &truth.frames[k].camera;
+        let aligned = procrustes_align(&est, &tru);
+        for j in 0..NUM_JOINTS {
+            joint_rel[j] += ((est[j] + d).distance(tru[j]) * 1000.0) as f64;
+            joint_pa[j] += (aligned[j].distance(tru[j]) * 1000.0) as f64;
+        }
+        let cam = &tf.camera;
         let mut err2 = 0.0;
         for j in 0..NUM_JOINTS {
-            let t2 = truth.frames[k].joints2d_px[j];
+            let t2 = tf.joints2d_px[j];
             let q = cam.project(est[j]).map(|q| [q.x, q.y]).unwrap_or([f32::NAN; 2]);
             err2 += ((q[0] - t2[0]).powi(2) + (q[1] - t2[1]).powi(2)).sqrt();
         }
@@ -55,7 +78,11 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         pa_mpjpe_mm: (p / nf * 1000.0) as f32,
         err2d_px: (e2 / nf) as f32,
         pck150: pck as f32 / (n * NUM_JOINTS) as f32,
+        per_frame_index: idx,
         per_frame_rel_mm: per,
+        per_frame_pa_mm: per_pa,
+        per_joint_rel_mm: joint_rel.map(|v| (v / nf) as f32),
+        per_joint_pa_mm: joint_pa.map(|v| (v / nf) as f32),
     })
 }
 
@@ -77,11 +104,18 @@ pub struct CompareReport {
 /// Compares two tracks (`poses.json`) frame by frame: the mean distance
 /// between their joints (e.g. the GPU and the CPU backend's tracks).
 pub fn compare(a: &PosesFile, b: &PosesFile) -> Result<CompareReport> {
-    let ja: Vec<[Vec3; NUM_JOINTS]> = a.frames.iter().map(|f| f.joints3d_m().map(|j| j * 1000.0)).collect();
-    let jb: Vec<[Vec3; NUM_JOINTS]> = b.frames.iter().map(|f| f.joints3d_m().map(|j| j * 1000.0)).collect();
-    let n = ja.len().min(jb.len());
+    // Frames matched by their video frame index.
+    let (ja, jb): (Vec<[Vec3; NUM_JOINTS]>, Vec<[Vec3; NUM_JOINTS]>) = a
+        .frames
+        .iter()
+        .filter_map(|f| {
+            let g = b.frames.iter().find(|g| g.index == f.index)?;
+            Some((f.joints3d_m().map(|j| j * 1000.0), g.joints3d_m().map(|j| j * 1000.0)))
+        })
+        .unzip();
+    let n = ja.len();
     if n == 0 {
-        return Err(Error::Invalid("no frames to compare".into()));
+        return Err(Error::Invalid("the two tracks have no video frame index in common".into()));
     }
     let per: Vec<f32> =
         (0..n).map(|k| (0..NUM_JOINTS).map(|q| ja[k][q].distance(jb[k][q])).sum::<f32>() / NUM_JOINTS as f32).collect();

@@ -1,21 +1,25 @@
-//! Tracking a folder of frames end to end: the set-up from files (frames,
-//! cameras, body, starting hypotheses), cues per frame, the filter, and
-//! the outputs (`poses.json`, `track.bvh`, overlays).
+//! Tracking frames (a folder or a video) end to end: the set-up from files
+//! (frames, cameras, body, starting hypotheses), cues per frame, the
+//! filter, and the outputs (`poses.json`, `track.bvh`, overlays).
 
 use super::{FilterOptions, FrameEstimate, ParticleFilter};
 use crate::body::{self, BodyShape, Pose, JOINT_NAMES, LIMB_JOINTS, NUM_JOINTS};
 use crate::camera::PinholeCamera;
 use crate::cues::{self, CueParams, FrameCues};
 use crate::error::{write_all_atomic, Error, Result};
-use crate::formats::{PoseFrame, PosesFile};
+use crate::formats::keypoints::Keypoints;
+use crate::formats::{Frame2d, PoseFrame, PosesFile};
 use crate::likelihood::{FrameObs, Likelihood};
 use crate::prior::MotionPrior;
+use crate::video::FrameSource;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 
 /// What a track needs besides the frames.
 pub struct TrackSetup {
-    pub frames: Vec<PathBuf>,
+    pub frames: FrameSource,
+    /// The subject's keypoints of each frame taken, where given (drawn on the overlays).
+    pub keypoints: Option<Vec<Frame2d>>,
     /// The camera of each frame (one repeated for a still camera).
     pub cameras: Vec<PinholeCamera>,
     pub shape: BodyShape,
@@ -51,11 +55,11 @@ pub fn track_sequence<'l>(
     let mut estimates = Vec::with_capacity(setup.frames.len());
     let mut clouds = Vec::new();
     let (w, h) = (setup.cameras[0].width, setup.cameras[0].height);
-    for (k, path) in setup.frames.iter().enumerate() {
-        let img = cues::load_gray(path)?;
+    for (k, img) in setup.frames.frames()?.enumerate() {
+        let img = img?;
         if (img.width, img.height) != (w, h) {
             return Err(Error::file(
-                path,
+                setup.frames.origin(k),
                 format!("frame is {}×{} but the camera's image is {w}×{h}", img.width, img.height),
             ));
         }
@@ -90,7 +94,9 @@ pub fn poses_file(setup: &TrackSetup, r: &TrackResult, backend: &str, particles:
                 temperature: Some(e.temperature),
                 log_likelihood: Some(e.log_likelihood).filter(|v| v.is_finite()),
                 lost: Some(e.lost),
-                ..PoseFrame::of_pose(k, &setup.shape, &e.mean, |j| cam.project(j).map(|p| [p.x, p.y]))
+                ..PoseFrame::of_pose(setup.frames.indices()[k], &setup.shape, &e.mean, |j| {
+                    cam.project(j).map(|p| [p.x, p.y])
+                })
             }
         })
         .collect();
@@ -120,18 +126,27 @@ fn line(img: &mut image::RgbImage, a: glam::Vec2, b: glam::Vec2, c: [u8; 3]) {
     }
 }
 
-/// Writes `od/NNNNNN.png`: the frame with the estimated skeleton
-/// (the weighted mean, red) and a sample of the particle cloud's joints (blue).
+/// Writes `od/NNNNNN.png` (the video frame's number): the frame with the
+/// estimated skeleton (the weighted mean, red), a sample of the particle
+/// cloud's joints (blue) and, where given, the keypoints (green).
 pub(crate) fn write_overlays(od: &Path, setup: &TrackSetup, r: &TrackResult) -> Result<()> {
     std::fs::create_dir_all(od).map_err(|e| Error::file(od, format!("cannot create: {e}")))?;
-    for (k, e) in r.estimates.iter().enumerate() {
-        let base = image::open(&setup.frames[k]).map_err(|er| Error::file(&setup.frames[k], er.to_string()))?.to_rgb8();
-        let mut img = base;
+    for ((k, e), frame) in r.estimates.iter().enumerate().zip(setup.frames.frames()?) {
+        let mut img = image::DynamicImage::ImageLuma8(frame?.to_luma8()).to_rgb8();
         let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
         for p in &r.clouds[k] {
             for j in body::forward_kinematics(&setup.shape, p).joints {
                 if let Some(q) = cam.project(j) {
                     put(&mut img, q.x as i32, q.y as i32, [60, 120, 255]);
+                }
+            }
+        }
+        if let Some(kp) = setup.keypoints.as_ref().and_then(|kp| kp.get(k)) {
+            for (q, c) in kp.joints.iter().zip(&kp.confidence) {
+                if *c > 0.0 {
+                    for (dx, dy) in [(-2, 0), (2, 0), (0, -2), (0, 2), (-1, 0), (1, 0), (0, -1), (0, 1), (0, 0)] {
+                        put(&mut img, q.x as i32 + dx, q.y as i32 + dy, [40, 220, 60]);
+                    }
                 }
             }
         }
@@ -149,7 +164,7 @@ pub(crate) fn write_overlays(od: &Path, setup: &TrackSetup, r: &TrackResult) -> 
                 line(&mut img, p, q, [255, 40, 40]);
             }
         }
-        let path = od.join(format!("{k:06}.png"));
+        let path = od.join(format!("{:06}.png", setup.frames.indices()[k]));
         img.save(&path).map_err(|er| Error::file(&path, er.to_string()))?;
     }
     Ok(())
@@ -182,17 +197,25 @@ pub fn write_outputs(dir: &Path, setup: &TrackSetup, r: &TrackResult, backend: &
 /// How a track starts.
 #[derive(Debug, Clone)]
 pub enum Start {
-    /// From a truth's first pose, in its cameras, with its body (for measuring).
+    /// From a truth's pose at the first frame taken, in its cameras, with its body (for measuring).
     Truth(PathBuf),
-    /// From the first frame's 2D keypoints, lifted in the camera of
-    /// `camera` (a truth.json) or a default one, with a generic body.
-    Keypoints { keypoints: PathBuf, camera: Option<PathBuf>, stature: f32 },
+    /// From the first frame's keypoints, lifted in `camera`, with a generic body of `stature`.
+    Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32 },
+}
+
+/// Where the camera of a track from keypoints comes from.
+#[derive(Debug, Clone)]
+pub enum CameraSource {
+    /// A calibrated (or assumed) camera, still.
+    Fixed(PinholeCamera),
+    /// The cameras and frame rate of a truth.json (a rendered sequence's).
+    Truth(PathBuf),
 }
 
 /// The files a track is set up from.
 #[derive(Debug, Clone)]
 pub struct TrackSpec {
-    pub frames_dir: PathBuf,
+    pub frames: FrameSource,
     pub start: Start,
     /// Likelihood model (default: the bundled one).
     pub model: Option<PathBuf>,
@@ -200,7 +223,7 @@ pub struct TrackSpec {
     pub prior_model: Option<PathBuf>,
     /// The prior's name in it.
     pub prior: String,
-    /// Frame rate; default: the truth's, else [`DEFAULT_FPS`].
+    /// Frame rate; default: the video's (÷ every), else the truth's, else [`DEFAULT_FPS`].
     pub fps: Option<f32>,
 }
 
@@ -214,51 +237,75 @@ pub struct Prepared {
     pub setup: TrackSetup,
     pub prior: Box<dyn MotionPrior>,
     pub model: crate::likelihood::LikelihoodModel,
+    /// The motion priors' own frame rate (they are used per frame, at the track's rate).
+    pub prior_fps: f32,
+}
+
+/// A truth's camera per frame taken (matched by video frame index; a truth
+/// of one frame per index from 0 for a folder of rendered frames).
+fn truth_cameras(path: &Path, truth: &crate::formats::Truth, indices: &[usize]) -> Result<Vec<PinholeCamera>> {
+    indices
+        .iter()
+        .map(|i| {
+            truth.frames.iter().find(|f| f.index == *i).map(|f| f.camera).ok_or_else(|| {
+                Error::file(
+                    path,
+                    format!("has no frame {i} (the frames taken run {:?}…)", &indices[..indices.len().min(3)]),
+                )
+            })
+        })
+        .collect()
 }
 
 /// Reads everything a track needs and checks that it fits together.
-pub fn prepare(spec: &TrackSpec) -> Result<Prepared> {
+pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
     use crate::likelihood::LikelihoodModel;
-    let frames = cues::read_frame_dir(&spec.frames_dir)?;
+    let frames = spec.frames;
     let model = match &spec.model {
         Some(m) => LikelihoodModel::read(m)?,
         None => LikelihoodModel::bundled()?,
     };
     let prior_path = spec.prior_model.clone().unwrap_or_else(crate::assets::motion_priors);
-    let prior = crate::prior::MotionModels::read(&prior_path)?
-        .prior(&spec.prior)
-        .map_err(|e| Error::file(&prior_path, e.to_string()))?;
-    let (w, h) = image::image_dimensions(&frames[0]).map_err(|e| Error::file(&frames[0], e.to_string()))?;
-    let (cameras, shape, init, truth_fps) = match &spec.start {
+    let models = crate::prior::MotionModels::read(&prior_path)?;
+    let prior = models.prior(&spec.prior).map_err(|e| Error::file(&prior_path, e.to_string()))?;
+    let (w, h) = frames.size();
+    let first = frames.indices()[0];
+    let every = frames.indices().get(1).map_or(1, |i| i - first) as f32;
+    let (cameras, shape, init, truth_fps, keypoints) = match spec.start {
         Start::Truth(t) => {
-            let truth = crate::formats::truth::read(t)?;
-            let cams = truth.frames.iter().map(|f| f.camera).collect();
-            (cams, truth.shape.clone(), vec![truth.frames[0].pose()], Some(truth.fps))
+            let truth = crate::formats::truth::read(&t)?;
+            let cams = truth_cameras(&t, &truth, frames.indices())?;
+            let f0 = truth.frames.iter().find(|f| f.index == first).map(|f| f.pose());
+            let f0 = f0.ok_or_else(|| Error::file(&t, format!("has no frame {first} to start from")))?;
+            (cams, truth.shape.clone(), vec![f0], Some(truth.fps / every), None)
         }
         Start::Keypoints { keypoints, camera, stature } => {
-            let shape = BodyShape::from_stature(*stature);
+            let shape = BodyShape::from_stature(stature);
             let (cams, fps) = match camera {
-                Some(c) => {
-                    let truth = crate::formats::truth::read(c)?;
-                    (truth.frames.iter().map(|f| f.camera).collect::<Vec<_>>(), Some(truth.fps))
+                CameraSource::Truth(c) => {
+                    let truth = crate::formats::truth::read(&c)?;
+                    (truth_cameras(&c, &truth, frames.indices())?, Some(truth.fps / every))
                 }
-                None => {
-                    let focal = DEFAULT_FOCAL_PER_WIDTH * w as f32;
-                    (vec![PinholeCamera::look_at(Vec3::ZERO, Vec3::Z, focal, w, h)], None)
-                }
+                CameraSource::Fixed(cam) => (vec![cam], None),
             };
-            let k2d = crate::formats::joints2d::read(keypoints)?;
-            let hyps = crate::lift::start_hypotheses(&k2d[0], &shape, &cams[0]);
-            (cams, shape, hyps, fps)
+            let k0 = keypoints.at(first);
+            if k0.confidence.iter().filter(|c| **c > 0.0).count() < 6 {
+                return Err(Error::Invalid(format!(
+                    "the keypoints have the subject in frame {first} with fewer than 6 joints: nothing to start from"
+                )));
+            }
+            let hyps = crate::lift::start_hypotheses(&k0, &shape, &cams[0]);
+            let per_frame = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
+            (cams, shape, hyps, fps, Some(per_frame))
         }
     };
     if (cameras[0].width, cameras[0].height) != (w, h) {
         return Err(Error::file(
-            &frames[0],
+            frames.origin(0),
             format!("frames are {w}×{h} but the camera's image is {}×{}", cameras[0].width, cameras[0].height),
         ));
     }
-    let fps = spec.fps.or(truth_fps).unwrap_or(DEFAULT_FPS);
-    let setup = TrackSetup { frames, cameras, shape, init, cue_params: model.cues.clone(), fps };
-    Ok(Prepared { setup, prior, model })
+    let fps = spec.fps.or(frames.fps()).or(truth_fps).unwrap_or(DEFAULT_FPS);
+    let setup = TrackSetup { frames, keypoints, cameras, shape, init, cue_params: model.cues.clone(), fps };
+    Ok(Prepared { setup, prior, model, prior_fps: models.fps })
 }

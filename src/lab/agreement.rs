@@ -175,16 +175,18 @@ pub struct AgreementReport {
 /// draws; the tracks compared with the CPU's and with the truth.
 pub fn agreement(opts: &AgreementOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<AgreementReport> {
     use crate::eval::{compare, evaluate};
-    use crate::filter::sequence::{prepare, track_sequence, Start, TrackSpec};
+    use crate::filter::sequence::{prepare, track_sequence, CameraSource, Start, TrackSpec};
     use crate::filter::FilterOptions;
+    use crate::formats::keypoints::{self, PersonChoice};
     use crate::likelihood::{CpuLikelihood, CueSet};
+    use crate::video::{FrameSelection, FrameSource};
     const TRACKS_PER_SEED: usize = 5;
     let seq = crate::lab::demo::render_demo_sequence(&opts.out, opts.frames, 1, &mut |_, _| {})?;
     let spec = TrackSpec {
-        frames_dir: seq.frames.clone(),
+        frames: FrameSource::folder(&seq.frames, &FrameSelection::default())?,
         start: Start::Keypoints {
-            keypoints: seq.keypoints.clone(),
-            camera: Some(seq.truth_path.clone()),
+            keypoints: keypoints::read(&seq.keypoints, None, PersonChoice::Auto)?,
+            camera: CameraSource::Truth(seq.truth_path.clone()),
             stature: 1.75,
         },
         model: None,
@@ -192,7 +194,7 @@ pub fn agreement(opts: &AgreementOptions, progress: &mut dyn FnMut(usize, usize)
         prior: opts.prior.clone(),
         fps: None,
     };
-    let prepared = prepare(&spec)?;
+    let prepared = prepare(spec)?;
     let (setup, motion, model) = (&prepared.setup, prepared.prior.as_ref(), &prepared.model);
     let total = TRACKS_PER_SEED * opts.seeds as usize * setup.frames.len();
     let mut rep = AgreementReport::default();

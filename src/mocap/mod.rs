@@ -10,7 +10,9 @@
 pub mod asf;
 pub mod bvh;
 pub mod deepmimic;
+pub mod import;
 pub mod retarget;
+pub mod trc;
 
 use crate::error::{Error, Result};
 use glam::Vec3;

@@ -232,7 +232,7 @@ fn thorax_frame(j: &[Vec3; NUM_JOINTS]) -> Mat3 {
 
 /// Fits the body to source joints: mean segment lengths, mean hip and
 /// shoulder offsets; radii from the stature those lengths imply.
-pub(crate) fn fit_shape(frames: &[[Vec3; NUM_JOINTS]]) -> BodyShape {
+pub fn fit_shape(frames: &[[Vec3; NUM_JOINTS]]) -> BodyShape {
     let n = frames.len().max(1) as f32;
     let mean_dist = |a: usize, b: usize| frames.iter().map(|j| j[a].distance(j[b])).sum::<f32>() / n;
     let mean_local = |joint: usize, origin: usize, frame: &dyn Fn(&[Vec3; NUM_JOINTS]) -> Mat3| {
@@ -402,7 +402,7 @@ pub fn retarget(clip: &Clip, map: Option<&RigMap>) -> Result<Retargeted> {
 }
 
 /// Mean and max joint distance (metres) between poses and target joints.
-pub(crate) fn joint_errors(shape: &BodyShape, poses: &[Pose], target: &[[Vec3; NUM_JOINTS]]) -> (f32, f32) {
+pub fn joint_errors(shape: &BodyShape, poses: &[Pose], target: &[[Vec3; NUM_JOINTS]]) -> (f32, f32) {
     let mut sum = 0.0f64;
     let mut max = 0.0f32;
     let mut n = 0usize;

@@ -2,8 +2,8 @@
 //! size, rate and frame count, and its frames as raw 8-bit grey, streamed
 //! through a pipe one at a time (never the whole video in memory).
 
-use crate::cues::frames::check_frame_size;
-use crate::cues::GrayImage;
+use super::frames::check_frame_size;
+use super::frames::GrayImage;
 use crate::error::{Error, Result};
 use std::io::Read;
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //! which of its frames are taken.
 
 use super::ffmpeg::{probe, Decoder, VideoInfo};
-use crate::cues::{self, GrayImage};
+use super::frames::{self as cues, GrayImage};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -59,7 +59,10 @@ fn select(total: usize, sel: &FrameSelection, what: &Path) -> Result<Vec<usize>>
     if n > available {
         return Err(Error::file(
             what,
-            format!("{n} frames from frame {} every {} run past its {total} frames (at most {available})", sel.start, sel.every),
+            format!(
+                "{n} frames from frame {} every {} run past its {total} frames (at most {available})",
+                sel.start, sel.every
+            ),
         ));
     }
     Ok((0..n).map(|k| sel.start + k * sel.every).collect())
@@ -69,7 +72,9 @@ impl FrameSource {
     /// The `*.png` frames of a folder, sorted by name.
     pub fn folder(dir: &Path, sel: &FrameSelection) -> Result<FrameSource> {
         if sel.scale != 1.0 {
-            return Err(Error::Invalid("resizing on read is for videos; scale the frames of a folder beforehand".into()));
+            return Err(Error::Invalid(
+                "resizing on read is for videos; scale the frames of a folder beforehand".into(),
+            ));
         }
         let all = cues::read_frame_dir(dir)?;
         let indices = select(all.len(), sel, dir)?;
@@ -88,7 +93,14 @@ impl FrameSource {
         let size = |d: u32| ((d as f32 * sel.scale).round() as u32).max(1);
         let (width, height) = (size(info.width), size(info.height));
         let fps = Some(info.fps / sel.every as f32);
-        Ok(FrameSource { kind: Kind::Video { path: path.to_path_buf(), info }, indices, width, height, fps, scale: sel.scale })
+        Ok(FrameSource {
+            kind: Kind::Video { path: path.to_path_buf(), info },
+            indices,
+            width,
+            height,
+            fps,
+            scale: sel.scale,
+        })
     }
 
     /// How many frames are taken.
@@ -173,10 +185,7 @@ impl Iterator for Frames<'_> {
                     self.source.origin(k),
                     format!(
                         "frame is {}×{} but the first is {}×{}",
-                        img.width,
-                        img.height,
-                        self.source.width,
-                        self.source.height
+                        img.width, img.height, self.source.width, self.source.height
                     ),
                 ));
             }

@@ -39,10 +39,10 @@ impl GrayImage {
 }
 
 /// The most pixels a frame may have (4096 × 4096; a 4K video frame has half).
-pub(crate) const MAX_FRAME_PIXELS: u64 = 4096 * 4096;
+pub const MAX_FRAME_PIXELS: u64 = 4096 * 4096;
 
 /// Refuses a frame larger than [`MAX_FRAME_PIXELS`].
-pub(crate) fn check_frame_size(path: &Path, w: u32, h: u32) -> Result<()> {
+pub fn check_frame_size(path: &Path, w: u32, h: u32) -> Result<()> {
     if u64::from(w) * u64::from(h) > MAX_FRAME_PIXELS {
         return Err(Error::file(
             path,

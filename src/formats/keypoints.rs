@@ -1,0 +1,540 @@
+//! Keypoints of the common detectors, every frame, one person followed:
+//! OpenPose folders (one JSON a frame: BODY_25, BODY_25B or COCO-18),
+//! MediaPipe's 33 landmarks (the layout of the bundled `mediapipe/*.json`),
+//! and the single files [`super::joints2d`] reads (joints2d.json, COCO-17).
+//!
+//! BODY_25 and BODY_25B both have 25 keypoints in different orders. They are
+//! told apart by `format` or, where the layout is unambiguous, by where the
+//! neck lies: BODY_25's keypoint 1 (and 8, the mid-hip) sit between the
+//! shoulders (and the hips), BODY_25B's 17 between its shoulders 5 and 6.
+//! When neither reading fits clearly better, the reader refuses to guess.
+//!
+//! Coordinates are the detector's pixels, unchanged; confidences below
+//! [`MIN_CONFIDENCE`] and frames without the subject are missing
+//! (confidence 0), never a keypoint at (0, 0).
+
+use super::joints2d::{self, Frame2d, MAX_COORD_PX, MIN_CONFIDENCE};
+use crate::body::NUM_JOINTS;
+use crate::error::{read_text, Error, Result};
+use glam::Vec2;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// The keypoint layouts read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeypointFormat {
+    Body25,
+    Body25B,
+    Coco18,
+    Coco17,
+    MediaPipe33,
+    Joints2d,
+}
+
+impl KeypointFormat {
+    /// Its name on the command line and in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            KeypointFormat::Body25 => "body25",
+            KeypointFormat::Body25B => "body25b",
+            KeypointFormat::Coco18 => "coco18",
+            KeypointFormat::Coco17 => "coco17",
+            KeypointFormat::MediaPipe33 => "mediapipe33",
+            KeypointFormat::Joints2d => "joints2d",
+        }
+    }
+
+    /// Keypoints per person.
+    pub fn count(self) -> usize {
+        match self {
+            KeypointFormat::Body25 | KeypointFormat::Body25B => 25,
+            KeypointFormat::Coco18 => 18,
+            KeypointFormat::Coco17 => 17,
+            KeypointFormat::MediaPipe33 => 33,
+            KeypointFormat::Joints2d => NUM_JOINTS,
+        }
+    }
+}
+
+/// Which person of a crowded frame is the subject.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PersonChoice {
+    /// The largest, most confident person of the first frame.
+    Auto,
+    /// The person of the first frame nearest this pixel.
+    At(Vec2),
+}
+
+/// The keypoints of one person over a sequence.
+#[derive(Debug, Clone)]
+pub struct Keypoints {
+    pub format: KeypointFormat,
+    /// The frame number (in the video) of `frames[0]`.
+    pub first_index: usize,
+    /// One entry per frame from `first_index` on; a frame without the subject has every confidence 0.
+    pub frames: Vec<Frame2d>,
+    /// The most people seen in one frame.
+    pub max_people: usize,
+    /// Frames where the subject was not found.
+    pub missing_frames: usize,
+    /// How the format was told, for the user (None when it was given).
+    pub format_note: Option<String>,
+}
+
+impl Keypoints {
+    /// The subject's keypoints at video frame `index` (missing outside the sequence).
+    pub fn at(&self, index: usize) -> Frame2d {
+        index
+            .checked_sub(self.first_index)
+            .and_then(|k| self.frames.get(k))
+            .cloned()
+            .unwrap_or(Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] })
+    }
+
+    /// Every keypoint moved by `f` (into the frames' pixels).
+    pub fn map_pixels(&mut self, f: impl Fn(Vec2) -> Vec2) {
+        for fr in &mut self.frames {
+            for j in fr.joints.iter_mut() {
+                *j = f(*j);
+            }
+        }
+    }
+}
+
+type Raw = Vec<(Vec2, f32)>;
+
+fn mid(a: (Vec2, f32), b: (Vec2, f32)) -> (Vec2, f32) {
+    (0.5 * (a.0 + b.0), a.1.min(b.1))
+}
+
+/// The crown above the ears: their midpoint moved away from the thorax by half its distance to it.
+fn crown(ears: (Vec2, f32), thorax: (Vec2, f32)) -> (Vec2, f32) {
+    (ears.0 + 0.5 * (ears.0 - thorax.0), ears.1.min(thorax.1))
+}
+
+fn frame_of(points: [(Vec2, f32); NUM_JOINTS]) -> Frame2d {
+    let mut f = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
+    for (j, (p, c)) in points.iter().enumerate() {
+        let ok = *c >= MIN_CONFIDENCE && p.is_finite();
+        f.joints[j] = if ok { *p } else { Vec2::ZERO };
+        f.confidence[j] = if ok { c.min(1.0) } else { 0.0 };
+    }
+    f
+}
+
+/// A person's keypoints onto the 15 joints (pelvis, thorax, head, left
+/// arm, right arm, left leg, right leg).
+fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
+    use KeypointFormat::*;
+    let p = |i: usize| k[i];
+    let pts = match format {
+        Body25 => {
+            let ears = mid(p(17), p(18));
+            let head = if ears.1 >= MIN_CONFIDENCE { crown(ears, p(1)) } else { p(0) };
+            [p(8), p(1), head, p(5), p(6), p(7), p(2), p(3), p(4), p(12), p(13), p(14), p(9), p(10), p(11)]
+        }
+        Body25B => [
+            mid(p(11), p(12)),
+            p(17),
+            p(18),
+            p(5),
+            p(7),
+            p(9),
+            p(6),
+            p(8),
+            p(10),
+            p(11),
+            p(13),
+            p(15),
+            p(12),
+            p(14),
+            p(16),
+        ],
+        Coco18 => {
+            let head = crown(mid(p(16), p(17)), p(1));
+            [mid(p(8), p(11)), p(1), head, p(5), p(6), p(7), p(2), p(3), p(4), p(11), p(12), p(13), p(8), p(9), p(10)]
+        }
+        Coco17 => {
+            let thorax = mid(p(5), p(6));
+            let head = crown(mid(p(3), p(4)), thorax);
+            [
+                mid(p(11), p(12)),
+                thorax,
+                head,
+                p(5),
+                p(7),
+                p(9),
+                p(6),
+                p(8),
+                p(10),
+                p(11),
+                p(13),
+                p(15),
+                p(12),
+                p(14),
+                p(16),
+            ]
+        }
+        MediaPipe33 => {
+            let thorax = mid(p(11), p(12));
+            let head = crown(mid(p(7), p(8)), thorax);
+            [
+                mid(p(23), p(24)),
+                thorax,
+                head,
+                p(11),
+                p(13),
+                p(15),
+                p(12),
+                p(14),
+                p(16),
+                p(23),
+                p(25),
+                p(27),
+                p(24),
+                p(26),
+                p(28),
+            ]
+        }
+        Joints2d => std::array::from_fn(p),
+    };
+    frame_of(pts)
+}
+
+/// How badly a reading of 25 keypoints fits: the neck's (and for BODY_25
+/// the mid-hip's) distance from the midpoint of the points it lies
+/// between, over the torso's length. `None` where those points are not all seen.
+fn misfit(format: KeypointFormat, k: &Raw) -> Option<f32> {
+    let seen = |i: &[usize]| i.iter().all(|&i| k[i].1 >= 0.3);
+    let m = |a: usize, b: usize| 0.5 * (k[a].0 + k[b].0);
+    match format {
+        KeypointFormat::Body25 if seen(&[1, 2, 5, 8, 9, 12]) => {
+            let torso = m(2, 5).distance(m(9, 12)).max(1.0);
+            Some((k[1].0.distance(m(2, 5)) + k[8].0.distance(m(9, 12))) / (2.0 * torso))
+        }
+        KeypointFormat::Body25B if seen(&[5, 6, 11, 12, 17]) => {
+            let torso = m(5, 6).distance(m(11, 12)).max(1.0);
+            Some(k[17].0.distance(m(5, 6)) / torso)
+        }
+        _ => None,
+    }
+}
+
+fn median(mut v: Vec<f32>) -> Option<f32> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f32::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// BODY_25 or BODY_25B from the layout, or an error saying it cannot tell.
+fn tell_25(path: &Path, people: &[Vec<Raw>]) -> Result<(KeypointFormat, String)> {
+    let all: Vec<&Raw> = people.iter().flatten().collect();
+    let a = median(all.iter().filter_map(|k| misfit(KeypointFormat::Body25, k)).collect());
+    let b = median(all.iter().filter_map(|k| misfit(KeypointFormat::Body25B, k)).collect());
+    let say = |x: Option<f32>| x.map_or("not measurable".to_string(), |v| format!("{v:.2}"));
+    let why = format!("neck off its shoulders' midpoint by {} of the torso as BODY_25, {} as BODY_25B", say(a), say(b));
+    match (a, b) {
+        (Some(a), Some(b)) if b < 0.15 && a > 2.0 * b => Ok((KeypointFormat::Body25B, why)),
+        (Some(a), Some(b)) if a < 0.15 && b > 2.0 * a => Ok((KeypointFormat::Body25, why)),
+        (None, Some(b)) if b < 0.15 => Ok((KeypointFormat::Body25B, why)),
+        (Some(a), None) if a < 0.15 => Ok((KeypointFormat::Body25, why)),
+        _ => Err(Error::file(
+            path,
+            format!("25 keypoints a person, but BODY_25 or BODY_25B cannot be told apart ({why}): give the format"),
+        )),
+    }
+}
+
+fn triples(path: &Path, arr: &[Value], what: &str) -> Result<Raw> {
+    if arr.len() % 3 != 0 {
+        return Err(Error::file(path, format!("{what}: {} numbers, not x, y, confidence triples", arr.len())));
+    }
+    arr.chunks(3)
+        .enumerate()
+        .map(|(k, c)| {
+            let n = |v: &Value| v.as_f64().map(|x| x as f32).filter(|x| x.is_finite() && x.abs() <= MAX_COORD_PX);
+            match (n(&c[0]), n(&c[1]), n(&c[2])) {
+                (Some(x), Some(y), Some(conf)) => Ok((Vec2::new(x, y), conf)),
+                _ => Err(Error::file(
+                    path,
+                    format!("{what}: keypoint {k} is not three finite numbers within ±{MAX_COORD_PX}"),
+                )),
+            }
+        })
+        .collect()
+}
+
+/// The number in a frame file's name: the last run of digits in its stem
+/// (`cam01.0042.json`, `video_000000000042_keypoints.json`).
+fn frame_number(p: &Path) -> Option<usize> {
+    let stem = p.file_stem()?.to_string_lossy().into_owned();
+    let digits: String = stem
+        .chars()
+        .rev()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(|c| c.is_ascii_digit())
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect();
+    digits.parse().ok()
+}
+
+/// The people of every frame of an OpenPose folder, with the first frame's number.
+fn read_openpose_dir(dir: &Path) -> Result<(usize, Vec<Vec<Raw>>, Vec<PathBuf>)> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| Error::file(dir, format!("cannot read the keypoints folder: {e}")))?;
+    let mut files: Vec<(usize, PathBuf)> = Vec::new();
+    for e in entries.filter_map(|e| e.ok()) {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("json")) {
+            let n = frame_number(&p).ok_or_else(|| Error::file(&p, "no frame number in the file's name"))?;
+            files.push((n, p));
+        }
+    }
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::file(dir, "no keypoint files (*.json) in the folder"));
+    }
+    for w in files.windows(2) {
+        if w[1].0 == w[0].0 {
+            return Err(Error::file(&w[1].1, format!("frame {} again (also {})", w[1].0, w[0].1.display())));
+        }
+        if w[1].0 != w[0].0 + 1 {
+            return Err(Error::file(
+                dir,
+                format!(
+                    "frame {} is missing (the files go from {} to {})",
+                    w[0].0 + 1,
+                    w[0].1.display(),
+                    w[1].1.display()
+                ),
+            ));
+        }
+    }
+    let mut people = Vec::with_capacity(files.len());
+    for (_, p) in &files {
+        let v: Value = serde_json::from_str(&read_text(p)?)
+            .map_err(|e| Error::file(p, format!("not an OpenPose keypoint file (JSON): {e}")))?;
+        let list = v.get("people").and_then(|l| l.as_array()).ok_or_else(|| Error::file(p, "no \"people\" list"))?;
+        let mut frame = Vec::with_capacity(list.len());
+        for (i, person) in list.iter().enumerate() {
+            let kp = person
+                .get("pose_keypoints_2d")
+                .and_then(|k| k.as_array())
+                .ok_or_else(|| Error::file(p, format!("person {i}: no pose_keypoints_2d")))?;
+            frame.push(triples(p, kp, &format!("person {i}"))?);
+        }
+        people.push(frame);
+    }
+    Ok((files[0].0, people, files.into_iter().map(|f| f.1).collect()))
+}
+
+/// MediaPipe landmarks: `{"frames": [{"index", "landmarks_px": [[x, y, z, visibility] × 33] | null}]}`.
+fn read_mediapipe(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
+    let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "\"frames\" is not a list"))?;
+    let mut out = Vec::with_capacity(frames.len());
+    let mut first = None;
+    for (k, f) in frames.iter().enumerate() {
+        let index = f.get("index").and_then(|i| i.as_u64()).map(|i| i as usize).unwrap_or(k);
+        let first_index = *first.get_or_insert(index);
+        if index != first_index + k {
+            return Err(Error::file(
+                path,
+                format!("frames[{k}]: index {index}, expected {} (frames must follow on)", first_index + k),
+            ));
+        }
+        match f.get("landmarks_px") {
+            None | Some(Value::Null) => out.push(vec![]),
+            Some(Value::Array(l)) => {
+                if l.len() != 33 {
+                    return Err(Error::file(path, format!("frames[{k}]: {} landmarks, MediaPipe has 33", l.len())));
+                }
+                let mut person = Vec::with_capacity(33);
+                for (j, lm) in l.iter().enumerate() {
+                    let n = |i: usize| {
+                        lm.get(i)
+                            .and_then(|x| x.as_f64())
+                            .map(|x| x as f32)
+                            .filter(|x| x.is_finite() && x.abs() <= MAX_COORD_PX)
+                    };
+                    match (n(0), n(1), n(3)) {
+                        (Some(x), Some(y), Some(vis)) => person.push((Vec2::new(x, y), vis)),
+                        _ => {
+                            return Err(Error::file(
+                                path,
+                                format!("frames[{k}]: landmark {j} is not [x, y, z, visibility] of finite numbers"),
+                            ))
+                        }
+                    }
+                }
+                out.push(vec![person]);
+            }
+            Some(_) => return Err(Error::file(path, format!("frames[{k}].landmarks_px is not a list"))),
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::file(path, "no frames"));
+    }
+    Ok((first.unwrap_or(0), out))
+}
+
+fn bbox(f: &Frame2d) -> Option<(Vec2, Vec2)> {
+    let seen: Vec<Vec2> = (0..NUM_JOINTS).filter(|&j| f.confidence[j] > 0.0).map(|j| f.joints[j]).collect();
+    if seen.len() < 3 {
+        return None;
+    }
+    let lo = seen.iter().fold(Vec2::splat(f32::MAX), |a, p| a.min(*p));
+    let hi = seen.iter().fold(Vec2::splat(f32::MIN), |a, p| a.max(*p));
+    Some((lo, hi))
+}
+
+fn mean_conf(f: &Frame2d) -> f32 {
+    f.confidence.iter().sum::<f32>() / NUM_JOINTS as f32
+}
+
+/// Mean distance of the joints both frames see, or `None` with fewer than three.
+fn distance(a: &Frame2d, b: &Frame2d) -> Option<f32> {
+    let d: Vec<f32> = (0..NUM_JOINTS)
+        .filter(|&j| a.confidence[j] > 0.0 && b.confidence[j] > 0.0)
+        .map(|j| a.joints[j].distance(b.joints[j]))
+        .collect();
+    (d.len() >= 3).then(|| d.iter().sum::<f32>() / d.len() as f32)
+}
+
+/// Chooses the subject in the first frame that has anyone, then follows
+/// them: in each frame the person nearest the subject's last place, if
+/// within half the diagonal of the subject's box; else the frame is missing.
+fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<(Vec<Frame2d>, usize)> {
+    let missing = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
+    let start = people
+        .iter()
+        .position(|f| f.iter().any(|p| bbox(p).is_some()))
+        .ok_or_else(|| Error::file(path, "no person with three or more keypoints in any frame"))?;
+    let candidates: Vec<&Frame2d> = people[start].iter().filter(|p| bbox(p).is_some()).collect();
+    let first = match choice {
+        PersonChoice::Auto => candidates.iter().max_by(|a, b| {
+            let score = |p: &Frame2d| {
+                let (lo, hi) = bbox(p).unwrap_or_default();
+                let d = hi - lo;
+                d.x * d.y * mean_conf(p)
+            };
+            score(a).total_cmp(&score(b))
+        }),
+        PersonChoice::At(at) => candidates.iter().min_by(|a, b| {
+            let dist = |p: &Frame2d| {
+                let (lo, hi) = bbox(p).unwrap_or_default();
+                (at.clamp(lo, hi)).distance(at) + 1e-3 * (0.5 * (lo + hi)).distance(at)
+            };
+            dist(a).total_cmp(&dist(b))
+        }),
+    };
+    let mut last = (*first.expect("a frame with a person has a candidate")).clone();
+    let mut out = vec![missing.clone(); start];
+    let mut lost = start;
+    out.push(last.clone());
+    for frame in &people[start + 1..] {
+        let (lo, hi) = bbox(&last).unwrap_or_default();
+        let gate = 0.5 * (hi - lo).length();
+        let best = frame
+            .iter()
+            .filter_map(|p| distance(p, &last).map(|d| (d, p)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .filter(|(d, _)| *d <= gate);
+        match best {
+            Some((_, p)) => {
+                last = p.clone();
+                out.push(p.clone());
+            }
+            None => {
+                lost += 1;
+                out.push(missing.clone());
+            }
+        }
+    }
+    Ok((out, lost))
+}
+
+/// Reads keypoints: an OpenPose folder, a MediaPipe landmark file, or a
+/// file [`joints2d::read`] reads; `format` says which layout a folder's
+/// 25 keypoints are (or any file's), else it is told from the file.
+pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -> Result<Keypoints> {
+    let (first_index, raw, fmt, note) = if path.is_dir() {
+        let (first, raw, files) = read_openpose_dir(path)?;
+        let counts: std::collections::BTreeSet<usize> = raw.iter().flatten().map(|p| p.len()).collect();
+        let count = match counts.len() {
+            0 => return Err(Error::file(path, "no person in any frame")),
+            1 => *counts.iter().next().unwrap_or(&0),
+            _ => {
+                return Err(Error::file(
+                    path,
+                    format!("people with different keypoint counts ({counts:?}) in one folder"),
+                ))
+            }
+        };
+        let (fmt, note) = match (format, count) {
+            (Some(f), n)
+                if f.count() == n
+                    && matches!(f, KeypointFormat::Body25 | KeypointFormat::Body25B | KeypointFormat::Coco18) =>
+            {
+                (f, None)
+            }
+            (Some(f), n) => {
+                return Err(Error::file(&files[0], format!("{n} keypoints a person, not {} ({})", f.count(), f.name())))
+            }
+            (None, 25) => {
+                let (f, why) = tell_25(path, &raw)?;
+                (f, Some(format!("keypoints read as {} ({why})", f.name())))
+            }
+            (None, 18) => (KeypointFormat::Coco18, Some("keypoints read as coco18 (18 a person)".into())),
+            (None, n) => {
+                return Err(Error::file(&files[0], format!("{n} keypoints a person: not BODY_25, BODY_25B or COCO-18")))
+            }
+        };
+        (first, raw, fmt, note)
+    } else {
+        let text = read_text(path)?;
+        let v: Value =
+            serde_json::from_str(&text).map_err(|e| Error::file(path, format!("not a keypoint file (JSON): {e}")))?;
+        let is_mediapipe = v["frames"]
+            .as_array()
+            .and_then(|f| f.iter().find(|x| !x.is_null()))
+            .is_some_and(|f| f.get("landmarks_px").is_some());
+        if is_mediapipe {
+            if format.is_some_and(|f| f != KeypointFormat::MediaPipe33) {
+                return Err(Error::file(path, "a MediaPipe landmark file, not the format given"));
+            }
+            let (first, raw) = read_mediapipe(path, &v)?;
+            (first, raw, KeypointFormat::MediaPipe33, None)
+        } else {
+            let frames = joints2d::read(path)?;
+            let n = frames.len();
+            return Ok(Keypoints {
+                format: if v.get("frames").is_some() {
+                    KeypointFormat::Joints2d
+                } else if v.is_array() && v.get(0).is_some_and(|x| x.get("keypoints").is_some()) {
+                    KeypointFormat::Coco17
+                } else {
+                    KeypointFormat::Body25
+                },
+                first_index: 0,
+                frames,
+                max_people: usize::from(n > 0),
+                missing_frames: 0,
+                format_note: None,
+            });
+        }
+    };
+    let max_people = raw.iter().map(|f| f.len()).max().unwrap_or(0);
+    let mapped: Vec<Vec<Frame2d>> = raw.iter().map(|f| f.iter().map(|p| to_joints(fmt, p)).collect()).collect();
+    let (frames, missing_frames) = follow(path, &mapped, person)?;
+    Ok(Keypoints { format: fmt, first_index, frames, max_people, missing_frames, format_note: note })
+}
+
+/// Parses a format name (`body25`, `body25b`, `coco18`, `coco17`, `mediapipe33`, `joints2d`).
+pub fn parse_format(s: &str) -> Option<KeypointFormat> {
+    use KeypointFormat::*;
+    [Body25, Body25B, Coco18, Coco17, MediaPipe33, Joints2d].into_iter().find(|f| f.name() == s.to_ascii_lowercase())
+}
