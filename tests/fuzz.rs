@@ -329,3 +329,71 @@ fn the_frame_reader_never_panics() {
     let o = sillywalk(&["track", "--frames", &s(&big), "--truth", &s(&truth), "--out", &s(&out), "--quiet"]);
     assert_clean_failure(&o, "000000.png", "pixels", Some(&out));
 }
+
+fn real(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/real/pose2sim").join(p)
+}
+
+#[test]
+fn the_real_footage_readers_never_panic() {
+    use sillywalk::formats::calib::Calibration;
+    use sillywalk::formats::keypoints::{self, PersonChoice};
+    let m = tmpdir("fuzz-real");
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    let toml = read(&real("calibration/Calib.toml"));
+    let n = fuzz_reader(&m, "Calib.toml", &toml, &|p| err_string(Calibration::read(p, Some("cam_01"))));
+    assert!(n > 2 * PER_KIND, "Calib.toml: only {n} rejected");
+    let json = serde_json::json!({"fx": 800, "fy": 810, "cx": 320, "cy": 240, "width": 640, "height": 480,
+        "distortion": [-0.1, 0.01, 0.0, 0.0], "rotation": [0.1, 0.2, 0.3], "translation": [0.0, 1.0, 4.0]});
+    let n = fuzz_reader(&m, "cam.json", &json.to_string(), &|p| err_string(Calibration::read(p, None)));
+    assert!(n > 2 * PER_KIND, "cam.json: only {n} rejected");
+    // The TRC's header and first ten frames.
+    let trc: String = read(&real("Balancing_for_IK.trc")).split_inclusive('\n').take(15).collect();
+    let n = fuzz_reader(&m, "walk.trc", &trc, &|p| err_string(sillywalk::mocap::trc::read(p)));
+    assert!(n > PER_KIND, "walk.trc: only {n} rejected");
+    // MediaPipe's file cut to its first five frames.
+    let mut mp: serde_json::Value = serde_json::from_str(&read(&real("mediapipe/cam01.json"))).unwrap();
+    mp["frames"].as_array_mut().unwrap().truncate(5);
+    let n = fuzz_reader(&m, "mp.json", &mp.to_string(), &|p| err_string(keypoints::read(p, None, PersonChoice::Auto)));
+    assert!(n > PER_KIND, "mp.json: only {n} rejected");
+    // An OpenPose folder of three frames with the middle one mutated: the
+    // error names the file or the folder.
+    let op = m.join("openpose");
+    std::fs::create_dir_all(&op).unwrap();
+    for i in 0..3 {
+        std::fs::copy(real(&format!("pose/cam01/cam01.{i:04}.json")), op.join(format!("cam01.{i:04}.json"))).unwrap();
+    }
+    let good = read(&op.join("cam01.0001.json"));
+    let mut rejected = 0;
+    for (what, bytes) in mutations(&good, PER_KIND) {
+        std::fs::write(op.join("cam01.0001.json"), &bytes).unwrap();
+        match catch_unwind(AssertUnwindSafe(|| keypoints::read(&op, None, PersonChoice::Auto))) {
+            Err(_) => panic!("openpose, {what}: the reader panicked"),
+            Ok(Ok(k)) => assert_eq!(k.frames.len(), 3, "openpose, {what}"),
+            Ok(Err(e)) => {
+                rejected += 1;
+                let e = e.to_string();
+                assert!(e.contains("openpose") && !e.contains('\n'), "openpose, {what}: error '{e}'");
+            }
+        }
+    }
+    assert!(rejected > PER_KIND, "openpose: only {rejected} rejected");
+    // The video: cut and flipped bytes decode or fail in one line naming it.
+    let video = std::fs::read(real("videos/cam01.mp4")).unwrap();
+    let path = m.join("v.mp4");
+    let sel = sillywalk::video::FrameSelection { count: Some(2), scale: 0.125, ..Default::default() };
+    for k in 1..6 {
+        let mut b = video[..video.len() * k / 6].to_vec();
+        if k % 2 == 0 {
+            let at = b.len() / 3;
+            b[at] ^= 0x5a;
+        }
+        std::fs::write(&path, &b).unwrap();
+        let r = sillywalk::video::FrameSource::video(&path, &sel)
+            .and_then(|s| s.frames()?.collect::<sillywalk::Result<Vec<_>>>().map(|_| ()));
+        if let Err(e) = r {
+            let e = e.to_string();
+            assert!(e.contains("v.mp4") && !e.contains('\n'), "video cut at {k}/6: error '{e}'");
+        }
+    }
+}

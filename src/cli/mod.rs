@@ -71,8 +71,8 @@ enum Cmd {
 
 /// Runs the parsed command; its summary line is printed by `main`.
 pub fn dispatch(cli: &Cli) -> anyhow::Result<Summary> {
-    let p = Printer { quiet: cli.quiet };
-    match &cli.cmd {
+    let p = Printer::new(cli.quiet);
+    let done = match &cli.cmd {
         Cmd::Demo(a) => demo::run(a, &p),
         Cmd::Agreement(a) => agreement::run(a, &p),
         Cmd::Synth(a) => synth::run(a, &p),
@@ -86,7 +86,11 @@ pub fn dispatch(cli: &Cli) -> anyhow::Result<Summary> {
         Cmd::Bench(a) => bench::run(a, &p),
         Cmd::Import { cmd } => import::run(cmd, &p),
         Cmd::Mocap { cmd } => mocap::run(cmd, &p),
+    };
+    if done.is_ok() {
+        p.flush();
     }
+    done
 }
 
 /// An error and its causes on one line, control characters (a newline in a

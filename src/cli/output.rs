@@ -5,15 +5,31 @@ use std::fmt::Display;
 
 /// Where a command's output goes. With `quiet`, only the summary line (and
 /// errors) are printed; progress bars draw only when stderr is a terminal.
-#[derive(Clone, Copy, Debug)]
+/// Notes wait until the command has work to show (a progress bar, a line,
+/// a warning) or succeeds, so that a command that fails while setting up
+/// prints its one error line and nothing else.
+#[derive(Debug, Default)]
 pub struct Printer {
     pub quiet: bool,
+    pending: std::cell::RefCell<Vec<String>>,
 }
 
 impl Printer {
+    pub fn new(quiet: bool) -> Printer {
+        Printer { quiet, pending: Default::default() }
+    }
+
+    /// Prints the notes held back so far.
+    pub fn flush(&self) {
+        for n in self.pending.borrow_mut().drain(..) {
+            eprintln!("{n}");
+        }
+    }
+
     /// A line of the command's product on stdout (a table row), not printed with `--quiet`.
     pub fn line(&self, s: impl Display) {
         if !self.quiet {
+            self.flush();
             println!("{s}");
         }
     }
@@ -21,17 +37,19 @@ impl Printer {
     /// A line of commentary on stderr (what is being done, a fallback taken), not printed with `--quiet`.
     pub fn note(&self, s: impl Display) {
         if !self.quiet {
-            eprintln!("{s}");
+            self.pending.borrow_mut().push(s.to_string());
         }
     }
 
     /// A warning on stderr, printed even with `--quiet`.
     pub fn warn(&self, s: impl Display) {
+        self.flush();
         eprintln!("{s}");
     }
 
     /// A progress bar of `n` steps labelled `what` (hidden with `--quiet`).
     pub fn progress(&self, n: u64, what: &str) -> indicatif::ProgressBar {
+        self.flush();
         if self.quiet {
             return indicatif::ProgressBar::hidden();
         }

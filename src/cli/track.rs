@@ -133,10 +133,7 @@ impl Args {
         let start = match &self.truth {
             Some(t) => Start::Truth(t.clone()),
             None => {
-                let keypoints = self
-                    .keypoints
-                    .read(calib.as_ref(), frames.scale(), p)?
-                    .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
+                // The camera first: a set-up that does not fit fails before anything else is said.
                 let camera = match &self.camera {
                     Some(t) => CameraSource::Truth(t.clone()),
                     None => CameraSource::Fixed(self.camera_args.camera(
@@ -147,6 +144,10 @@ impl Args {
                         p,
                     )?),
                 };
+                let keypoints = self
+                    .keypoints
+                    .read(calib.as_ref(), frames.scale(), p)?
+                    .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
                 Start::Keypoints { keypoints, camera, stature: self.stature }
             }
         };

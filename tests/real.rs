@@ -1,0 +1,423 @@
+//! Real footage in: the bundled Pose2Sim cameras (video, OpenPose
+//! keypoints with a bystander, calibration, triangulated 3D), and small
+//! fixtures of the other keypoint layouts made from them.
+
+mod common;
+
+use common::{assert_clean_failure, field, sillywalk, summary_line, tmpdir};
+use glam::{Vec2, Vec3};
+use serde_json::{json, Value};
+use sillywalk::formats::calib::Calibration;
+use sillywalk::formats::keypoints::{self, KeypointFormat, PersonChoice};
+use sillywalk::video::{FrameSelection, FrameSource};
+use std::path::{Path, PathBuf};
+
+fn real(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/real/pose2sim").join(p)
+}
+
+fn s(p: &Path) -> String {
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn a_calibrated_camera_projects_a_known_point_where_a_hand_computation_puts_it() {
+    let d = tmpdir("calib-hand");
+    // y-up world, no rotation, the camera 5 m behind the origin: a world
+    // point (0.1, 0.2, 0) is (0.1, 0.2, 5) in the camera, so it lands at
+    // u = 1000·0.1/5 + 500 = 520, v = 1000·0.2/5 + 400 = 440 (OpenCV
+    // pixels), 520.5, 440.5 in sillywalk's.
+    let c = d.join("cam.json");
+    std::fs::write(
+        &c,
+        json!({"fx": 1000, "fy": 1000, "cx": 500, "cy": 400, "width": 1000, "height": 800,
+               "rotation": [0, 0, 0], "translation": [0, 0, 5], "world_up": "y"})
+        .to_string(),
+    )
+    .unwrap();
+    let cal = Calibration::read(&c, None).unwrap();
+    let cam = cal.camera(1000, 800, 1.0);
+    let q = cam.project(Vec3::new(0.1, 0.2, 0.0)).unwrap();
+    assert!(q.distance(Vec2::new(520.5, 440.5)) < 1e-3, "{q}");
+    // At half size every pixel coordinate halves.
+    let q2 = cal.camera(500, 400, 0.5).project(Vec3::new(0.1, 0.2, 0.0)).unwrap();
+    assert!(q2.distance(Vec2::new(260.25, 220.25)) < 1e-3, "{q2}");
+    // Pose2Sim's TOML: the numbers of the file, the camera centre −Rᵀt.
+    let cal = Calibration::read(&real("calibration/Calib.toml"), Some("cam_02")).unwrap();
+    assert_eq!((cal.width, cal.height), (1088, 1920));
+    assert!((cal.fx - 1673.7296).abs() < 1e-3 && (cal.cy - 963.2259).abs() < 1e-3);
+    let (r, c) = cal.extrinsics.unwrap();
+    // The world origin seen from the camera is t (world → camera), whatever the axes.
+    let origin_cam = r * (Vec3::ZERO - c);
+    assert!(origin_cam.distance(Vec3::new(-0.111528, 0.776618, 3.067552)) < 1e-4, "{origin_cam}");
+}
+
+#[test]
+fn lens_distortion_is_undone_on_the_keypoints() {
+    let d = tmpdir("calib-dist");
+    let c = d.join("cam.json");
+    std::fs::write(
+        &c,
+        json!({"fx": 800, "fy": 800, "cx": 320, "cy": 240, "width": 640, "height": 480,
+               "distortion": [-0.25, 0.08, 0.001, -0.0005]})
+        .to_string(),
+    )
+    .unwrap();
+    let cal = Calibration::read(&c, None).unwrap();
+    let cam = cal.camera(640, 480, 1.0);
+    for p in [Vec3::new(0.5, -0.35, 1.5), Vec3::new(-0.6, 0.4, 1.6), Vec3::new(0.0, 0.0, 3.0)] {
+        // Where the lens puts the point (OpenCV pixels), undistorted and
+        // moved to sillywalk's pixels: where the pinhole camera puts it.
+        let seen = cal.distort_project(cam.to_camera(p)).unwrap();
+        let pin = cam.project(p).unwrap();
+        let back = cal.keypoint_to_frame(seen, 1.0);
+        assert!(back.distance(pin) < 0.05, "{p}: undistorted {back}, pinhole {pin}");
+        if p.x != 0.0 {
+            assert!(seen.distance(pin - Vec2::splat(0.5)) > 2.0, "{p}: the lens moved it too little to test");
+        }
+    }
+}
+
+#[test]
+fn the_bundled_video_decodes_at_its_rate_and_size() {
+    let v = real("videos/cam01.mp4");
+    let info = sillywalk::video::probe(&v).unwrap();
+    assert_eq!((info.width, info.height, info.frames), (1080, 1920, 100));
+    assert!((info.fps - 60.0).abs() < 1e-3);
+    let sel = FrameSelection { start: 4, count: Some(3), every: 2, scale: 0.5 };
+    let src = FrameSource::video(&v, &sel).unwrap();
+    assert_eq!(src.indices(), &[4, 6, 8]);
+    assert_eq!(src.size(), (540, 960));
+    assert!((src.fps().unwrap() - 30.0).abs() < 1e-3);
+    let frames: Vec<_> = src.frames().unwrap().map(|f| f.unwrap()).collect();
+    assert_eq!(frames.len(), 3);
+    for f in &frames {
+        assert_eq!((f.width, f.height), (540, 960));
+        let mean = f.data.iter().sum::<f32>() / f.data.len() as f32;
+        let var = f.data.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / f.data.len() as f32;
+        assert!(var > 1e-3, "a decoded frame with no content");
+    }
+    assert_ne!(frames[0].data, frames[2].data, "frames 4 and 8 are the same picture");
+    // The whole video: 100 frames, no more.
+    let all = FrameSource::video(&v, &FrameSelection { scale: 0.25, ..Default::default() }).unwrap();
+    assert_eq!(all.frames().unwrap().count(), 100);
+    let past = FrameSelection { start: 90, count: Some(6), every: 2, scale: 1.0 };
+    assert!(FrameSource::video(&v, &past).unwrap_err().to_string().contains("run past"));
+}
+
+/// The first `n` bundled BODY_25B frames of camera 1, every person.
+fn body25b_frames(n: usize) -> Vec<Value> {
+    (0..n)
+        .map(|i| {
+            let p = real(&format!("pose/cam01/cam01.{i:04}.json"));
+            serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+        })
+        .collect()
+}
+
+/// The same frames written as another layout (`order[k]` = the BODY_25B
+/// keypoint at position k, `None` = the mid-hip).
+fn write_layout(dir: &Path, frames: &[Value], order: &[Option<usize>], zero: &[usize]) {
+    std::fs::create_dir_all(dir).unwrap();
+    for (i, f) in frames.iter().enumerate() {
+        let people: Vec<Value> = f["people"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                let k: Vec<f64> =
+                    p["pose_keypoints_2d"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+                let at = |j: usize| [k[3 * j], k[3 * j + 1], k[3 * j + 2]];
+                let mut out = Vec::new();
+                for (pos, o) in order.iter().enumerate() {
+                    let mut t = match o {
+                        Some(j) => at(*j),
+                        None => {
+                            let (a, b) = (at(11), at(12));
+                            [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, a[2].min(b[2])]
+                        }
+                    };
+                    if zero.contains(&pos) {
+                        t = [0.0; 3];
+                    }
+                    out.extend(t);
+                }
+                json!({"person_id": [-1], "pose_keypoints_2d": out})
+            })
+            .collect();
+        std::fs::write(
+            dir.join(format!("frame_{i:012}_keypoints.json")),
+            json!({"version": 1.3, "people": people}).to_string(),
+        )
+        .unwrap();
+    }
+}
+
+const BODY25_FROM_25B: [Option<usize>; 25] = [
+    Some(0),
+    Some(17),
+    Some(6),
+    Some(8),
+    Some(10),
+    Some(5),
+    Some(7),
+    Some(9),
+    None,
+    Some(12),
+    Some(14),
+    Some(16),
+    Some(11),
+    Some(13),
+    Some(15),
+    Some(2),
+    Some(1),
+    Some(4),
+    Some(3),
+    Some(19),
+    Some(20),
+    Some(21),
+    Some(22),
+    Some(23),
+    Some(24),
+];
+const COCO18_FROM_25B: [Option<usize>; 18] = [
+    Some(0),
+    Some(17),
+    Some(6),
+    Some(8),
+    Some(10),
+    Some(5),
+    Some(7),
+    Some(9),
+    Some(12),
+    Some(14),
+    Some(16),
+    Some(11),
+    Some(13),
+    Some(15),
+    Some(2),
+    Some(1),
+    Some(4),
+    Some(3),
+];
+
+#[test]
+fn each_keypoint_layout_is_read_and_body25_is_told_from_body25b() {
+    let d = tmpdir("kp-layouts");
+    let b = keypoints::read(&real("pose/cam01"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(b.format, KeypointFormat::Body25B);
+    assert!(b.format_note.as_deref().unwrap().contains("BODY_25B"));
+    assert_eq!((b.first_index, b.frames.len(), b.missing_frames), (0, 100, 0));
+    assert!(b.max_people >= 2, "the bystander is in the bundled frames");
+    let frames = body25b_frames(3);
+    write_layout(&d.join("b25"), &frames, &BODY25_FROM_25B, &[]);
+    write_layout(&d.join("coco18"), &frames, &COCO18_FROM_25B, &[]);
+    let b25 = keypoints::read(&d.join("b25"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(b25.format, KeypointFormat::Body25);
+    let coco = keypoints::read(&d.join("coco18"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(coco.format, KeypointFormat::Coco18);
+    // The same person, the same joints (the head aside: only BODY_25B has its top).
+    for k in 0..3 {
+        for other in [&b25, &coco] {
+            for j in (0..15).filter(|&j| j != sillywalk::body::joint::HEAD) {
+                let (p, q) = (b.frames[k].joints[j], other.frames[k].joints[j]);
+                assert!(p.distance(q) < 1e-2, "{:?} frame {k} joint {j}: {p} vs {q}", other.format);
+            }
+        }
+    }
+    // With neither neck seen, 25 keypoints cannot be told apart: an error, unless the format is given.
+    write_layout(&d.join("blind"), &frames, &BODY25_FROM_25B, &[1, 8, 17]);
+    let e = keypoints::read(&d.join("blind"), None, PersonChoice::Auto).unwrap_err().to_string();
+    assert!(e.contains("cannot be told apart") && e.contains("blind"), "{e}");
+    let given = keypoints::read(&d.join("blind"), Some(KeypointFormat::Body25), PersonChoice::Auto).unwrap();
+    assert_eq!(given.format, KeypointFormat::Body25);
+    // The wrong count for the format given.
+    let e = keypoints::read(&d.join("coco18"), Some(KeypointFormat::Body25B), PersonChoice::Auto).unwrap_err();
+    assert!(e.to_string().contains("18 keypoints"), "{e}");
+    // MediaPipe's 33 landmarks: the same man, a few centimetres' worth of pixels from OpenPose's joints.
+    let m = keypoints::read(&real("mediapipe/cam01.json"), None, PersonChoice::Auto).unwrap();
+    assert_eq!((m.format, m.frames.len()), (KeypointFormat::MediaPipe33, 100));
+    let hip = sillywalk::body::joint::L_HIP;
+    let dist = m.frames[0].joints[hip].distance(b.frames[0].joints[hip]);
+    assert!(dist < 60.0, "MediaPipe's left hip {dist} px from OpenPose's");
+    // COCO-17 results and joints2d.json are read as before.
+    let coco17: Vec<Value> = (0..2)
+        .map(|_| json!({"image_id": 0, "keypoints": (0..51).map(|i| if i % 3 == 2 { 1.0 } else { 100.0 + i as f64 }).collect::<Vec<_>>()}))
+        .collect();
+    std::fs::write(d.join("coco17.json"), Value::Array(coco17).to_string()).unwrap();
+    let c17 = keypoints::read(&d.join("coco17.json"), None, PersonChoice::Auto).unwrap();
+    assert_eq!((c17.format, c17.frames.len()), (KeypointFormat::Coco17, 2));
+}
+
+#[test]
+fn the_subject_is_followed_past_the_bystander() {
+    // The bystander stands at the left edge (x ≈ 10–120 px); the subject near the middle.
+    let subject = keypoints::read(&real("pose/cam01"), None, PersonChoice::Auto).unwrap();
+    let bystander = keypoints::read(&real("pose/cam01"), None, PersonChoice::At(Vec2::new(60.0, 500.0))).unwrap();
+    let mean_x = |k: &keypoints::Keypoints| {
+        let xs: Vec<f32> = k
+            .frames
+            .iter()
+            .flat_map(|f| (0..15).filter(|&j| f.confidence[j] > 0.0).map(|j| f.joints[j].x).collect::<Vec<_>>())
+            .collect();
+        xs.iter().sum::<f32>() / xs.len() as f32
+    };
+    assert!(mean_x(&subject) > 300.0, "the subject's mean x {}", mean_x(&subject));
+    assert!(mean_x(&bystander) < 200.0, "the bystander's mean x {}", mean_x(&bystander));
+    // Every frame of the subject stays on the subject: no jump to the bystander.
+    for (k, f) in subject.frames.iter().enumerate() {
+        if f.confidence[0] > 0.0 {
+            assert!(f.joints[0].x > 250.0, "frame {k}: the pelvis at x {}", f.joints[0].x);
+        }
+    }
+}
+
+#[test]
+fn the_imported_truth_lands_on_the_openpose_keypoints() {
+    let trc = sillywalk::mocap::trc::read(&real("Balancing_for_IK.trc")).unwrap();
+    assert_eq!((trc.frames.len(), trc.markers.len()), (100, 21));
+    for (cam, limit) in [("cam_01", 20.0), ("cam_02", 12.0)] {
+        let cal = Calibration::read(&real("calibration/Calib.toml"), Some(cam)).unwrap();
+        let imp = sillywalk::mocap::import::pose2sim_truth(&trc, &cal, 1080, 1920, 1.0).unwrap();
+        assert_eq!(imp.truth.frames[0].index, 0);
+        assert_eq!(imp.truth.frames[99].index, 99);
+        assert!((imp.truth.fps - 60.0).abs() < 1e-3);
+        let n = cam.trim_start_matches("cam_");
+        let mut kp = keypoints::read(&real(&format!("pose/cam{n}")), None, PersonChoice::Auto).unwrap();
+        kp.map_pixels(|q| cal.keypoint_to_frame(q, 1.0));
+        let r = sillywalk::eval::reprojection(&imp.truth, &kp, 0.5);
+        assert!(r.points > 1000, "{cam}: only {} keypoints compared", r.points);
+        assert!(r.median_px < limit, "{cam}: median {} px (limit {limit})", r.median_px);
+        // The body fitted to the markers is a man's: 1.5–2.0 m.
+        let st = imp.truth.shape.stature();
+        assert!((1.5..2.0).contains(&st), "stature {st}");
+    }
+}
+
+#[test]
+fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
+    let d = tmpdir("real-track");
+    let (out, truth) = (d.join("track"), d.join("truth.json"));
+    let calib = s(&real("calibration/Calib.toml"));
+    let o = sillywalk(&[
+        "import",
+        "pose2sim",
+        "--calib",
+        &calib,
+        "--cam",
+        "cam_01",
+        "--trc",
+        &s(&real("Balancing_for_IK.trc")),
+        "--video",
+        &s(&real("videos/cam01.mp4")),
+        "--scale",
+        "0.25",
+        "--out",
+        &s(&truth),
+    ]);
+    let l = summary_line(&o, "import");
+    assert_eq!(field(&l, "frames"), 100.0);
+    let o = sillywalk(&[
+        "track",
+        "--video",
+        &s(&real("videos/cam01.mp4")),
+        "--calib",
+        &calib,
+        "--cam",
+        "cam_01",
+        "--keypoints",
+        &s(&real("pose/cam01")),
+        "--every",
+        "10",
+        "--scale",
+        "0.25",
+        "--particles",
+        "60",
+        "--backend",
+        "cpu",
+        "--out",
+        &s(&out),
+    ]);
+    let l = summary_line(&o, "track");
+    assert_eq!(field(&l, "frames"), 10.0);
+    assert!((field(&l, "fps") - 6.0).abs() < 1e-6, "{l}");
+    let poses: Value = serde_json::from_str(&std::fs::read_to_string(out.join("poses.json")).unwrap()).unwrap();
+    assert!((poses["fps"].as_f64().unwrap() - 6.0).abs() < 1e-6);
+    let idx: Vec<u64> = poses["frames"].as_array().unwrap().iter().map(|f| f["index"].as_u64().unwrap()).collect();
+    assert_eq!(idx, (0..10).map(|k| 10 * k).collect::<Vec<_>>());
+    let bvh = std::fs::read_to_string(out.join("track.bvh")).unwrap();
+    let ft: f64 = bvh.lines().find_map(|l| l.strip_prefix("Frame Time:")).unwrap().trim().parse().unwrap();
+    assert!((ft - 1.0 / 6.0).abs() < 1e-6, "the BVH's frame time {ft} is not 1/6 s");
+    assert!(out.join("overlay/000090.png").exists(), "overlays are named by video frame");
+    let o = sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&out.join("poses.json"))]);
+    let l = summary_line(&o, "eval");
+    assert_eq!(field(&l, "frames"), 10.0);
+    assert!(field(&l, "pa_mpjpe_mm") > 0.0 && field(&l, "pa_mpjpe_mm") < 1000.0, "{l}");
+}
+
+#[test]
+fn bad_real_inputs_fail_in_one_line() {
+    let d = tmpdir("real-bad");
+    let calib = real("calibration/Calib.toml");
+    let out = d.join("out.json");
+    let import = |calib: &Path, cam: &str, trc: &Path| {
+        sillywalk(&["import", "pose2sim", "--calib", &s(calib), "--cam", cam, "--trc", &s(trc), "--out", &s(&out)])
+    };
+    let trc = real("Balancing_for_IK.trc");
+    // A truncated TOML.
+    let text = std::fs::read_to_string(&calib).unwrap();
+    let cut = d.join("cut.toml");
+    std::fs::write(&cut, &text[..text.len() / 3]).unwrap();
+    assert_clean_failure(&import(&cut, "cam_01", &trc), "cut.toml", "", Some(&out));
+    // A camera the file does not have.
+    assert_clean_failure(&import(&calib, "cam_07", &trc), "Calib.toml", "no camera 'cam_07'", Some(&out));
+    // A truncated TRC.
+    let t = std::fs::read_to_string(&trc).unwrap();
+    let short = d.join("short.trc");
+    std::fs::write(&short, &t[..300]).unwrap();
+    assert_clean_failure(&import(&calib, "cam_01", &short), "short.trc", "", Some(&out));
+    // A keypoints folder with a missing frame.
+    let gap = d.join("gap");
+    std::fs::create_dir_all(&gap).unwrap();
+    for i in [0, 1, 3] {
+        let f = format!("cam01.{i:04}.json");
+        std::fs::copy(real(&format!("pose/cam01/{f}")), gap.join(f)).unwrap();
+    }
+    let track_out = d.join("track");
+    let o = sillywalk(&[
+        "track",
+        "--video",
+        &s(&real("videos/cam01.mp4")),
+        "--calib",
+        &s(&calib),
+        "--cam",
+        "cam_01",
+        "--keypoints",
+        &s(&gap),
+        "--out",
+        &s(&track_out),
+    ]);
+    assert_clean_failure(&o, "gap", "frame 2 is missing", Some(&track_out));
+    // A video that is not a video.
+    let fake = d.join("fake.mp4");
+    std::fs::write(&fake, b"this is not a video").unwrap();
+    let o =
+        sillywalk(&["track", "--video", &s(&fake), "--keypoints", &s(&real("pose/cam01")), "--out", &s(&track_out)]);
+    assert_clean_failure(&o, "fake.mp4", "not a video", Some(&track_out));
+    // A frame size far from the calibration's.
+    let cam = d.join("small.json");
+    std::fs::write(&cam, json!({"fx": 500, "fy": 500, "cx": 320, "cy": 240, "width": 640, "height": 480}).to_string())
+        .unwrap();
+    let o = sillywalk(&[
+        "track",
+        "--video",
+        &s(&real("videos/cam01.mp4")),
+        "--calib",
+        &s(&cam),
+        "--keypoints",
+        &s(&real("pose/cam01")),
+        "--out",
+        &s(&track_out),
+    ]);
+    assert_clean_failure(&o, "cam01.mp4", "calibrated at 640×480", Some(&track_out));
+}
