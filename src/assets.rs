@@ -33,3 +33,8 @@ pub fn likelihood_model() -> PathBuf {
 pub fn images_dir() -> PathBuf {
     assets_dir().join("images")
 }
+
+/// The bundled real footage (`assets/real/pose2sim/`: the Pose2Sim demo's cameras 1 and 2).
+pub fn pose2sim(rel: &str) -> PathBuf {
+    assets_dir().join("real/pose2sim").join(rel)
+}

@@ -349,8 +349,15 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     let ft: f64 = bvh.lines().find_map(|l| l.strip_prefix("Frame Time:")).unwrap().trim().parse().unwrap();
     assert!((ft - 1.0 / 6.0).abs() < 1e-6, "the BVH's frame time {ft} is not 1/6 s");
     assert!(out.join("overlay/000090.png").exists(), "overlays are named by video frame");
-    let o = sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&out.join("poses.json"))]);
+    let plot = d.join("error.svg");
+    let o = sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&out.join("poses.json")), "--plot", &s(&plot)]);
     let l = summary_line(&o, "eval");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    for text in ["\nvideo frame\n", "\nerror (mm)\n", "\nroot-aligned MPJPE\n", "\nPA-MPJPE\n", "\n90\n"] {
+        assert!(svg.contains(text), "the plot has no '{text}'");
+    }
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("| joint | root-aligned mm | PA mm |") && table.contains("| r_ankle |"), "{table}");
     assert_eq!(field(&l, "frames"), 10.0);
     assert!(field(&l, "pa_mpjpe_mm") > 0.0 && field(&l, "pa_mpjpe_mm") < 1000.0, "{l}");
 }

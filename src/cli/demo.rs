@@ -1,4 +1,5 @@
-//! `sillywalk demo`: render the bundled walk, track it from its first frame's 2D joints, measure the track.
+//! `sillywalk demo`: render the bundled walk, track it from its first frame's 2D joints, measure the track;
+//! then track the bundled real video from its keypoints and measure it against the triangulation.
 
 use super::{track, Printer, PriorArg, Summary};
 use sillywalk::lab::demo::{render_demo_sequence, DEMO_FRAMES};
@@ -21,6 +22,12 @@ pub struct Args {
     pub prior: PriorArg,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Motion prior of the real video (a man balancing, not walking)
+    #[arg(long, value_enum, default_value_t = PriorArg::Smooth)]
+    pub real_prior: PriorArg,
+    /// Leave out the real video
+    #[arg(long)]
+    pub no_real: bool,
 }
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
@@ -41,10 +48,10 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     let tracked = track::run(&targs, p)?;
     p.note(format!("      {}", tracked.summary.finish()?));
     let r = sillywalk::eval::evaluate(&seq.truth, &sillywalk::formats::poses::read(&targs.out.join("poses.json"))?)?;
-    let plot = targs.out.join("error.png");
-    sillywalk::eval::write_plot(&plot, &r.per_frame_rel_mm)?;
+    let plot = targs.out.join("error.svg");
+    sillywalk::eval::write_plot(&plot, &r)?;
     p.note(format!("      overlays in {}, error plot {}", targs.out.join("overlay").display(), plot.display()));
-    Ok(Summary::new("demo")
+    let mut s = Summary::new("demo")
         .val("frames", tracked.frames)
         .val("particles", a.particles)
         .val("prior", a.prior.name())
@@ -56,6 +63,62 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .num("pck150", r.pck150, 3)
         .num("frames_per_s", tracked.frames_per_s, 2)
         .num("mean_ess", tracked.mean_ess, 1)
-        .num("mean_temperature", tracked.mean_temperature, 3)
-        .path("out", &a.out))
+        .num("mean_temperature", tracked.mean_temperature, 3);
+    if !a.no_real {
+        let real = run_real(a, p)?;
+        s = s
+            .val("real_frames", real.frames)
+            .num("real_pa_mpjpe_mm", real.pa_mpjpe_mm, 1)
+            .num("real_flat_pa_mpjpe_mm", real.flat_pa_mpjpe_mm, 1)
+            .num("real_rel_mpjpe_mm", real.rel_mpjpe_mm, 1)
+            .num("real_err2d_px", real.err2d_px, 1);
+    }
+    Ok(s.path("out", &a.out))
+}
+
+struct RealFigures {
+    frames: usize,
+    pa_mpjpe_mm: f32,
+    flat_pa_mpjpe_mm: f32,
+    rel_mpjpe_mm: f32,
+    err2d_px: f32,
+}
+
+/// The bundled real video (Pose2Sim camera 1, every second frame at half
+/// size) tracked from its OpenPose keypoints in its calibration, scored
+/// against the triangulation of all four cameras, beside a flat skeleton.
+fn run_real(a: &Args, p: &Printer) -> anyhow::Result<RealFigures> {
+    use sillywalk::assets::pose2sim;
+    use sillywalk::formats::{calib::Calibration, keypoints};
+    p.note("demo: the real video: the Pose2Sim demo's camera 1 (a man balancing, a bystander behind him), every");
+    p.note("      second frame at half size, tracked from its OpenPose keypoints in its calibration, scored");
+    p.note("      against the triangulation of all four cameras (PA-MPJPE), beside the keypoints with no depth.");
+    let dir = a.out.join("real");
+    std::fs::create_dir_all(&dir).map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", dir.display()))?;
+    let calib = Calibration::read(&pose2sim("calibration/Calib.toml"), Some("cam_01"))?;
+    let markers = sillywalk::mocap::trc::read(&pose2sim("Balancing_for_IK.trc"))?;
+    let info = sillywalk::video::probe(&pose2sim("videos/cam01.mp4"))?;
+    let half = |d: u32| ((d as f32 * 0.5).round() as u32).max(1);
+    let imported =
+        sillywalk::mocap::import::pose2sim_truth(&markers, &calib, half(info.width), half(info.height), 0.5)?;
+    sillywalk::formats::truth::write(&dir.join("truth.json"), &imported.truth)?;
+    let targs = track::Args::real_demo(a.particles, a.cpu, a.real_prior, a.seed, dir.join("track"));
+    let tracked = track::run(&targs, p)?;
+    p.note(format!("      {}", tracked.summary.finish()?));
+    let poses = sillywalk::formats::poses::read(&targs.out.join("poses.json"))?;
+    let r = sillywalk::eval::evaluate(&imported.truth, &poses)?;
+    sillywalk::eval::write_plot(&targs.out.join("error.svg"), &r)?;
+    let mut kp = keypoints::read(&pose2sim("pose/cam01"), None, keypoints::PersonChoice::Auto)?;
+    kp.map_pixels(|q| calib.keypoint_to_frame(q, 0.5));
+    let indices: Vec<usize> = poses.frames.iter().map(|f| f.index).collect();
+    let flat = sillywalk::lab::baselines::flat_skeleton(&imported.truth, &kp, &indices)
+        .ok_or_else(|| anyhow::anyhow!("no frame of the real video has all 15 keypoints"))?;
+    p.note(format!("      overlays in {}", targs.out.join("overlay").display()));
+    Ok(RealFigures {
+        frames: r.frames,
+        pa_mpjpe_mm: r.pa_mpjpe_mm,
+        flat_pa_mpjpe_mm: flat.pa_mpjpe_mm,
+        rel_mpjpe_mm: r.rel_mpjpe_mm,
+        err2d_px: r.err2d_px,
+    })
 }

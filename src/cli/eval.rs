@@ -15,7 +15,7 @@ pub struct Args {
     /// Instead of the truth: another track of the same frames to compare with (e.g. the other backend's)
     #[arg(long, conflicts_with = "truth")]
     against: Option<PathBuf>,
-    /// Plot the root-aligned error per frame into this PNG
+    /// Plot the root-aligned and PA error per video frame into this SVG (labelled axes, a legend)
     #[arg(long, conflicts_with = "against")]
     plot: Option<PathBuf>,
 }
@@ -41,7 +41,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         p.line(format!("| {name} | {:.1} | {:.1} |", r.per_joint_rel_mm[j], r.per_joint_pa_mm[j]));
     }
     if let Some(p) = &a.plot {
-        sillywalk::eval::write_plot(p, &r.per_frame_rel_mm)?;
+        sillywalk::eval::write_plot(p, &r)?;
     }
     Ok(Summary::new("eval")
         .val("frames", r.frames)

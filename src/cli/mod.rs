@@ -2,6 +2,7 @@
 //! struct and a `run` that returns the summary line; `output` prints.
 
 mod agreement;
+mod baseline;
 mod bench;
 mod demo;
 mod eval;
@@ -57,6 +58,8 @@ enum Cmd {
     LiftEval(lift_eval::Args),
     /// Particles per second of the likelihood: CPU path against GPU path (or the k-NN search with --knn)
     Bench(bench::Args),
+    /// What a track of real footage must beat: a flat skeleton, MediaPipe's 3D
+    Baseline(baseline::Args),
     /// Real recordings as a truth.json
     Import {
         #[command(subcommand)]
@@ -84,6 +87,7 @@ pub fn dispatch(cli: &Cli) -> anyhow::Result<Summary> {
         Cmd::Lift(a) => lift::run(a, &p),
         Cmd::LiftEval(a) => lift_eval::run(a, &p),
         Cmd::Bench(a) => bench::run(a, &p),
+        Cmd::Baseline(a) => baseline::run(a, &p),
         Cmd::Import { cmd } => import::run(cmd, &p),
         Cmd::Mocap { cmd } => mocap::run(cmd, &p),
     };

@@ -83,6 +83,7 @@ pub struct Tracked {
 
 impl Args {
     /// The demo's track: from the sequence's first-frame keypoints, in its cameras.
+    /// The demo's rendered walk, from its first frame's 2D joints in its cameras.
     pub fn from_keypoints(
         seq: &sillywalk::lab::demo::DemoSequence,
         particles: usize,
@@ -91,12 +92,21 @@ impl Args {
         seed: u64,
         out: PathBuf,
     ) -> Args {
+        let mut a = Args::defaults(particles, cpu, prior, seed, out);
+        a.input = FrameArgs { frames: Some(seq.frames.clone()), every: 1, scale: 1.0, ..Default::default() };
+        a.keypoints = KeypointArgs { keypoints: Some(seq.keypoints.clone()), ..Default::default() };
+        a.camera = Some(seq.truth_path.clone());
+        a
+    }
+
+    /// Every option at its default.
+    fn defaults(particles: usize, cpu: bool, prior: PriorArg, seed: u64, out: PathBuf) -> Args {
         Args {
-            input: FrameArgs { frames: Some(seq.frames.clone()), every: 1, scale: 1.0, ..Default::default() },
-            keypoints: KeypointArgs { keypoints: Some(seq.keypoints.clone()), ..Default::default() },
+            input: FrameArgs::default(),
+            keypoints: KeypointArgs::default(),
             truth: None,
             camera_args: CameraArgs::default(),
-            camera: Some(seq.truth_path.clone()),
+            camera: None,
             particles,
             prior,
             prior_model: None,
@@ -114,6 +124,19 @@ impl Args {
             out,
             seed,
         }
+    }
+
+    /// The demo's real footage: the bundled camera 1 video, every second
+    /// frame at half size, from its OpenPose keypoints in its calibration.
+    pub fn real_demo(particles: usize, cpu: bool, prior: PriorArg, seed: u64, out: PathBuf) -> Args {
+        let r = sillywalk::assets::pose2sim;
+        let mut a = Args::defaults(particles, cpu, prior, seed, out);
+        a.input = FrameArgs { video: Some(r("videos/cam01.mp4")), every: 2, scale: 0.5, ..Default::default() };
+        a.keypoints = KeypointArgs { keypoints: Some(r("pose/cam01")), ..Default::default() };
+        a.camera_args =
+            CameraArgs { calib: Some(r("calibration/Calib.toml")), cam: Some("cam_01".into()), fov_deg: None };
+        a.camera = None;
+        a
     }
 
     fn spec(&self, p: &Printer) -> anyhow::Result<TrackSpec> {

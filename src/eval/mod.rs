@@ -4,6 +4,6 @@ mod plot;
 mod reprojection;
 mod sequence;
 
-pub use plot::{plot, write_plot};
+pub use plot::{plot, write_plot, Series};
 pub use reprojection::{reprojection, Reprojection};
 pub use sequence::{compare, evaluate, CompareReport, EvalReport};
