@@ -349,6 +349,24 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     let ft: f64 = bvh.lines().find_map(|l| l.strip_prefix("Frame Time:")).unwrap().trim().parse().unwrap();
     assert!((ft - 1.0 / 6.0).abs() < 1e-6, "the BVH's frame time {ft} is not 1/6 s");
     assert!(out.join("overlay/000090.png").exists(), "overlays are named by video frame");
+    // The probe reads the video too, its frames matched to the truth's by index.
+    let o = sillywalk(&[
+        "probe",
+        "--video",
+        &s(&real("videos/cam01.mp4")),
+        "--every",
+        "10",
+        "--count",
+        "3",
+        "--scale",
+        "0.25",
+        "--truth",
+        &s(&truth),
+        "--probe-frames",
+        "2",
+    ]);
+    let l = summary_line(&o, "probe");
+    assert!(field(&l, "pairs") > 0.0 && (0.0..=1.0).contains(&field(&l, "true_wins")), "{l}");
     let plot = d.join("error.svg");
     let o = sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&out.join("poses.json")), "--plot", &s(&plot)]);
     let l = summary_line(&o, "eval");

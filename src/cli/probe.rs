@@ -1,13 +1,14 @@
 //! `sillywalk probe`: score poses around the truth — does the likelihood prefer it, and where does it peak?
 
+use super::inputs::FrameArgs;
 use super::{check_count, cue_names, cue_set, CueArg, Printer, Summary};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Folder of frames (a synth output's frames/)
-    #[arg(long)]
-    frames: PathBuf,
+    /// The frames (a synth output's frames/, or a video with an imported truth)
+    #[command(flatten)]
+    input: FrameArgs,
     /// The sequence's truth.json
     #[arg(long)]
     truth: PathBuf,
@@ -31,7 +32,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         None => sillywalk::likelihood::LikelihoodModel::bundled()?,
     };
     let truth = sillywalk::formats::truth::read(&a.truth)?;
-    let r = sillywalk::lab::probe::probe(&model, &a.frames, &truth, cue_set(&a.cues), a.probe_frames, a.seed)?;
+    let frames = a.input.source()?;
+    let r = sillywalk::lab::probe::probe(&model, &frames, &truth, cue_set(&a.cues), a.probe_frames, a.seed)?;
     for (name, m) in &r.per_dof {
         p.line(format!("peak |offset| {name}: {m:.0} deg"));
     }

@@ -7,12 +7,12 @@
 
 use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::formats::Truth;
 use crate::likelihood::{evaluate, CueSet, FrameObs, LikelihoodModel};
 use crate::random::normal;
+use crate::video::FrameSource;
 use rand::{RngExt, SeedableRng};
-use std::path::PathBuf;
 
 /// Joint groups of the pose vector: (name, first index, count).
 pub(crate) const GROUPS: [(&str, usize, usize); 11] = [
@@ -51,37 +51,49 @@ fn clamp_pose(p: &mut Pose) {
     }
 }
 
-/// Probes a rendered sequence.
+/// Probes a sequence (rendered, or real with an imported truth): the
+/// frames are matched to the truth's by their video frame index.
 pub fn probe(
     model: &LikelihoodModel,
-    frames_dir: &std::path::Path,
+    frames: &FrameSource,
     truth: &Truth,
     cueset: CueSet,
     n_frames: usize,
     seed: u64,
 ) -> Result<ProbeReport> {
-    let frames: Vec<PathBuf> = cues::read_frame_dir(frames_dir)?;
+    let at = |i: usize| {
+        truth.frames.iter().find(|f| f.index == i).ok_or_else(|| {
+            Error::Invalid(format!("the truth has no frame {i} of the frames probed (its frames are matched by index)"))
+        })
+    };
+    for &i in frames.indices() {
+        at(i)?;
+    }
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let n = frames.len().min(truth.frames.len());
-    let step = ((n - 1) / n_frames.max(1)).max(1);
+    let n = frames.len();
+    let step = ((n.max(2) - 1) / n_frames.max(1)).max(1);
     let shape: &BodyShape = &truth.shape;
     let (mut wins_all, mut pairs_all, mut wins_one, mut pairs_one) = (0usize, 0usize, 0usize, 0usize);
     let mut offsets: Vec<Vec<f32>> = vec![Vec::new(); POSE_DIM];
     let mut evals = 0usize;
     let t0 = std::time::Instant::now();
-    let mut k = 1.min(n - 1);
-    while k < n {
-        let now = FrameCues::compute(&cues::load_gray(&frames[k])?, &model.cues);
-        let prev = if k > 0 { Some(FrameCues::compute(&cues::load_gray(&frames[k - 1])?, &model.cues)) } else { None };
-        let tf = &truth.frames[k];
-        let obs = FrameObs {
-            cues: &now,
-            prev: prev.as_ref(),
-            camera: tf.camera,
-            prev_camera: if k > 0 { truth.frames[k - 1].camera } else { tf.camera },
-        };
+    // Frames 1, 1 + step, … (frame 0 too when there is only one), each with the one before it.
+    let probed = |k: usize| if n == 1 { k == 0 } else { k >= 1 && (k - 1) % step == 0 };
+    let mut previous: Option<cues::GrayImage> = None;
+    for (k, img) in frames.frames()?.enumerate() {
+        let img = img?;
+        if !probed(k) {
+            previous = Some(img);
+            continue;
+        }
+        let now = FrameCues::compute(&img, &model.cues);
+        let prev = previous.as_ref().map(|p| FrameCues::compute(p, &model.cues));
+        previous = Some(img);
+        let tf = at(frames.indices()[k])?;
+        let tp = if k > 0 { at(frames.indices()[k - 1])? } else { tf };
+        let obs = FrameObs { cues: &now, prev: prev.as_ref(), camera: tf.camera, prev_camera: tp.camera };
         let pose = tf.pose();
-        let before = if k > 0 { truth.frames[k - 1].pose() } else { pose };
+        let before = tp.pose();
         let score = |p: &Pose| evaluate(model, &obs, shape, p, &before, cueset).total();
         let truth_score = score(&pose);
         evals += 1;
@@ -143,7 +155,6 @@ pub fn probe(
                 offsets[dof].push(best.1.abs());
             }
         }
-        k += step;
     }
     let secs = t0.elapsed().as_secs_f64();
     let median = |v: &mut Vec<f32>| {
