@@ -241,12 +241,22 @@ fn each_keypoint_layout_is_read_and_body25_is_told_from_body25b() {
     let dist = m.frames[0].joints[hip].distance(b.frames[0].joints[hip]);
     assert!(dist < 60.0, "MediaPipe's left hip {dist} px from OpenPose's");
     // COCO-17 results and joints2d.json are read as before.
-    let coco17: Vec<Value> = (0..2)
-        .map(|_| json!({"image_id": 0, "keypoints": (0..51).map(|i| if i % 3 == 2 { 1.0 } else { 100.0 + i as f64 }).collect::<Vec<_>>()}))
-        .collect();
-    std::fs::write(d.join("coco17.json"), Value::Array(coco17).to_string()).unwrap();
+    // COCO-17 results of two frames, frame 7 with a second, smaller person: the larger is followed.
+    let person = |x0: f64, size: f64| -> Vec<f64> {
+        (0..17).flat_map(|k| [x0 + size * (k % 4) as f64, 100.0 + size * k as f64, 0.9]).collect()
+    };
+    let coco17 = json!([
+        {"image_id": 7, "keypoints": person(100.0, 10.0)},
+        {"image_id": 7, "keypoints": person(600.0, 3.0)},
+        {"image_id": 8, "keypoints": person(102.0, 10.0)},
+    ]);
+    std::fs::write(d.join("coco17.json"), coco17.to_string()).unwrap();
     let c17 = keypoints::read(&d.join("coco17.json"), None, PersonChoice::Auto).unwrap();
-    assert_eq!((c17.format, c17.frames.len()), (KeypointFormat::Coco17, 2));
+    assert_eq!((c17.format, c17.first_index, c17.frames.len(), c17.max_people), (KeypointFormat::Coco17, 7, 2, 2));
+    assert!(
+        c17.at(8).joints[sillywalk::body::joint::L_SHOULDER].x < 200.0,
+        "the larger person is not the one followed"
+    );
 }
 
 #[test]

@@ -381,6 +381,43 @@ fn read_mediapipe(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
     Ok((first.unwrap_or(0), out))
 }
 
+/// COCO-17 results: `[{"image_id" | "frame": n, "keypoints": [x, y, v] × 17}, …]`, any
+/// number of people a frame, the frames numbered by `image_id` (or `frame`;
+/// without either, one entry a frame in order).
+fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
+    let arr = v.as_array().ok_or_else(|| Error::file(path, "not a list of COCO results"))?;
+    let mut by_frame: std::collections::BTreeMap<usize, Vec<Raw>> = Default::default();
+    for (i, r) in arr.iter().enumerate() {
+        let key = r.get("frame").or_else(|| r.get("image_id"));
+        let frame =
+            match key {
+                Some(k) => k.as_u64().filter(|n| *n <= 10_000_000).ok_or_else(|| {
+                    Error::file(path, format!("entry {i}: image_id / frame {k} is not a frame number"))
+                })? as usize,
+                None => i,
+            };
+        let kp = r
+            .get("keypoints")
+            .and_then(|k| k.as_array())
+            .ok_or_else(|| Error::file(path, format!("entry {i}: no keypoints list")))?;
+        let person = triples(path, kp, &format!("entry {i}"))?;
+        if person.len() != 17 {
+            return Err(Error::file(path, format!("entry {i}: {} keypoints, COCO has 17", person.len())));
+        }
+        by_frame.entry(frame).or_default().push(person);
+    }
+    let (&first, _) = by_frame.iter().next().ok_or_else(|| Error::file(path, "no results"))?;
+    let last = *by_frame.keys().last().unwrap_or(&first);
+    if last - first + 1 > 4 * by_frame.len() + 100 {
+        return Err(Error::file(
+            path,
+            format!("frames {first} to {last} for {} results: not frame numbers", by_frame.len()),
+        ));
+    }
+    let frames = (first..=last).map(|f| by_frame.remove(&f).unwrap_or_default()).collect();
+    Ok((first, frames))
+}
+
 fn bbox(f: &Frame2d) -> Option<(Vec2, Vec2)> {
     let seen: Vec<Vec2> = (0..NUM_JOINTS).filter(|&j| f.confidence[j] > 0.0).map(|j| f.joints[j]).collect();
     if seen.len() < 3 {
@@ -502,7 +539,14 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
             .as_array()
             .and_then(|f| f.iter().find(|x| !x.is_null()))
             .is_some_and(|f| f.get("landmarks_px").is_some());
-        if is_mediapipe {
+        let is_coco = v.as_array().is_some_and(|a| a.first().is_some_and(|x| x.get("keypoints").is_some()));
+        if is_coco {
+            if format.is_some_and(|f| f != KeypointFormat::Coco17) {
+                return Err(Error::file(path, "COCO-17 results, not the format given"));
+            }
+            let (first, raw) = read_coco_results(path, &v)?;
+            (first, raw, KeypointFormat::Coco17, None)
+        } else if is_mediapipe {
             if format.is_some_and(|f| f != KeypointFormat::MediaPipe33) {
                 return Err(Error::file(path, "a MediaPipe landmark file, not the format given"));
             }
