@@ -2,11 +2,11 @@
 # Measures the README's figures on the bundled real footage (the Pose2Sim
 # demo, cameras 1 and 2, every second frame at half size, 50 frames): the
 # baselines (a flat skeleton of the OpenPose keypoints, MediaPipe's 3D world
-# landmarks) and sillywalk's tracks started from the first frame's
-# keypoints in the calibrated camera, every prior, with and without the
-# image likelihood, PA-MPJPE against the imported triangulation. Mean over
-# seeds 1–3 (and the worst seed), CPU path. Writes Markdown to stdout (about
-# 5 minutes on 2 cores).
+# landmarks), the keypoints lifted (sillywalk lift) and sillywalk's tracks
+# started from the first frame's keypoints in the calibrated camera, every
+# prior, with and without the image likelihood, PA-MPJPE against the
+# imported triangulation. Mean over seeds 1–3 (and the worst seed), CPU
+# path. Writes Markdown to stdout (about 7 minutes on 2 cores).
 #   usage: bash assets/real-figures.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,6 +27,9 @@ for cam in 01 02; do
     --mediapipe "$r/mediapipe/cam$cam.json" --every 2)
   echo "| cam $cam | flat skeleton (the keypoints, no depth; $(get "$b" flat_frames) frames) | $(get "$b" flat_pa_mpjpe_mm) | – | – | – |"
   echo "| cam $cam | MediaPipe BlazePose 3D world landmarks | $(get "$b" mediapipe_pa_mpjpe_mm) | – | – | – |"
+  "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --out "$c/lift.json" >/dev/null
+  e=$("$bin" eval --quiet --truth "$c/truth${cam}_full.json" --poses "$c/lift.json")
+  echo "| cam $cam | sillywalk lift (the keypoints lifted, scaled orthographic; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
   for prior in smooth walking textural; do
     for lk in "" "--no-likelihood"; do
       acc=""

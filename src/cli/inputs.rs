@@ -112,7 +112,7 @@ pub enum FormatArg {
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct KeypointArgs {
     /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18), a MediaPipe landmark file, COCO-17 results or joints2d.json
-    #[arg(long, alias = "init")]
+    #[arg(long, aliases = ["init", "joints2d"])]
     pub keypoints: Option<PathBuf>,
     /// The keypoints' layout, where the file cannot tell (BODY_25 and BODY_25B look alike)
     #[arg(long, value_enum, requires = "keypoints")]

@@ -1,14 +1,18 @@
 //! `sillywalk lift`: 2D joints to a 3D skeleton (Lao, Han & de With).
 
+use super::inputs::{CameraArgs, KeypointArgs};
 use super::{check_count, check_range, Printer, Summary};
 use sillywalk::body::BodyShape;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// joints2d.json, COCO-17 or OpenPose BODY_25 keypoints
-    #[arg(long)]
-    joints2d: PathBuf,
+    /// The keypoints of every frame (as `track --keypoints`; `--joints2d` is another name)
+    #[command(flatten)]
+    keypoints: KeypointArgs,
+    /// A calibration: the keypoints are undistorted through it
+    #[command(flatten)]
+    camera: CameraArgs,
     /// poses.json to write
     #[arg(long)]
     out: PathBuf,
@@ -35,13 +39,15 @@ pub struct Args {
     adapt_rounds: usize,
 }
 
-pub fn run(a: &Args, _p: &Printer) -> anyhow::Result<Summary> {
+pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_range("stature", a.stature, 0.5..=3.0)?;
     check_range("fps", a.fps, 1.0..=1000.0)?;
     check_count("keyframe-step", a.keyframe_step, 1..=10_000)?;
     check_count("smooth", a.smooth, 0..=sillywalk::lift::MAX_SMOOTH)?;
     check_count("adapt-rounds", a.adapt_rounds, 0..=100)?;
-    let frames = sillywalk::formats::joints2d::read(&a.joints2d)?;
+    let calib = a.camera.calibration()?;
+    let kp = a.keypoints.read(calib.as_ref(), 1.0, p)?.ok_or_else(|| anyhow::anyhow!("give --keypoints PATH"))?;
+    let frames = &kp.frames;
     let pp_path = a.pose_prior.clone().unwrap_or_else(sillywalk::assets::pose_prior);
     let pose_prior = sillywalk::prior::PosePrior::read(&pp_path)?;
     let opts = sillywalk::lift::LiftOptions {
@@ -52,8 +58,11 @@ pub fn run(a: &Args, _p: &Printer) -> anyhow::Result<Summary> {
         adapt_rounds: a.adapt_rounds,
         ..Default::default()
     };
-    let lifted = sillywalk::lift::lift(&frames, &opts);
-    let file = lifted.to_poses_file(&frames, &opts.shape, a.fps);
+    let lifted = sillywalk::lift::lift(frames, &opts);
+    let mut file = lifted.to_poses_file(frames, &opts.shape, a.fps);
+    for f in &mut file.frames {
+        f.index += kp.first_index;
+    }
     // Everything is made and checked before anything is written, so that a
     // failure leaves neither file.
     let json = file.to_json(&a.out)?;

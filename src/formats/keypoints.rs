@@ -402,7 +402,7 @@ fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
             .ok_or_else(|| Error::file(path, format!("entry {i}: no keypoints list")))?;
         let person = triples(path, kp, &format!("entry {i}"))?;
         if person.len() != 17 {
-            return Err(Error::file(path, format!("entry {i}: {} keypoints, COCO has 17", person.len())));
+            return Err(Error::file(path, format!("entry {i}: {} keypoints, a COCO-17 pose has 17", person.len())));
         }
         by_frame.entry(frame).or_default().push(person);
     }
