@@ -108,6 +108,12 @@ pub enum FormatArg {
     Joints2d,
 }
 
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum PersonArg {
+    #[default]
+    Auto,
+}
+
 /// Keypoints of every frame, and whose.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct KeypointArgs {
@@ -117,7 +123,10 @@ pub struct KeypointArgs {
     /// The keypoints' layout, where the file cannot tell (BODY_25 and BODY_25B look alike)
     #[arg(long, value_enum, requires = "keypoints")]
     pub keypoint_format: Option<FormatArg>,
-    /// The subject: the person of the first frame nearest this pixel, "X,Y" (default: the largest, most confident)
+    /// The subject: `auto`, the largest, most confident person of the first frame
+    #[arg(long, value_enum, default_value_t = PersonArg::Auto)]
+    pub person: PersonArg,
+    /// The subject: instead, the person of the first frame nearest this pixel, "X,Y"
     #[arg(long, requires = "keypoints")]
     pub person_at: Option<String>,
 }
@@ -157,9 +166,12 @@ impl KeypointArgs {
                 kp.frames.len()
             ));
         }
+        // The detectors put pixel centres at integers; sillywalk's own
+        // joints2d.json is in sillywalk's pixels (centres at half-integers).
+        let to_opencv = if kp.format == KeypointFormat::Joints2d { glam::Vec2::splat(-0.5) } else { glam::Vec2::ZERO };
         match calib {
-            Some(c) => kp.map_pixels(|q| c.keypoint_to_frame(q, scale)),
-            None => kp.map_pixels(|q| calib::keypoint_to_frame(q, scale)),
+            Some(c) => kp.map_pixels(|q| c.keypoint_to_frame(q + to_opencv, scale)),
+            None => kp.map_pixels(|q| calib::keypoint_to_frame(q + to_opencv, scale)),
         }
         Ok(Some(kp))
     }
