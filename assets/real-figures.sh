@@ -30,6 +30,9 @@ for cam in 01 02; do
   "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --out "$c/lift.json" >/dev/null
   e=$("$bin" eval --quiet --truth "$c/truth${cam}_full.json" --poses "$c/lift.json")
   echo "| cam $cam | sillywalk lift (the keypoints lifted, scaled orthographic; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
+  "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --perspective --out "$c/lift.json" >/dev/null
+  e=$("$bin" eval --quiet --truth "$c/truth${cam}_full.json" --poses "$c/lift.json")
+  echo "| cam $cam | sillywalk lift --perspective (each joint on its ray in the calibrated camera; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
   for prior in smooth walking textural; do
     for lk in "" "--no-likelihood"; do
       acc=""

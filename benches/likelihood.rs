@@ -20,8 +20,13 @@ fn bench(c: &mut Criterion) {
     let frames = cues::read_frame_dir(&out.join("frames")).expect("frames");
     let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
-    let obs =
-        FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let obs = FrameObs {
+        cues: &now,
+        keypoints: None,
+        prev: Some(&prev),
+        camera: truth.frames[1].camera,
+        prev_camera: truth.frames[0].camera,
+    };
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let mut around = |p: &[f32]| -> Pose { sillywalk::random::pose_around(p, 0.05, 0.15, &mut rng) };
     let n = 4096;

@@ -22,6 +22,9 @@ const CUE_RIDGE: u32 = 2u;
 const CUE_MOTION: u32 = 4u;
 const HAS_PREV: u32 = 8u;
 const PER_LIMB: u32 = 16u;
+const CUE_KEYPOINTS: u32 = 32u;
+const NUM_JOINTS: u32 = 15u;
+const KEYPOINT_FAR_PX: f32 = 10000.0;
 const CH_FX: u32 = 0u;
 const CH_FY: u32 = 1u;
 const CH_FXX: u32 = 2u;
@@ -61,6 +64,9 @@ struct LkParams {
     table_at: array<vec4<u32>, 17>,
     // Planes of the cue buffers: (offset, width, height, 0) per scale × channel.
     planes: array<vec4<u32>, 48>,
+    // The frame's keypoints (u, v, confidence, 0) and the term's (σ px, ν, weight, 0).
+    kp: array<vec4<f32>, 15>,
+    kp_term: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> params: LkParams;
@@ -441,6 +447,29 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p
     return acc;
 }
 
+// likelihood::keypoint_term: each joint against its keypoint through a 2D
+// Student-t error, a missing keypoint (confidence 0) neutral.
+fn keypoint_term(sk: Skeleton, cam: Camera) -> f32 {
+    let sigma = params.kp_term.x;
+    let nu = params.kp_term.y;
+    let inv = 1.0 / (nu * sigma * sigma);
+    var acc = 0.0;
+    for (var j = 0u; j < NUM_JOINTS; j++) {
+        let k = params.kp[j];
+        if (k.z <= 0.0) {
+            continue;
+        }
+        let xc = to_camera(cam, sk.joints[j]);
+        var d2 = KEYPOINT_FAR_PX * KEYPOINT_FAR_PX;
+        if (xc.z >= NEAR_M) {
+            let d = project(cam, xc) - k.xy;
+            d2 = dot(d, d);
+        }
+        acc += k.z * log(1.0 + d2 * inv);
+    }
+    return -params.kp_term.z * 0.5 * (nu + 2.0) * acc;
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var i = gid.x;
@@ -538,6 +567,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
                 limb_sum += racc + macc;
             }
+        }
+        // The keypoint term is the whole body's, carried by limb 0.
+        if (l == 0u && (params.flags & CUE_KEYPOINTS) != 0u) {
+            limb_sum += keypoint_term(sk, cam);
         }
         if (LIMB_SPLIT || (params.flags & PER_LIMB) != 0u) {
             out_limb[i * NUM_LIMBS + l] = limb_sum;

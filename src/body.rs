@@ -62,7 +62,7 @@ pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
 ];
 
 /// Parent of each joint in the tree (the pelvis is the root).
-pub(crate) const JOINT_PARENT: [Option<usize>; NUM_JOINTS] = [
+pub const JOINT_PARENT: [Option<usize>; NUM_JOINTS] = [
     None,
     Some(joint::PELVIS),
     Some(joint::THORAX),

@@ -15,6 +15,22 @@ fn gpu() -> Option<GpuContext> {
     sillywalk::gpu::context_or_skip()
 }
 
+/// Noisy keypoints of a truth frame: ±3 px, the left wrist missing, the
+/// right ankle 150 px off (a detector's blunder), confidences below 1.
+fn keypoints_of(j2d: &[[f32; 2]], k: usize) -> sillywalk::formats::Frame2d {
+    use sillywalk::body::joint as J;
+    let mut f = sillywalk::formats::Frame2d {
+        joints: std::array::from_fn(|j| {
+            let w = (j * 7 + k * 3) as f32;
+            glam::Vec2::new(j2d[j][0] + 3.0 * w.sin(), j2d[j][1] + 3.0 * w.cos())
+        }),
+        confidence: std::array::from_fn(|j| 0.5 + 0.03 * j as f32),
+    };
+    f.confidence[J::L_WRIST] = 0.0;
+    f.joints[J::R_ANKLE].x += 150.0;
+    f
+}
+
 fn around(p: &[f32], rng: &mut impl rand::Rng) -> Pose {
     sillywalk::random::pose_around(p, 0.05, 0.15, rng)
 }
@@ -41,8 +57,12 @@ fn gpu_and_cpu_likelihoods_agree() {
     for k in [1usize, 3, 5] {
         let now = FrameCues::compute(&cues::load_gray(&frames[k]).unwrap(), &model.cues);
         let prev = FrameCues::compute(&cues::load_gray(&frames[k - 1]).unwrap(), &model.cues);
+        // Keypoints as a detector gives them: the truth's joints moved a few
+        // pixels, one missing, one on the wrong side of the body.
+        let kp = keypoints_of(&truth.frames[k].joints2d_px, k);
         let obs = FrameObs {
             cues: &now,
+            keypoints: Some(&kp),
             prev: Some(&prev),
             camera: truth.frames[k].camera,
             prev_camera: truth.frames[k - 1].camera,
@@ -51,9 +71,13 @@ fn gpu_and_cpu_likelihoods_agree() {
         let before: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k - 1].pose, &mut rng)).collect();
         let mut both: Vec<f32> = bytemuck::cast_slice(&poses).to_vec();
         both.extend_from_slice(bytemuck::cast_slice(&before));
-        for (name, cueset) in
-            [("edge", CueSet::EDGE), ("ridge", CueSet::RIDGE), ("motion", CueSet::MOTION), ("all", CueSet::ALL)]
-        {
+        for (name, cueset) in [
+            ("edge", CueSet::EDGE),
+            ("ridge", CueSet::RIDGE),
+            ("motion", CueSet::MOTION),
+            ("keypoints", CueSet::KEYPOINTS),
+            ("all", CueSet::ALL),
+        ] {
             lk.cues = cueset;
             let (g_total, g_limb) = lk.run(&obs, shape, &poses, &before, true).unwrap();
             let p = params_for(&model, cueset, &obs, poses.len(), true).unwrap();
@@ -102,8 +126,14 @@ fn the_per_limb_decomposition_gives_the_same_numbers() {
     let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
     let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
-    let obs =
-        FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let kp = keypoints_of(&truth.frames[1].joints2d_px, 1);
+    let obs = FrameObs {
+        cues: &now,
+        keypoints: Some(&kp),
+        prev: Some(&prev),
+        camera: truth.frames[1].camera,
+        prev_camera: truth.frames[0].camera,
+    };
     let mut rng = rand::rngs::StdRng::seed_from_u64(6);
     let poses: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
     let before: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();

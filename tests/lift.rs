@@ -209,3 +209,35 @@ fn an_adapted_pose_prior_follows_the_sequence_as_far_as_its_length_allows() {
     assert!((learned.adapted(&vec![pose; 100_000], 10.0).mean[6] + 0.1).abs() < 1e-3);
     assert_eq!(learned.adapted(&[], 10.0).mean, learned.mean);
 }
+
+#[test]
+fn perspective_lifting_puts_every_joint_back_on_its_ray() {
+    // A bent pose 2.5 m in front of a camera whose rays diverge (fx = 800 on
+    // a 640-wide image: a 44° view), projected exactly: with the true
+    // lengths, depth signs and pelvis depth, every joint comes back to
+    // within a millimetre (f32 rounding grows where a ray passes nearly at
+    // the segment's length from the parent).
+    let shape = BodyShape::from_stature(1.75);
+    let mut p = body::rest_pose(Vec3::new(0.3, 1.0, 2.5));
+    p[Dof::LKneeFlex as usize] = 1.2;
+    p[Dof::RShoulderSwingX as usize] = -1.0;
+    p[Dof::RootYaw as usize] = 0.7;
+    let world = body::forward_kinematics(&shape, &p).joints;
+    let cam =
+        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 1.0), 800.0, 640, 480);
+    let in_cam = world.map(|q| cam.to_camera(q));
+    let f = Frame2d { joints: in_cam.map(|q| cam.project_camera(q).unwrap()), confidence: [1.0; NUM_JOINTS] };
+    let len = lift::segment_lengths(&shape);
+    // +1: the farther of the two points on the child's ray at the segment's
+    // length from the parent (beyond the parent's foot on that ray).
+    let mut signs = [1i8; NUM_JOINTS];
+    for j in 1..NUM_JOINTS {
+        let parent = body::JOINT_PARENT[j].unwrap();
+        let d = in_cam[j].normalize();
+        signs[j] = if in_cam[j].length() >= d.dot(in_cam[parent]) { 1 } else { -1 };
+    }
+    let back = lift::on_rays(&f, &cam, in_cam[0].z, &len, &signs);
+    for j in 0..NUM_JOINTS {
+        assert!(back[j].distance(in_cam[j]) < 1e-3, "joint {j}: {} from {}", back[j], in_cam[j]);
+    }
+}

@@ -55,11 +55,13 @@ fn drawn_thigh() -> (LikelihoodModel, BodyShape, PinholeCamera, Pose, FrameCues)
 #[test]
 fn a_drawn_limb_scores_best_in_its_place() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, prev: None, camera: cam, prev_camera: cam };
+    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam };
     // (cues, the margin by which the true place must win)
-    for (cueset, margin) in
-        [(CueSet::EDGE, 1.0), (CueSet::RIDGE, 0.2), (CueSet { edge: true, ridge: true, motion: false }, 1.0)]
-    {
+    for (cueset, margin) in [
+        (CueSet::EDGE, 1.0),
+        (CueSet::RIDGE, 0.2),
+        (CueSet { edge: true, ridge: true, motion: false, keypoints: false }, 1.0),
+    ] {
         let here = evaluate(&m, &obs, &shape, &p, &p, cueset).limb(limb::L_THIGH);
         // Moved sideways by the limb's own width (two mean radii).
         let width = shape.radii[limb::L_THIGH][0] + shape.radii[limb::L_THIGH][1];
@@ -75,7 +77,7 @@ fn a_drawn_limb_scores_best_in_its_place() {
 #[test]
 fn finite_for_any_valid_pose() {
     let (m, shape, cam, _, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, prev: Some(&cues), camera: cam, prev_camera: cam };
+    let obs = FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam };
     let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
     use rand::RngExt;
     for i in 0..400 {
@@ -98,7 +100,7 @@ fn finite_for_any_valid_pose() {
 #[test]
 fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, prev: Some(&cues), camera: cam, prev_camera: cam };
+    let obs = FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam };
     let poses: Vec<Pose> = (0..64)
         .map(|i| {
             let mut q = p;
@@ -144,4 +146,30 @@ fn a_bad_model_file_is_one_line() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("format_version 99"), "{err}");
+}
+
+#[test]
+fn the_keypoint_term_is_a_students_t_a_reader_can_work_out() {
+    use sillywalk::likelihood::{keypoint_term, KeypointTerm};
+    let shape = BodyShape::default();
+    let pose = sillywalk::body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    let cam =
+        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 500.0, 640, 480);
+    let joints = sillywalk::body::forward_kinematics(&shape, &pose).joints;
+    let mut kp = sillywalk::formats::Frame2d { joints: joints.map(|j| cam.project(j).unwrap()), confidence: [1.0; 15] };
+    let t = KeypointTerm { sigma_px: 5.0, nu: 3.0, weight: 2.0 };
+    assert!(keypoint_term(&t, &kp, &shape, &pose, &cam).abs() < 1e-4, "keypoints on the joints: no penalty");
+    // One joint 10 px off with confidence 0.5: −w·c·(ν+2)/2·ln(1 + d²/(ν σ²)) = −2·0.5·2.5·ln(1 + 100/75).
+    kp.joints[3].x += 10.0;
+    kp.confidence[3] = 0.5;
+    let want = -2.0 * 0.5 * 2.5 * (1.0f32 + 100.0 / 75.0).ln();
+    let got = keypoint_term(&t, &kp, &shape, &pose, &cam);
+    assert!((got - want).abs() < 1e-3, "{got} against {want}");
+    // Heavy tails: 1000 px costs about 11 times the 10 px penalty, where a Gaussian's would be 10 000 times.
+    kp.joints[3].x += 990.0;
+    let far = keypoint_term(&t, &kp, &shape, &pose, &cam);
+    assert!(far < got && far > 20.0 * got, "a blunder of 1000 px: {far} (10 px: {got})");
+    // A missing keypoint is neutral.
+    kp.confidence[3] = 0.0;
+    assert!(keypoint_term(&t, &kp, &shape, &pose, &cam).abs() < 1e-4);
 }

@@ -34,6 +34,9 @@ pub struct Args {
     /// Pose distribution to choose depth signs by (default: assets/models/pose_prior.json)
     #[arg(long)]
     pose_prior: Option<PathBuf>,
+    /// With --calib: rebuild every frame in perspective, each joint on its pixel's ray (the signs and scale as lifted)
+    #[arg(long, requires = "calib")]
+    perspective: bool,
     /// Rounds of adapting the pose prior to the sequence's own clear frames (0: the learned prior as it is)
     #[arg(long, default_value_t = 5)]
     adapt_rounds: usize,
@@ -58,7 +61,12 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         adapt_rounds: a.adapt_rounds,
         ..Default::default()
     };
-    let lifted = sillywalk::lift::lift(frames, &opts);
+    let mut lifted = sillywalk::lift::lift(frames, &opts);
+    if a.perspective {
+        let c = calib.as_ref().ok_or_else(|| anyhow::anyhow!("--perspective needs --calib"))?;
+        let cam = c.camera(c.width, c.height, 1.0);
+        lifted = sillywalk::lift::in_camera(&lifted, frames, &sillywalk::lift::segment_lengths(&opts.shape), &cam);
+    }
     let mut file = lifted.to_poses_file(frames, &opts.shape, a.fps);
     for f in &mut file.frames {
         f.index += kp.first_index;

@@ -141,13 +141,21 @@ pub enum CueArg {
     Edge,
     Ridge,
     Motion,
+    /// The frame's 2D keypoints, where given
+    Keypoints,
     All,
 }
 
 /// The cue set named by a list of `--cues` values.
 pub fn cue_set(cues: &[CueArg]) -> sillywalk::likelihood::CueSet {
     let has = |c: CueArg| cues.contains(&c) || cues.contains(&CueArg::All);
-    sillywalk::likelihood::CueSet { edge: has(CueArg::Edge), ridge: has(CueArg::Ridge), motion: has(CueArg::Motion) }
+    // (`all` is every cue; where there are no keypoints their term is neutral.)
+    sillywalk::likelihood::CueSet {
+        edge: has(CueArg::Edge),
+        ridge: has(CueArg::Ridge),
+        motion: has(CueArg::Motion),
+        keypoints: has(CueArg::Keypoints),
+    }
 }
 
 /// The `--cues` value as given, for the summary line (`all`, `edge,ridge`).

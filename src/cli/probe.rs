@@ -15,7 +15,7 @@ pub struct Args {
     /// Likelihood model (default: assets/models/likelihood.json)
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Cues to use (any of them, comma-separated, or all)
+    /// Image cues to use (any of edge, ridge, motion, comma-separated, or all)
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     cues: Vec<CueArg>,
     /// Frames to probe, spread over the sequence
@@ -27,6 +27,9 @@ pub struct Args {
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_count("probe-frames", a.probe_frames, 1..=10_000)?;
+    if a.cues.contains(&CueArg::Keypoints) {
+        anyhow::bail!("--cues keypoints: the probe scores the image cues (edge, ridge, motion, all)");
+    }
     let model = match &a.model {
         Some(m) => sillywalk::likelihood::LikelihoodModel::read(m)?,
         None => sillywalk::likelihood::LikelihoodModel::bundled()?,

@@ -1,11 +1,11 @@
 //! `sillywalk track`: track a folder of frames or a video from its first frame's keypoints (or a truth's pose).
 
 use super::inputs::{CameraArgs, FrameArgs, KeypointArgs};
-use super::{check_count, check_range, BackendArg, Printer, PriorArg, Summary};
+use super::{check_count, check_range, cue_names, cue_set, BackendArg, CueArg, Printer, PriorArg, Summary};
 use sillywalk::filter::sequence::{prepare, track_sequence, write_outputs, CameraSource, Start, TrackSpec};
 use sillywalk::filter::FilterOptions;
 use sillywalk::gpu::{likelihood::GpuLikelihood, GpuContext};
-use sillywalk::likelihood::{CpuLikelihood, CueSet, Likelihood};
+use sillywalk::likelihood::{CpuLikelihood, Likelihood};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -43,6 +43,15 @@ pub struct Args {
     /// Track with the prior alone (the control: how much does the image matter?)
     #[arg(long)]
     pub no_likelihood: bool,
+    /// The likelihood's cues: edge, ridge, motion, keypoints (the --keypoints of every frame), or all
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "edge,ridge,motion")]
+    pub cues: Vec<CueArg>,
+    /// The keypoint term's error scale at the frames' resolution, pixels (default: the model's)
+    #[arg(long)]
+    pub keypoint_sigma_px: Option<f32>,
+    /// The keypoint term's weight against the image cues (default: the model's)
+    #[arg(long)]
+    pub keypoint_weight: Option<f32>,
     /// Likelihood model (default: the bundled one)
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -114,6 +123,9 @@ impl Args {
             first_layers: 1,
             backend: if cpu { BackendArg::Cpu } else { BackendArg::Gpu },
             no_likelihood: false,
+            cues: vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion],
+            keypoint_sigma_px: None,
+            keypoint_weight: None,
             model: None,
             stature: 1.75,
             fps: None,
@@ -200,7 +212,15 @@ impl Args {
 }
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
-    let prepared = prepare(a.spec(p)?)?;
+    let mut prepared = prepare(a.spec(p)?)?;
+    if let Some(s) = a.keypoint_sigma_px {
+        check_range("keypoint-sigma-px", s, 0.1..=1000.0)?;
+        prepared.model.keypoints.sigma_px = s;
+    }
+    if let Some(w) = a.keypoint_weight {
+        check_range("keypoint-weight", w, 0.0..=1000.0)?;
+        prepared.model.keypoints.weight = w;
+    }
     let (track_fps, prior_fps) = (prepared.setup.fps, prepared.prior_fps);
     if (track_fps / prior_fps - 1.0).abs() > 0.25 {
         p.warn(format!(
@@ -209,10 +229,14 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         ));
     }
     let opts = a.filter_options();
-    let mut cpu = CpuLikelihood { model: prepared.model.clone(), cues: CueSet::ALL };
+    let cues = cue_set(&a.cues);
+    if cues.keypoints && a.truth.is_some() {
+        p.warn("track: --cues keypoints with --truth: there are no keypoints to compare with");
+    }
+    let mut cpu = CpuLikelihood { model: prepared.model.clone(), cues };
     let mut gpu = None;
     if !a.no_likelihood && a.backend == BackendArg::Gpu {
-        match GpuContext::new().and_then(|ctx| GpuLikelihood::new(ctx, prepared.model.clone(), CueSet::ALL)) {
+        match GpuContext::new().and_then(|ctx| GpuLikelihood::new(ctx, prepared.model.clone(), cues)) {
             Ok(g) => gpu = Some(g),
             Err(e) => p.warn(format!("track: no GPU ({e}); using the CPU path")),
         }
@@ -246,6 +270,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("layers", opts.layers)
         .val("prior", prepared.prior.name())
         .val("backend", &backend)
+        .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&a.cues) })
         .val("adapter", &adapter)
         .num("fps", setup.fps, 2)
         .num("frames_per_s", frames_per_s, 2)

@@ -66,7 +66,8 @@ pub fn track_sequence<'l>(
         let now = if likelihood.is_some() { FrameCues::compute(&img, &setup.cue_params) } else { empty_cues(&img) };
         let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
         let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];
-        let obs = FrameObs { cues: &now, prev: prev_cues.as_ref(), camera: cam, prev_camera: prev_cam };
+        let keypoints = setup.keypoints.as_ref().and_then(|kp| kp.get(k));
+        let obs = FrameObs { cues: &now, keypoints, prev: prev_cues.as_ref(), camera: cam, prev_camera: prev_cam };
         let est = filter.step(prior, likelihood.as_deref_mut(), &obs, &setup.shape)?;
         estimates.push(est);
         clouds.push(filter.particles.iter().step_by((filter.particles.len() / 40).max(1)).map(|p| p.pose).collect());

@@ -8,7 +8,7 @@
 
 use super::forward_kinematics::GpuBody;
 use super::{read_buffer, GpuContext};
-use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_DIM};
+use crate::body::{BodyShape, Pose, NUM_JOINTS, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::error::{Error, Result};
 use crate::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
@@ -22,7 +22,7 @@ pub(crate) const MAX_SCALES: usize = 8;
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct LkParams {
     pub count: u32,
-    /// Bits: 1 edge, 2 ridge, 4 motion, 8 a previous frame is bound, 16 write per-limb sums.
+    /// Bits: 1 edge, 2 ridge, 4 motion, 8 a previous frame is bound, 16 write per-limb sums, 32 keypoints.
     pub flags: u32,
     pub n_scales: u32,
     pub max_points: u32,
@@ -45,6 +45,10 @@ pub struct LkParams {
     pub table_range: [[f32; 4]; 17],
     pub table_at: [[u32; 4]; 17],
     pub planes: [[u32; 4]; 48],
+    /// The frame's keypoints: (u, v, confidence, 0) per joint.
+    pub kp: [[f32; 4]; NUM_JOINTS],
+    /// The keypoint term: (σ px, ν, weight, 0).
+    pub kp_term: [f32; 4],
 }
 
 pub const FLAG_EDGE: u32 = 1;
@@ -52,6 +56,7 @@ pub const FLAG_RIDGE: u32 = 2;
 pub const FLAG_MOTION: u32 = 4;
 pub const FLAG_HAS_PREV: u32 = 8;
 pub const FLAG_PER_LIMB: u32 = 16;
+pub const FLAG_KEYPOINTS: u32 = 32;
 
 fn cam_words(c: &PinholeCamera) -> ([f32; 4], [[f32; 4]; 3], [f32; 4]) {
     let r = |i: usize| [c.rotation[i][0], c.rotation[i][1], c.rotation[i][2], 0.0];
@@ -99,7 +104,8 @@ pub fn params_for(
         | ((cues.ridge as u32) * FLAG_RIDGE)
         | ((cues.motion as u32) * FLAG_MOTION)
         | ((frame.prev.is_some() as u32) * FLAG_HAS_PREV)
-        | ((per_limb as u32) * FLAG_PER_LIMB);
+        | ((per_limb as u32) * FLAG_PER_LIMB)
+        | (((cues.keypoints && frame.keypoints.is_some()) as u32) * FLAG_KEYPOINTS);
     p.n_scales = scales.len() as u32;
     p.max_points = model.max_points;
     p.width = frame.cues.width;
@@ -123,6 +129,13 @@ pub fn params_for(
     for (i, ix) in frame.cues.index.iter().enumerate() {
         p.planes[i] = [ix.offset, ix.width, ix.height, 0];
     }
+    if let Some(kp) = frame.keypoints {
+        for j in 0..NUM_JOINTS {
+            p.kp[j] = [kp.joints[j].x, kp.joints[j].y, kp.confidence[j], 0.0];
+        }
+    }
+    let t = &model.keypoints;
+    p.kp_term = [t.sigma_px, t.nu, t.weight, 0.0];
     if let Some(prev) = frame.prev {
         if prev.index != frame.cues.index {
             return Err(Error::Invalid("the previous frame's cues have another layout (frame sizes differ?)".into()));

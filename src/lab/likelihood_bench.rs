@@ -99,8 +99,13 @@ pub fn bench_likelihood(
     let now = FrameCues::compute(&cues::load_gray(&frames[1])?, &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0])?, &model.cues);
     let _ = std::fs::remove_dir_all(&out);
-    let obs =
-        FrameObs { cues: &now, prev: Some(&prev), camera: truth.frames[1].camera, prev_camera: truth.frames[0].camera };
+    let obs = FrameObs {
+        cues: &now,
+        keypoints: None,
+        prev: Some(&prev),
+        camera: truth.frames[1].camera,
+        prev_camera: truth.frames[0].camera,
+    };
     let shape = truth.shape.clone();
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let max_n = counts.iter().copied().max().unwrap_or(0);
@@ -140,8 +145,13 @@ pub fn bench_likelihood(
             g.run(&obs, &shape, &poses[..1], &before[..1], false)?;
             let fresh = FrameCues { id: cues::next_id(), ..now.clone() };
             let fresh_prev = FrameCues { id: cues::next_id(), ..prev.clone() };
-            let o =
-                FrameObs { cues: &fresh, prev: Some(&fresh_prev), camera: obs.camera, prev_camera: obs.prev_camera };
+            let o = FrameObs {
+                cues: &fresh,
+                keypoints: None,
+                prev: Some(&fresh_prev),
+                camera: obs.camera,
+                prev_camera: obs.prev_camera,
+            };
             let t = Instant::now();
             g.run(&o, &shape, &poses[..1], &before[..1], false)?;
             Some(t.elapsed().as_secs_f64() * 1000.0)

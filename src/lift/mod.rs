@@ -9,12 +9,14 @@
 pub use crate::formats::joints2d::Frame2d;
 
 mod options;
+mod perspective;
 mod scale;
 mod sequence;
 mod signs;
 mod start;
 
 pub use options::*;
+pub use perspective::*;
 pub use scale::*;
 pub use sequence::*;
 pub use signs::*;

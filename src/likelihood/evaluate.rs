@@ -1,7 +1,11 @@
 //! The per-particle log-likelihood (the CPU reference of `shaders/likelihood.wgsl`): the occlusion mix, the ridge scale blend, the breakdown by limb and cue, and the CPU backend.
 
-use super::{border_fade, limb_views, line_samples, occlusion, CueSet, FrameObs, LikelihoodModel};
-use crate::body::{BodyShape, Pose, NUM_LIMBS};
+use super::{
+    border_fade, limb_views, line_samples, occlusion, CueSet, FrameObs, KeypointTerm, LikelihoodModel, KEYPOINT_FAR_PX,
+    NEAR_M,
+};
+use crate::body::{self, BodyShape, Pose, NUM_JOINTS, NUM_LIMBS};
+use crate::camera::PinholeCamera;
 use crate::cues::{steer_edge_dir, steer_ridge_dir, Channel};
 use crate::error::{Error, Result};
 use glam::Vec2;
@@ -38,17 +42,19 @@ pub struct Breakdown {
     pub edge: [f32; NUM_LIMBS],
     pub ridge: [f32; NUM_LIMBS],
     pub motion: [f32; NUM_LIMBS],
+    /// The keypoint term (a whole-body term, carried by limb 0 in per-limb sums).
+    pub keypoints: f32,
 }
 
 impl Breakdown {
     /// The total log-likelihood.
     pub fn total(&self) -> f32 {
-        self.edge.iter().chain(self.ridge.iter()).chain(self.motion.iter()).sum()
+        self.edge.iter().chain(self.ridge.iter()).chain(self.motion.iter()).sum::<f32>() + self.keypoints
     }
 
     /// Limb `l`'s total.
     pub fn limb(&self, l: usize) -> f32 {
-        self.edge[l] + self.ridge[l] + self.motion[l]
+        self.edge[l] + self.ridge[l] + self.motion[l] + if l == 0 { self.keypoints } else { 0.0 }
     }
 }
 
@@ -151,7 +157,38 @@ pub fn evaluate(
             out.motion[l] = macc;
         }
     }
+    if let (true, Some(kp)) = (cues.keypoints, frame.keypoints) {
+        out.keypoints = keypoint_term(&model.keypoints, kp, shape, pose, cam);
+    }
     out
+}
+
+/// The keypoint term of one pose (see [`KeypointTerm`]).
+pub fn keypoint_term(
+    term: &KeypointTerm,
+    kp: &crate::formats::Frame2d,
+    shape: &BodyShape,
+    pose: &Pose,
+    cam: &PinholeCamera,
+) -> f32 {
+    let joints = body::forward_kinematics(shape, pose).joints;
+    let inv = 1.0 / (term.nu * term.sigma_px * term.sigma_px);
+    let mut acc = 0.0f32;
+    for j in 0..NUM_JOINTS {
+        let c = kp.confidence[j];
+        if c <= 0.0 {
+            continue;
+        }
+        let xc = cam.to_camera(joints[j]);
+        let d2 = if xc.z < NEAR_M {
+            KEYPOINT_FAR_PX * KEYPOINT_FAR_PX
+        } else {
+            let q = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
+            q.distance_squared(kp.joints[j])
+        };
+        acc += c * (1.0 + d2 * inv).ln();
+    }
+    -term.weight * 0.5 * (term.nu + 2.0) * acc
 }
 
 /// Scores a batch of particles on one frame into log-weights.

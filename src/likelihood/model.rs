@@ -35,26 +35,35 @@ pub struct CueSet {
     pub edge: bool,
     pub ridge: bool,
     pub motion: bool,
+    /// The frame's 2D keypoints, where it has them (neutral where it does not).
+    pub keypoints: bool,
 }
 
 impl CueSet {
-    pub const ALL: CueSet = CueSet { edge: true, ridge: true, motion: true };
-    pub const EDGE: CueSet = CueSet { edge: true, ridge: false, motion: false };
-    pub const RIDGE: CueSet = CueSet { edge: false, ridge: true, motion: false };
-    pub const MOTION: CueSet = CueSet { edge: false, ridge: false, motion: true };
+    /// Every cue, the keypoints too.
+    pub const ALL: CueSet = CueSet { edge: true, ridge: true, motion: true, keypoints: true };
+    /// The image cues: edges, ridges, motion.
+    pub const IMAGE: CueSet = CueSet { edge: true, ridge: true, motion: true, keypoints: false };
+    pub const EDGE: CueSet = CueSet { edge: true, ridge: false, motion: false, keypoints: false };
+    pub const RIDGE: CueSet = CueSet { edge: false, ridge: true, motion: false, keypoints: false };
+    pub const MOTION: CueSet = CueSet { edge: false, ridge: false, motion: true, keypoints: false };
+    pub const KEYPOINTS: CueSet = CueSet { edge: false, ridge: false, motion: false, keypoints: true };
 
-    /// Parses `edge,ridge,motion` (any subset) or `all`.
+    /// Parses `edge,ridge,motion,keypoints` (any subset) or `all`.
     pub fn parse(s: &str) -> Result<CueSet> {
         if s == "all" {
             return Ok(CueSet::ALL);
         }
-        let mut c = CueSet { edge: false, ridge: false, motion: false };
+        let mut c = CueSet { edge: false, ridge: false, motion: false, keypoints: false };
         for part in s.split(',') {
             match part.trim() {
                 "edge" | "edges" => c.edge = true,
                 "ridge" | "ridges" => c.ridge = true,
                 "motion" => c.motion = true,
-                other => return Err(Error::Invalid(format!("unknown cue '{other}' (edge, ridge, motion, all)"))),
+                "keypoints" => c.keypoints = true,
+                other => {
+                    return Err(Error::Invalid(format!("unknown cue '{other}' (edge, ridge, motion, keypoints, all)")))
+                }
             }
         }
         Ok(c)
@@ -86,7 +95,42 @@ pub struct LikelihoodModel {
     pub motion: Table,
     /// How it was trained, for the record.
     pub notes: serde_json::Value,
+    /// The keypoint term (absent from older files: the defaults).
+    #[serde(default)]
+    pub keypoints: KeypointTerm,
 }
+
+/// The keypoint term: each detected joint `j` with confidence `c_j`
+/// compared with the particle's projected joint through a 2D Student-t
+/// error of scale `sigma_px` and `nu` degrees of freedom (heavy-tailed: a
+/// detector is sometimes wildly wrong),
+/// `weight · Σ_j c_j · −(ν + 2)/2 · ln(1 + d_j² / (ν σ²))`; a missing joint
+/// (c = 0) adds nothing, a joint behind the camera counts as
+/// [`KEYPOINT_FAR_PX`] away.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KeypointTerm {
+    pub sigma_px: f32,
+    pub nu: f32,
+    pub weight: f32,
+}
+
+impl Default for KeypointTerm {
+    fn default() -> Self {
+        KeypointTerm { sigma_px: KEYPOINT_SIGMA_PX, nu: KEYPOINT_NU, weight: KEYPOINT_WEIGHT }
+    }
+}
+
+/// The keypoint error's scale at the frames' resolution, pixels: OpenPose
+/// against the triangulation on the bundled camera 1, median 13.6 px at full
+/// resolution, about 6 px at half (README, "Real footage").
+pub const KEYPOINT_SIGMA_PX: f32 = 6.0;
+/// Its degrees of freedom.
+pub const KEYPOINT_NU: f32 = 3.0;
+/// Its weight against the image cues: the best of 1, 3, 10, 30 on the
+/// bundled camera 1 (`assets/keypoint-figures.sh`; README, "Real footage").
+pub const KEYPOINT_WEIGHT: f32 = 30.0;
+/// How far a joint behind the camera counts as from its keypoint, pixels.
+pub const KEYPOINT_FAR_PX: f32 = 10_000.0;
 
 impl LikelihoodModel {
     /// Reads a model, checking its version.
@@ -126,6 +170,16 @@ impl LikelihoodModel {
         }
         if !(self.spacing_px > 0.0 && self.spacing_px <= 1000.0) || self.max_points == 0 || self.max_points > 100_000 {
             return Err("spacing_px must be 0 to 1000 pixels and max_points 1 to 100 000".into());
+        }
+        let k = &self.keypoints;
+        if !(k.sigma_px >= 0.1
+            && k.sigma_px <= 1000.0
+            && k.nu >= 0.1
+            && k.nu <= 1000.0
+            && k.weight >= 0.0
+            && k.weight <= 1000.0)
+        {
+            return Err("keypoints: sigma_px 0.1 to 1000, nu 0.1 to 1000, weight 0 to 1000".into());
         }
         self.cues.validate()
     }

@@ -414,5 +414,6 @@ pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String))
         ridge,
         motion,
         notes,
+        keypoints: Default::default(),
     })
 }

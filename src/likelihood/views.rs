@@ -9,6 +9,8 @@ use glam::{Vec2, Vec3};
 /// (for the motion cue) and the cameras.
 pub struct FrameObs<'a> {
     pub cues: &'a FrameCues,
+    /// The frame's 2D keypoints of the subject (in the frame's pixels), if any.
+    pub keypoints: Option<&'a crate::formats::Frame2d>,
     pub prev: Option<&'a FrameCues>,
     pub camera: PinholeCamera,
     pub prev_camera: PinholeCamera,

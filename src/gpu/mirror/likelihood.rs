@@ -6,9 +6,10 @@
 use crate::body::{Pose, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::cues::{CueParams, FrameCues, PlaneIndex};
+use crate::formats::Frame2d;
 use crate::gpu::forward_kinematics::GpuBody;
-use crate::gpu::likelihood::{LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_MOTION, FLAG_RIDGE};
-use crate::likelihood::{evaluate, CueSet, FrameObs, LikelihoodModel, Table, FORMAT_VERSION};
+use crate::gpu::likelihood::{LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_KEYPOINTS, FLAG_MOTION, FLAG_RIDGE};
+use crate::likelihood::{evaluate, CueSet, FrameObs, KeypointTerm, LikelihoodModel, Table, FORMAT_VERSION};
 use rayon::prelude::*;
 
 fn camera(k: [f32; 4], r: [[f32; 4]; 3], c: [f32; 4], w: u32, h: u32) -> PinholeCamera {
@@ -52,6 +53,11 @@ pub fn likelihood(
         ridge: (0..n_scales).map(|k| table(8 + k)).collect(),
         motion: table(16),
         notes: serde_json::Value::Null,
+        keypoints: KeypointTerm { sigma_px: p.kp_term[0], nu: p.kp_term[1], weight: p.kp_term[2] },
+    };
+    let keypoints = Frame2d {
+        joints: std::array::from_fn(|j| glam::Vec2::new(p.kp[j][0], p.kp[j][1])),
+        confidence: std::array::from_fn(|j| p.kp[j][2]),
     };
     let index: Vec<PlaneIndex> = (0..n_scales * crate::cues::NUM_CHANNELS)
         .map(|i| PlaneIndex { offset: p.planes[i][0], width: p.planes[i][1], height: p.planes[i][2] })
@@ -68,12 +74,17 @@ pub fn likelihood(
     let prev = if p.flags & FLAG_HAS_PREV != 0 { Some(frame(cues_prev)) } else { None };
     let obs = FrameObs {
         cues: &now,
+        keypoints: (p.flags & FLAG_KEYPOINTS != 0).then_some(&keypoints),
         prev: prev.as_ref(),
         camera: camera(p.cam_k, p.cam_r, p.cam_c, p.width, p.height),
         prev_camera: camera(p.prev_k, p.prev_r, p.prev_c, p.width, p.height),
     };
-    let cues =
-        CueSet { edge: p.flags & FLAG_EDGE != 0, ridge: p.flags & FLAG_RIDGE != 0, motion: p.flags & FLAG_MOTION != 0 };
+    let cues = CueSet {
+        edge: p.flags & FLAG_EDGE != 0,
+        ridge: p.flags & FLAG_RIDGE != 0,
+        motion: p.flags & FLAG_MOTION != 0,
+        keypoints: p.flags & FLAG_KEYPOINTS != 0,
+    };
     let shape = body.to_shape();
     let n = p.count as usize;
     let per: Vec<[f32; NUM_LIMBS]> = (0..n)
