@@ -295,3 +295,21 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
     assert!(same.mean_mm == 0.0 && same.rel_mean_mm == 0.0 && same.agree_frames == 4);
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_limb_swinging_through_the_image_plane_is_one_sign_flip_and_jitter_none() {
+    use sillywalk::body::joint as J;
+    use sillywalk::filter::sequence::sign_flips;
+    let base = body::forward_kinematics(&BodyShape::default(), &body::rest_pose(Vec3::new(0.0, 1.0, 3.0))).joints;
+    // The right wrist swings from 20 cm in front of its elbow to 20 cm behind, once; the left jitters ±2 cm.
+    let frames: Vec<[Vec3; 15]> = (0..21)
+        .map(|k| {
+            let mut j = base;
+            j[J::R_WRIST].z = j[J::R_ELBOW].z - 0.2 + 0.02 * k as f32;
+            j[J::L_WRIST].z = j[J::L_ELBOW].z + if k % 2 == 0 { 0.02 } else { -0.02 };
+            j
+        })
+        .collect();
+    assert_eq!(sign_flips(&frames), 1);
+    assert_eq!(sign_flips(&frames[..10]), 0, "not yet past 5 cm on the other side");
+}

@@ -2,7 +2,9 @@
 
 use super::inputs::{CameraArgs, FrameArgs, KeypointArgs};
 use super::{check_count, check_range, cue_names, cue_set, BackendArg, CueArg, Printer, PriorArg, Summary};
-use sillywalk::filter::sequence::{prepare, track_sequence, write_outputs, CameraSource, Start, TrackSpec};
+use sillywalk::filter::sequence::{
+    depth_sign_flips, prepare, track_sequence, write_outputs, CameraSource, Start, TrackSpec,
+};
 use sillywalk::filter::FilterOptions;
 use sillywalk::gpu::{likelihood::GpuLikelihood, GpuContext};
 use sillywalk::likelihood::{CpuLikelihood, Likelihood};
@@ -277,6 +279,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .num("mean_ess", mean_ess, 1)
         .num("mean_temperature", mean_temperature, 3)
         .val("lost_frames", lost)
+        .val("sign_flips", depth_sign_flips(setup, &r))
         .path("out", &a.out);
     Ok(Tracked { frames: r.estimates.len(), backend, frames_per_s, mean_ess, mean_temperature, summary })
 }

@@ -77,6 +77,47 @@ pub fn track_sequence<'l>(
     Ok(TrackResult { estimates, clouds, seconds: t0.elapsed().as_secs_f64() })
 }
 
+/// A segment's depth (child less parent, along the camera's axis) must
+/// pass this far to the other side for its sign to count as flipped, metres.
+pub const SIGN_FLIP_M: f32 = 0.05;
+
+/// How often the estimate's depth signs flip over a track: per segment, a
+/// change of side counted once its depth difference is past
+/// [`SIGN_FLIP_M`] on the new side (so that a segment lying in the image
+/// plane does not count its jitter).
+pub fn depth_sign_flips(setup: &TrackSetup, r: &TrackResult) -> usize {
+    let joints: Vec<[Vec3; NUM_JOINTS]> = r
+        .estimates
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
+            body::forward_kinematics(&setup.shape, &e.mean).joints.map(|p| cam.to_camera(p))
+        })
+        .collect();
+    sign_flips(&joints)
+}
+
+/// [`depth_sign_flips`] of joints in the camera's frame (z along its axis), frame by frame.
+pub fn sign_flips(joints: &[[Vec3; NUM_JOINTS]]) -> usize {
+    let mut last: [i8; NUM_JOINTS] = [0; NUM_JOINTS];
+    let mut flips = 0;
+    for j in joints {
+        for (q, side) in last.iter_mut().enumerate().skip(1) {
+            let dz = j[q].z - j[body::JOINT_PARENT[q].expect("a parent")].z;
+            if dz.abs() < SIGN_FLIP_M {
+                continue;
+            }
+            let now = if dz > 0.0 { 1 } else { -1 };
+            if *side != 0 && *side != now {
+                flips += 1;
+            }
+            *side = now;
+        }
+    }
+    flips
+}
+
 fn empty_cues(img: &cues::GrayImage) -> FrameCues {
     FrameCues { id: cues::next_id(), width: img.width, height: img.height, scales: vec![], index: vec![], data: vec![] }
 }
