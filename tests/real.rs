@@ -439,6 +439,17 @@ fn bad_real_inputs_fail_in_one_line() {
     let o =
         sillywalk(&["track", "--video", &s(&fake), "--keypoints", &s(&real("pose/cam01")), "--out", &s(&track_out)]);
     assert_clean_failure(&o, "fake.mp4", "not a video", Some(&track_out));
+    // A file with sound and no pictures (made by ffmpeg, which the video reader needs anyway).
+    let audio = d.join("sound.mp4");
+    let made = std::process::Command::new("ffmpeg")
+        .args(["-v", "error", "-y", "-f", "lavfi", "-i", "anullsrc=r=8000:cl=mono", "-t", "0.2", "-c:a", "aac"])
+        .arg(&audio)
+        .status()
+        .expect("ffmpeg runs");
+    assert!(made.success());
+    let o =
+        sillywalk(&["track", "--video", &s(&audio), "--keypoints", &s(&real("pose/cam01")), "--out", &s(&track_out)]);
+    assert_clean_failure(&o, "sound.mp4", "no video stream", Some(&track_out));
     // A frame size far from the calibration's.
     let cam = d.join("small.json");
     std::fs::write(&cam, json!({"fx": 500, "fy": 500, "cx": 320, "cy": 240, "width": 640, "height": 480}).to_string())
