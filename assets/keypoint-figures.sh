@@ -3,7 +3,8 @@
 # and 2, every second frame at half size, 2000 particles, CPU path): the
 # keypoints alone, and with the image cues at weights 1–30, PA-MPJPE and
 # root-aligned MPJPE against the imported triangulation, mean over seeds 1–3
-# and the worst seed. The weight is chosen on one camera and read on the
+# and the worst seed, the depth-sign flips and the frames per second
+# (540×960 frames, all cues, 2000 particles). The weight is chosen on one camera and read on the
 # other (README, "Real footage"). About 6 minutes on 2 cores.
 #   usage: bash assets/keypoint-figures.sh [path/to/sillywalk]
 set -euo pipefail
@@ -13,8 +14,8 @@ r="$root/assets/real/pose2sim"
 c="$root/cache/keypoint-figures"
 mkdir -p "$c"
 get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
-echo "| camera | cues | keypoint weight | PA-MPJPE mm (mean, seeds 1–3) | worst seed | root-aligned mm |"
-echo "| --- | --- | ---: | ---: | ---: | ---: |"
+echo "| camera | cues | keypoint weight | PA-MPJPE mm (mean, seeds 1–3) | worst seed | root-aligned mm | sign flips | frames/s |"
+echo "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"
 for cam in 01 02; do
   calib=(--calib "$r/calibration/Calib.toml" --cam "cam_$cam")
   "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
@@ -23,12 +24,12 @@ for cam in 01 02; do
     read -r cues w <<<"$setting"
     acc=""
     for seed in 1 2 3; do
-      "$bin" track --quiet --video "$r/videos/cam$cam.mp4" "${calib[@]}" --keypoints "$r/pose/cam$cam" \
-        --every 2 --scale 0.5 --cues "$cues" --keypoint-weight "$w" --backend cpu --seed "$seed" --out "$c/out" >/dev/null
+      t=$("$bin" track --quiet --video "$r/videos/cam$cam.mp4" "${calib[@]}" --keypoints "$r/pose/cam$cam" \
+        --every 2 --scale 0.5 --cues "$cues" --keypoint-weight "$w" --backend cpu --seed "$seed" --out "$c/out")
       e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/out/poses.json")
-      acc+="$(get "$e" pa_mpjpe_mm) $(get "$e" rel_mpjpe_mm)"$'\n'
+      acc+="$(get "$e" pa_mpjpe_mm) $(get "$e" rel_mpjpe_mm) $(get "$t" sign_flips) $(get "$t" frames_per_s)"$'\n'
     done
-    awk -v cam="$cam" -v cues="$cues" -v w="$w" 'NF==2 { p+=$1; r+=$2; n++; if ($1>x) x=$1 }
-      END { printf "| cam %s | %s | %s | %.1f | %.1f | %.1f |\n", cam, cues, w, p/n, x, r/n }' <<<"$acc"
+    awk -v cam="$cam" -v cues="$cues" -v w="$w" 'NF==4 { p+=$1; r+=$2; f+=$3; s+=$4; n++; if ($1>x) x=$1 }
+      END { printf "| cam %s | %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f |\n", cam, cues, w, p/n, x, r/n, f/n, s/n }' <<<"$acc"
   done
 done
