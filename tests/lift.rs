@@ -241,3 +241,41 @@ fn perspective_lifting_puts_every_joint_back_on_its_ray() {
         assert!(back[j].distance(in_cam[j]) < 1e-3, "joint {j}: {} from {}", back[j], in_cam[j]);
     }
 }
+
+#[test]
+fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
+    // A rendered walk (the DeepMimic actor, stature about 1.6 m, its lengths
+    // not the generic 1.75 m body's) seen by its camera: the legs and the
+    // stature measured from the 2D joints and the ground come within 10% of
+    // the actor's, nearer than the generic body's.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("sillywalk-own-body-{}", std::process::id()));
+    let p = sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(39), ..Default::default() };
+    let truth = sillywalk::synth::synthesize(
+        &root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"),
+        &out,
+        &p,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let frames: Vec<Frame2d> = truth
+        .frames
+        .iter()
+        .map(|f| Frame2d {
+            joints: std::array::from_fn(|j| Vec2::from(f.joints2d_px[j])),
+            confidence: [1.0; NUM_JOINTS],
+        })
+        .collect();
+    let generic = BodyShape::from_stature(1.75);
+    let own = lift::own_body(&frames, &truth.frames[0].camera, &generic).expect("the ankles are seen");
+    let t = &truth.shape;
+    let rel = |a: f32, b: f32| (a - b).abs() / b;
+    for (name, est, want, gen) in [
+        ("thigh", own.thigh[0], 0.5 * (t.thigh[0] + t.thigh[1]), generic.thigh[0]),
+        ("shin", own.shin[0], 0.5 * (t.shin[0] + t.shin[1]), generic.shin[0]),
+        ("stature", own.stature(), t.stature(), generic.stature()),
+    ] {
+        assert!(rel(est, want) < 0.10, "{name}: {est:.3} m against the actor's {want:.3}");
+        assert!(rel(est, want) < rel(gen, want), "{name}: {est:.3} no nearer {want:.3} than the generic {gen:.3}");
+    }
+}

@@ -60,6 +60,9 @@ pub struct Args {
     /// Stature of the generic body with --init, metres
     #[arg(long, default_value_t = 1.75)]
     pub stature: f32,
+    /// The subject's own segment lengths from the keypoints (needs --calib with extrinsics), pooled with the generic body
+    #[arg(long)]
+    pub own_body: bool,
     /// Frame rate of the frames (default: the truth's, else 30)
     #[arg(long)]
     pub fps: Option<f32>,
@@ -130,6 +133,7 @@ impl Args {
             keypoint_weight: None,
             model: None,
             stature: 1.75,
+            own_body: false,
             fps: None,
             prior_spread: 1.0,
             start_boost: 0.0,
@@ -185,7 +189,7 @@ impl Args {
                     .keypoints
                     .read(calib.as_ref(), frames.scale(), p)?
                     .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
-                Start::Keypoints { keypoints, camera, stature: self.stature }
+                Start::Keypoints { keypoints, camera, stature: self.stature, own_body: self.own_body }
             }
         };
         Ok(TrackSpec {
@@ -254,6 +258,13 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         (false, None) => Some(&mut cpu),
     };
     let setup = &prepared.setup;
+    if a.own_body {
+        let b = &setup.shape;
+        p.note(format!(
+            "track: the subject's own body: stature {:.2} m, torso {:.2}, head {:.2}, upper arm {:.2}, forearm {:.2}, thigh {:.2}, shin {:.2} m",
+            b.stature(), b.torso, b.head, b.upper_arm[0], b.lower_arm[0], b.thigh[0], b.shin[0]
+        ));
+    }
     let pb = p.progress(setup.frames.len() as u64, "track");
     let r = track_sequence(setup, &opts, prepared.prior.as_ref(), lk, &mut |k, _| pb.set_position(k as u64))?;
     pb.finish_and_clear();

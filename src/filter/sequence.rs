@@ -242,7 +242,7 @@ pub enum Start {
     /// From a truth's pose at the first frame taken, in its cameras, with its body (for measuring).
     Truth(PathBuf),
     /// From the first frame's keypoints, lifted in `camera`, with a generic body of `stature`.
-    Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32 },
+    Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32, own_body: bool },
 }
 
 /// Where the camera of a track from keypoints comes from.
@@ -321,8 +321,8 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let f0 = f0.ok_or_else(|| Error::file(&t, format!("has no frame {first} to start from")))?;
             (cams, truth.shape.clone(), vec![f0], Some(truth.fps / every), None)
         }
-        Start::Keypoints { keypoints, camera, stature } => {
-            let shape = BodyShape::from_stature(stature);
+        Start::Keypoints { keypoints, camera, stature, own_body } => {
+            let mut shape = BodyShape::from_stature(stature);
             let (cams, fps) = match camera {
                 CameraSource::Truth(c) => {
                     let truth = crate::formats::truth::read(&c)?;
@@ -330,6 +330,15 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
                 }
                 CameraSource::Fixed(cam) => (vec![cam], None),
             };
+            if own_body {
+                let taken: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
+                shape = crate::lift::own_body(&taken, &cams[0], &shape).ok_or_else(|| {
+                    Error::Invalid(
+                        "the subject's own body needs a calibrated camera with its place in the world and ankles seen"
+                            .into(),
+                    )
+                })?;
+            }
             let k0 = keypoints.at(first);
             if k0.confidence.iter().filter(|c| **c > 0.0).count() < 6 {
                 return Err(Error::Invalid(format!(

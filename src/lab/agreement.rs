@@ -188,6 +188,7 @@ pub fn agreement(opts: &AgreementOptions, progress: &mut dyn FnMut(usize, usize)
             keypoints: keypoints::read(&seq.keypoints, None, PersonChoice::Auto)?,
             camera: CameraSource::Truth(seq.truth_path.clone()),
             stature: 1.75,
+            own_body: false,
         },
         model: None,
         prior_model: None,

@@ -9,6 +9,7 @@
 pub use crate::formats::joints2d::Frame2d;
 
 mod options;
+mod own_body;
 mod perspective;
 mod scale;
 mod sequence;
@@ -16,6 +17,7 @@ mod signs;
 mod start;
 
 pub use options::*;
+pub use own_body::*;
 pub use perspective::*;
 pub use scale::*;
 pub use sequence::*;
