@@ -294,7 +294,7 @@ fn the_imported_truth_lands_on_the_openpose_keypoints() {
         assert!((imp.truth.fps - 60.0).abs() < 1e-3);
         let n = cam.trim_start_matches("cam_");
         let mut kp = keypoints::read(&real(&format!("pose/cam{n}")), None, PersonChoice::Auto).unwrap();
-        kp.map_pixels(|q| cal.keypoint_to_frame(q, 1.0));
+        kp.to_frame_pixels(Some(&cal), 1.0);
         let r = sillywalk::eval::reprojection(&imp.truth, &kp, 0.5);
         assert!(r.points > 1000, "{cam}: only {} keypoints compared", r.points);
         assert!(r.median_px < limit, "{cam}: median {} px (limit {limit})", r.median_px);

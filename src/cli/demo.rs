@@ -109,7 +109,7 @@ fn run_real(a: &Args, p: &Printer) -> anyhow::Result<RealFigures> {
     let r = sillywalk::eval::evaluate(&imported.truth, &poses)?;
     sillywalk::eval::write_plot(&targs.out.join("error.svg"), &r)?;
     let mut kp = keypoints::read(&pose2sim("pose/cam01"), None, keypoints::PersonChoice::Auto)?;
-    kp.map_pixels(|q| calib.keypoint_to_frame(q, 0.5));
+    kp.to_frame_pixels(Some(&calib), 0.5);
     let indices: Vec<usize> = poses.frames.iter().map(|f| f.index).collect();
     let flat = sillywalk::lab::baselines::flat_skeleton(&imported.truth, &kp, &indices)
         .ok_or_else(|| anyhow::anyhow!("no frame of the real video has all 15 keypoints"))?;

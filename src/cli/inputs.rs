@@ -3,7 +3,7 @@
 
 use super::{check_count, check_range, Printer};
 use sillywalk::camera::PinholeCamera;
-use sillywalk::formats::calib::{self, Calibration};
+use sillywalk::formats::calib::Calibration;
 use sillywalk::formats::keypoints::{self, KeypointFormat, Keypoints, PersonChoice};
 use sillywalk::video::{FrameSelection, FrameSource};
 use std::path::{Path, PathBuf};
@@ -166,13 +166,7 @@ impl KeypointArgs {
                 kp.frames.len()
             ));
         }
-        // The detectors put pixel centres at integers; sillywalk's own
-        // joints2d.json is in sillywalk's pixels (centres at half-integers).
-        let to_opencv = if kp.format == KeypointFormat::Joints2d { glam::Vec2::splat(-0.5) } else { glam::Vec2::ZERO };
-        match calib {
-            Some(c) => kp.map_pixels(|q| c.keypoint_to_frame(q + to_opencv, scale)),
-            None => kp.map_pixels(|q| calib::keypoint_to_frame(q + to_opencv, scale)),
-        }
+        kp.to_frame_pixels(calib, scale);
         Ok(Some(kp))
     }
 }

@@ -10,6 +10,7 @@
 //! above the ears (the ears' midpoint moved away from the thorax by half
 //! its distance to it); a joint with confidence below 0.05 is missing.
 
+use super::keypoints::KeypointFormat;
 use crate::body::{JOINT_NAMES, NUM_JOINTS};
 use crate::error::{read_text, Error, Result};
 use glam::Vec2;
@@ -62,33 +63,9 @@ fn triples(path: &Path, arr: &[Value], want: usize, what: &str, frame: usize) ->
     Ok(out)
 }
 
-fn mid(a: (Vec2, f32), b: (Vec2, f32)) -> (Vec2, f32) {
-    (0.5 * (a.0 + b.0), a.1.min(b.1))
-}
-
-fn frame_from(points: [(Vec2, f32); NUM_JOINTS]) -> Frame2d {
-    let mut f = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
-    for (j, (p, c)) in points.iter().enumerate() {
-        f.joints[j] = *p;
-        f.confidence[j] = if *c >= MIN_CONFIDENCE { c.min(1.0) } else { 0.0 };
-    }
-    f
-}
-
-/// COCO-17 keypoints onto the 15 joints.
-fn from_coco(k: &[(Vec2, f32)]) -> Frame2d {
-    let thorax = mid(k[5], k[6]);
-    let pelvis = mid(k[11], k[12]);
-    let ears = mid(k[3], k[4]);
-    let head = (ears.0 + 0.5 * (ears.0 - thorax.0), ears.1.min(thorax.1));
-    frame_from([pelvis, thorax, head, k[5], k[7], k[9], k[6], k[8], k[10], k[11], k[13], k[15], k[12], k[14], k[16]])
-}
-
-/// OpenPose BODY_25 keypoints onto the 15 joints (neck = thorax, mid-hip = pelvis).
-fn from_body25(k: &[(Vec2, f32)]) -> Frame2d {
-    let ears = mid(k[17], k[18]);
-    let head = if ears.1 >= MIN_CONFIDENCE { (ears.0 + 0.5 * (ears.0 - k[1].0), ears.1.min(k[1].1)) } else { k[0] };
-    frame_from([k[8], k[1], head, k[5], k[6], k[7], k[2], k[3], k[4], k[12], k[13], k[14], k[9], k[10], k[11]])
+/// A person's keypoints of a layout onto the 15 joints (one mapping for every reader: [`super::keypoints`]'s).
+fn frame_from(format: KeypointFormat, k: &[(Vec2, f32)]) -> Frame2d {
+    super::keypoints::to_joints(format, &k.to_vec())
 }
 
 /// Reads any of the three formats: at least one frame, every keypoint finite.
@@ -106,7 +83,7 @@ pub fn read(path: &Path) -> Result<Vec<Frame2d>> {
                     .get("keypoints")
                     .and_then(|k| k.as_array())
                     .ok_or_else(|| Error::file(path, format!("frame {i}: no keypoints array")))?;
-                Ok(from_coco(&triples(path, kp, 17, "a COCO-17 pose", i)?))
+                Ok(frame_from(KeypointFormat::Coco17, &triples(path, kp, 17, "a COCO-17 pose", i)?))
             })
             .collect::<Result<Vec<_>>>()?
     } else if v.get("people").is_some()
@@ -126,7 +103,7 @@ pub fn read(path: &Path) -> Result<Vec<Frame2d>> {
                     .and_then(|p| p.get("pose_keypoints_2d"))
                     .and_then(|k| k.as_array())
                     .ok_or_else(|| Error::file(path, format!("frame {i}: no person with pose_keypoints_2d")))?;
-                Ok(from_body25(&triples(path, kp, 25, "an OpenPose BODY_25 pose", i)?))
+                Ok(frame_from(KeypointFormat::Body25, &triples(path, kp, 25, "an OpenPose BODY_25 pose", i)?))
             })
             .collect::<Result<Vec<_>>>()?
     } else {
@@ -190,7 +167,7 @@ fn read_joints2d(path: &Path, v: &Value) -> Result<Vec<Frame2d>> {
                     }
                 }
             }
-            Ok(frame_from(out))
+            Ok(frame_from(KeypointFormat::Joints2d, &out))
         })
         .collect()
 }

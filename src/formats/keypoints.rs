@@ -91,12 +91,24 @@ impl Keypoints {
             .unwrap_or(Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] })
     }
 
-    /// Every keypoint moved by `f` (into the frames' pixels).
+    /// Every keypoint moved by `f`.
     pub fn map_pixels(&mut self, f: impl Fn(Vec2) -> Vec2) {
         for fr in &mut self.frames {
             for j in fr.joints.iter_mut() {
                 *j = f(*j);
             }
+        }
+    }
+
+    /// Into the pixels of frames read at `scale` of the recording,
+    /// undistorted through `calib` where given: the detectors put pixel
+    /// centres at integers (OpenCV's convention), sillywalk's own
+    /// joints2d.json is in sillywalk's pixels already (centres at half-integers).
+    pub fn to_frame_pixels(&mut self, calib: Option<&super::Calibration>, scale: f32) {
+        let to_opencv = if self.format == KeypointFormat::Joints2d { Vec2::splat(-0.5) } else { Vec2::ZERO };
+        match calib {
+            Some(c) => self.map_pixels(|q| c.keypoint_to_frame(q + to_opencv, scale)),
+            None => self.map_pixels(|q| super::calib::keypoint_to_frame(q + to_opencv, scale)),
         }
     }
 }
@@ -115,16 +127,22 @@ fn crown(ears: (Vec2, f32), thorax: (Vec2, f32)) -> (Vec2, f32) {
 fn frame_of(points: [(Vec2, f32); NUM_JOINTS]) -> Frame2d {
     let mut f = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
     for (j, (p, c)) in points.iter().enumerate() {
-        let ok = *c >= MIN_CONFIDENCE && p.is_finite();
-        f.joints[j] = if ok { *p } else { Vec2::ZERO };
-        f.confidence[j] = if ok { c.min(1.0) } else { 0.0 };
+        f.joints[j] = if p.is_finite() { *p } else { Vec2::ZERO };
+        f.confidence[j] = if *c >= MIN_CONFIDENCE && p.is_finite() { c.min(1.0) } else { 0.0 };
     }
     f
 }
 
+/// Pelvis, thorax and head, then the arms and legs of COCO's keypoints
+/// 5–16 (which BODY_25B shares): the 15 joints.
+fn coco_limbs(k: &Raw, pelvis: (Vec2, f32), thorax: (Vec2, f32), head: (Vec2, f32)) -> [(Vec2, f32); NUM_JOINTS] {
+    let p = |i: usize| k[i];
+    [pelvis, thorax, head, p(5), p(7), p(9), p(6), p(8), p(10), p(11), p(13), p(15), p(12), p(14), p(16)]
+}
+
 /// A person's keypoints onto the 15 joints (pelvis, thorax, head, left
 /// arm, right arm, left leg, right leg).
-fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
+pub(crate) fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
     use KeypointFormat::*;
     let p = |i: usize| k[i];
     let pts = match format {
@@ -133,47 +151,14 @@ fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
             let head = if ears.1 >= MIN_CONFIDENCE { crown(ears, p(1)) } else { p(0) };
             [p(8), p(1), head, p(5), p(6), p(7), p(2), p(3), p(4), p(12), p(13), p(14), p(9), p(10), p(11)]
         }
-        Body25B => [
-            mid(p(11), p(12)),
-            p(17),
-            p(18),
-            p(5),
-            p(7),
-            p(9),
-            p(6),
-            p(8),
-            p(10),
-            p(11),
-            p(13),
-            p(15),
-            p(12),
-            p(14),
-            p(16),
-        ],
+        Body25B => coco_limbs(k, mid(p(11), p(12)), p(17), p(18)),
         Coco18 => {
             let head = crown(mid(p(16), p(17)), p(1));
             [mid(p(8), p(11)), p(1), head, p(5), p(6), p(7), p(2), p(3), p(4), p(11), p(12), p(13), p(8), p(9), p(10)]
         }
         Coco17 => {
             let thorax = mid(p(5), p(6));
-            let head = crown(mid(p(3), p(4)), thorax);
-            [
-                mid(p(11), p(12)),
-                thorax,
-                head,
-                p(5),
-                p(7),
-                p(9),
-                p(6),
-                p(8),
-                p(10),
-                p(11),
-                p(13),
-                p(15),
-                p(12),
-                p(14),
-                p(16),
-            ]
+            coco_limbs(k, mid(p(11), p(12)), thorax, crown(mid(p(3), p(4)), thorax))
         }
         MediaPipe33 => {
             let thorax = mid(p(11), p(12));
