@@ -27,12 +27,19 @@ for cam in 01 02; do
     --mediapipe "$r/mediapipe/cam$cam.json" --every 2)
   echo "| cam $cam | flat skeleton (the keypoints, no depth; $(get "$b" flat_frames) frames) | $(get "$b" flat_pa_mpjpe_mm) | – | – | – |"
   echo "| cam $cam | MediaPipe BlazePose 3D world landmarks | $(get "$b" mediapipe_pa_mpjpe_mm) | – | – | – |"
-  "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --out "$c/lift.json" >/dev/null
+  "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --method lao --out "$c/lift.json" >/dev/null
   e=$("$bin" eval --quiet --truth "$c/truth${cam}_full.json" --poses "$c/lift.json")
-  echo "| cam $cam | sillywalk lift (the keypoints lifted, scaled orthographic; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
-  "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --perspective --out "$c/lift.json" >/dev/null
+  echo "| cam $cam | sillywalk lift --method lao (the keypoints lifted, scaled orthographic; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
+  "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 --method rays --out "$c/lift.json" >/dev/null
   e=$("$bin" eval --quiet --truth "$c/truth${cam}_full.json" --poses "$c/lift.json")
-  echo "| cam $cam | sillywalk lift --perspective (each joint on its ray in the calibrated camera; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
+  echo "| cam $cam | sillywalk lift --method rays (each joint on its ray in the calibrated camera; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
+  for body in own generic; do
+    g=()
+    [ "$body" = generic ] && g=(--generic-body)
+    "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 "${g[@]}" --out "$c/lift.json" >/dev/null
+    e=$("$bin" eval --quiet --truth "$c/truth${cam}_full.json" --poses "$c/lift.json")
+    echo "| cam $cam | sillywalk lift (the default with a calibration: the sequence fitted in the camera, $body body; all 100 frames) | $(get "$e" pa_mpjpe_mm) | – | – | – |"
+  done
   for prior in smooth walking textural; do
     for lk in "" "--no-likelihood"; do
       acc=""

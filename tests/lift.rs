@@ -246,8 +246,9 @@ fn perspective_lifting_puts_every_joint_back_on_its_ray() {
 fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
     // A rendered walk (the DeepMimic actor, stature about 1.6 m, its lengths
     // not the generic 1.75 m body's) seen by its camera: the legs and the
-    // stature measured from the 2D joints and the ground come within 10% of
-    // the actor's, nearer than the generic body's.
+    // stature measured from the 2D joints and the ground come within 5% of
+    // the actor's, and the stature nearer than the generic body's (whose
+    // thigh happens to be the actor's within 2%).
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("sillywalk-own-body-{}", std::process::id()));
     let p = sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(39), ..Default::default() };
@@ -275,7 +276,60 @@ fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
         ("shin", own.shin[0], 0.5 * (t.shin[0] + t.shin[1]), generic.shin[0]),
         ("stature", own.stature(), t.stature(), generic.stature()),
     ] {
-        assert!(rel(est, want) < 0.10, "{name}: {est:.3} m against the actor's {want:.3}");
-        assert!(rel(est, want) < rel(gen, want), "{name}: {est:.3} no nearer {want:.3} than the generic {gen:.3}");
+        assert!(rel(est, want) < 0.05, "{name}: {est:.3} m against the actor's {want:.3}");
+        if name == "stature" {
+            assert!(rel(est, want) < rel(gen, want), "{name}: {est:.3} no nearer {want:.3} than the generic {gen:.3}");
+        }
     }
+}
+
+#[test]
+fn fitting_in_the_camera_beats_the_orthographic_lifting_on_noisy_keypoints() {
+    // A rendered walk (the DeepMimic actor) seen by its camera at 60° from
+    // the front, its keypoints as a detector gives them (σ = 3 px, 5% missed,
+    // 2% of the left–right pairs swapped): the sequence fitted in the camera
+    // with the generic body comes much nearer the truth than the scaled
+    // orthographic lifting, and its joints fall on the keypoints.
+    use sillywalk::math::procrustes_mpjpe;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("sillywalk-fit-{}", std::process::id()));
+    let p = sillywalk::synth::SynthParams {
+        width: 320,
+        height: 240,
+        frames: Some(30),
+        view_deg: 60.0,
+        ..Default::default()
+    };
+    let truth = sillywalk::synth::synthesize(
+        &root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"),
+        &out,
+        &p,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), 7);
+    assert!(frames.iter().any(|f| f.confidence.contains(&0.0)), "some joints are missed");
+    let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
+    let shape = BodyShape::from_stature(1.75);
+    let fit = lift::fit_sequence(&frames, &[], &shape, &cams, None, &lift::FitOptions::default());
+    let lao = lift::lift(&frames, &LiftOptions { shape: shape.clone(), ..Default::default() });
+    let pa = |j: &[[Vec3; NUM_JOINTS]]| {
+        j.iter().zip(&truth.frames).map(|(a, t)| procrustes_mpjpe(a, &t.joints3d_m())).sum::<f32>() * 1000.0
+            / j.len() as f32
+    };
+    let (fit_pa, lao_pa) = (pa(&fit.joints), pa(&lao.joints));
+    assert!(fit_pa < 80.0, "fit: PA-MPJPE {fit_pa:.1} mm");
+    assert!(fit_pa < 0.5 * lao_pa, "fit {fit_pa:.1} mm against the orthographic lifting's {lao_pa:.1}");
+    // On the keypoints: the median reprojection error of the seen joints within 2σ.
+    let mut e: Vec<f32> = Vec::new();
+    for ((j, f), c) in fit.joints.iter().zip(&frames).zip(&cams) {
+        for q in 0..NUM_JOINTS {
+            if f.confidence[q] > 0.0 {
+                e.push(c.project(j[q]).unwrap().distance(f.joints[q]));
+            }
+        }
+    }
+    e.sort_by(f32::total_cmp);
+    assert!(e[e.len() / 2] < 6.0, "median reprojection error {:.1} px", e[e.len() / 2]);
 }

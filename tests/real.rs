@@ -467,3 +467,44 @@ fn bad_real_inputs_fail_in_one_line() {
     ]);
     assert_clean_failure(&o, "cam01.mp4", "calibrated at 640×480", Some(&track_out));
 }
+
+#[test]
+fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
+    // The OpenPose keypoints of cameras 1 and 2, every frame, fitted in the
+    // calibrated camera with the subject's own body (measured from the
+    // keypoints and the ground): nearer the 4-camera triangulation than the
+    // keypoints laid flat, on both cameras; the nose and toes the fit uses are read.
+    let trc = sillywalk::mocap::trc::read(&real("Balancing_for_IK.trc")).unwrap();
+    for cam in ["cam_01", "cam_02"] {
+        let cal = Calibration::read(&real("calibration/Calib.toml"), Some(cam)).unwrap();
+        let truth = sillywalk::mocap::import::pose2sim_truth(&trc, &cal, 1080, 1920, 1.0).unwrap().truth;
+        let n = cam.trim_start_matches("cam_");
+        let mut kp = keypoints::read(&real(&format!("pose/cam{n}")), None, PersonChoice::Auto).unwrap();
+        kp.to_frame_pixels(Some(&cal), 1.0);
+        let seen = |q: usize| kp.face_feet.iter().filter(|f| f.confidence[q] > 0.0).count();
+        assert!(seen(0) > 90 && seen(1) > 90 && seen(3) > 90, "{cam}: nose and toes seen in too few frames");
+        let indices: Vec<usize> = (0..100).collect();
+        let flat = sillywalk::lab::baselines::flat_skeleton(&truth, &kp, &indices).unwrap().pa_mpjpe_mm;
+        let cam_ = cal.camera(1080, 1920, 1.0);
+        let generic = sillywalk::body::BodyShape::from_stature(1.75);
+        let shape = sillywalk::lift::own_body(&kp.frames, &cam_, &generic).unwrap();
+        assert!((1.6..1.9).contains(&shape.stature()), "{cam}: own stature {}", shape.stature());
+        let fit = sillywalk::lift::fit_sequence(
+            &kp.frames,
+            &kp.face_feet,
+            &shape,
+            &[cam_],
+            None,
+            &sillywalk::lift::FitOptions::default(),
+        );
+        let pa = fit
+            .joints
+            .iter()
+            .zip(&truth.frames)
+            .map(|(j, t)| sillywalk::math::procrustes_mpjpe(j, &t.joints3d_m()))
+            .sum::<f32>()
+            * 1000.0
+            / 100.0;
+        assert!(pa < 0.85 * flat, "{cam}: fitted {pa:.1} mm PA against the flat skeleton's {flat:.1}");
+    }
+}

@@ -12,7 +12,10 @@ pub struct Args {
     keypoints: KeypointArgs,
     /// A calibration: the keypoints are undistorted through it
     #[command(flatten)]
-    camera: CameraArgs,
+    camera_args: CameraArgs,
+    /// A truth.json whose cameras (one per frame) the keypoints were seen by (a rendered sequence's), instead of --calib
+    #[arg(long, conflicts_with_all = ["calib", "fov_deg"])]
+    camera: Option<PathBuf>,
     /// poses.json to write
     #[arg(long)]
     out: PathBuf,
@@ -34,12 +37,23 @@ pub struct Args {
     /// Pose distribution to choose depth signs by (default: assets/models/pose_prior.json)
     #[arg(long)]
     pose_prior: Option<PathBuf>,
-    /// With --calib: rebuild every frame in perspective, each joint on its pixel's ray (the signs and scale as lifted)
-    #[arg(long, requires = "calib")]
-    perspective: bool,
+    /// How: `lao` (scaled orthographic, Lao et al.), `rays` (lao's signs and scale, then each joint on its pixel's ray; needs --calib), `fit` (the sequence fitted in the camera; needs --calib). Default: fit with --calib, else lao
+    #[arg(long)]
+    method: Option<Method>,
+    /// The generic body of --stature instead of the subject's own (which `fit` measures from the keypoints and the ground, where the calibration places the camera in the world)
+    #[arg(long)]
+    generic_body: bool,
     /// Rounds of adapting the pose prior to the sequence's own clear frames (0: the learned prior as it is)
     #[arg(long, default_value_t = 5)]
     adapt_rounds: usize,
+}
+
+/// How `lift` lifts.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    Lao,
+    Rays,
+    Fit,
 }
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
@@ -48,7 +62,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_count("keyframe-step", a.keyframe_step, 1..=10_000)?;
     check_count("smooth", a.smooth, 0..=sillywalk::lift::MAX_SMOOTH)?;
     check_count("adapt-rounds", a.adapt_rounds, 0..=100)?;
-    let calib = a.camera.calibration()?;
+    let calib = a.camera_args.calibration()?;
     let kp = a.keypoints.read(calib.as_ref(), 1.0, p)?.ok_or_else(|| anyhow::anyhow!("give --keypoints PATH"))?;
     let frames = &kp.frames;
     let pp_path = a.pose_prior.clone().unwrap_or_else(sillywalk::assets::pose_prior);
@@ -61,10 +75,93 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         adapt_rounds: a.adapt_rounds,
         ..Default::default()
     };
+    // The cameras: the calibration's, or a truth's (one per keypoint frame, matched by index).
+    let cams: Option<Vec<sillywalk::camera::PinholeCamera>> = match (&calib, &a.camera) {
+        (Some(c), _) => Some(vec![c.camera(c.width, c.height, 1.0)]),
+        (None, Some(t)) => {
+            let truth = sillywalk::formats::truth::read(t)?;
+            let cams = (0..frames.len())
+                .map(|k| {
+                    let i = k + kp.first_index;
+                    truth.frames.iter().find(|f| f.index == i).map(|f| f.camera).ok_or_else(|| {
+                        sillywalk::error::Error::file(t, format!("has no frame {i} for the keypoints' frame {i}"))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Some(cams)
+        }
+        (None, None) => None,
+    };
+    let method = a.method.unwrap_or(if cams.is_some() { Method::Fit } else { Method::Lao });
+    if method != Method::Lao && cams.is_none() {
+        anyhow::bail!("--method rays and fit need --calib or --camera (the camera the keypoints were seen by)");
+    }
+    let mut opts = opts;
+    let mut body = "generic";
+    if method == Method::Fit && !a.generic_body {
+        let cam = cams.as_ref().map(|c| c[0]).ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
+        if let Some(own) = sillywalk::lift::own_body(frames, &cam, &opts.shape) {
+            opts.shape = own;
+            body = "own";
+        } else {
+            p.note("the subject's own body needs the camera's place in the world and the ankles seen in 5 frames: the generic body is used");
+        }
+    }
+    if method == Method::Fit {
+        let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
+        let cam = |k: usize| cams[k.min(cams.len() - 1)];
+        let fit = sillywalk::lift::fit_sequence(
+            frames,
+            &kp.face_feet,
+            &opts.shape,
+            cams,
+            opts.pose_prior.as_ref(),
+            &sillywalk::lift::FitOptions::default(),
+        );
+        let file = sillywalk::formats::PosesFile {
+            fps: a.fps,
+            joint_names: sillywalk::body::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            backend: "lift".into(),
+            particles: 0,
+            shape: Some(opts.shape.clone()),
+            frames: fit
+                .poses
+                .iter()
+                .enumerate()
+                .map(|(k, pose)| {
+                    sillywalk::formats::PoseFrame::of_pose(k + kp.first_index, &opts.shape, pose, |j| {
+                        cam(k).project(j).map(|p| [p.x, p.y])
+                    })
+                })
+                .collect(),
+        };
+        file.validate(&a.out)?;
+        let json = file.to_json(&a.out)?;
+        let bvh = match &a.bvh {
+            Some(b) => Some((b, sillywalk::mocap::bvh::to_string(b, &opts.shape, &fit.poses, a.fps)?)),
+            None => None,
+        };
+        sillywalk::error::write_all_atomic(
+            &std::iter::once((a.out.as_path(), json.as_bytes()))
+                .chain(bvh.iter().map(|(p, t)| (p.as_path(), t.as_bytes())))
+                .collect::<Vec<_>>(),
+        )?;
+        return Ok(Summary::new("lift")
+            .val("frames", fit.poses.len())
+            .val("method", "fit")
+            .val("body", body)
+            .val("stature_m", format!("{:.2}", opts.shape.stature()))
+            .val(
+                "sign_flips",
+                sillywalk::filter::sequence::sign_flips(
+                    &fit.joints.iter().enumerate().map(|(k, j)| j.map(|p| cam(k).to_camera(p))).collect::<Vec<_>>(),
+                ),
+            )
+            .path("out", &a.out));
+    }
     let mut lifted = sillywalk::lift::lift(frames, &opts);
-    if a.perspective {
-        let c = calib.as_ref().ok_or_else(|| anyhow::anyhow!("--perspective needs --calib"))?;
-        let cam = c.camera(c.width, c.height, 1.0);
+    if method == Method::Rays {
+        let cam = cams.as_ref().map(|c| c[0]).ok_or_else(|| anyhow::anyhow!("--method rays needs a camera"))?;
         lifted = sillywalk::lift::in_camera(&lifted, frames, &sillywalk::lift::segment_lengths(&opts.shape), &cam);
     }
     let mut file = lifted.to_poses_file(frames, &opts.shape, a.fps);
@@ -85,6 +182,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     )?;
     Ok(Summary::new("lift")
         .val("frames", lifted.joints.len())
+        .val("method", if method == Method::Rays { "rays" } else { "lao" })
         .val("ambiguous_signs", lifted.ambiguous.iter().filter(|a| **a).count())
         .val("clamped_segments", lifted.clamped)
         .val("prior_adapt_rounds", lifted.adapt_rounds)

@@ -9,7 +9,7 @@ pub struct Args {
     /// Motion file (BVH, AMC or DeepMimic)
     #[arg(long)]
     motion: PathBuf,
-    /// Output folder: DIR/frames/000000.png … and DIR/truth.json
+    /// Output folder: DIR/frames/000000.png …, DIR/truth.json and DIR/keypoints.json (the true 2D joints with a detector's errors)
     #[arg(long)]
     out: PathBuf,
     /// First source frame
@@ -56,6 +56,15 @@ pub struct Args {
     height: u32,
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// The detector keypoints written to DIR/keypoints.json: σ of their jitter, pixels
+    #[arg(long, default_value_t = 3.0)]
+    keypoint_noise_px: f32,
+    /// … the fraction of joints missed
+    #[arg(long, default_value_t = 0.05)]
+    keypoint_drop: f32,
+    /// … the fraction of left–right pairs swapped
+    #[arg(long, default_value_t = 0.02)]
+    keypoint_swap: f32,
 }
 
 /// Frames `synth` renders at most (a long clip at 120 fps is 10 minutes).
@@ -66,6 +75,9 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_range("distance", a.distance, 0.5..=100.0)?;
     check_range("camera-height", a.camera_height, -10.0..=50.0)?;
     check_range("noise", a.noise, 0.0..=255.0)?;
+    check_range("keypoint-noise-px", a.keypoint_noise_px, 0.0..=1000.0)?;
+    check_range("keypoint-drop", a.keypoint_drop, 0.0..=1.0)?;
+    check_range("keypoint-swap", a.keypoint_swap, 0.0..=1.0)?;
     if let Some(t) = a.tilt_deg {
         check_range("tilt-deg", t, -60.0..=60.0)?;
     }
@@ -103,11 +115,21 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         pb.set_position(k as u64);
     })?;
     pb.finish_and_clear();
+    let noise =
+        sillywalk::synth::KeypointNoise { sigma_px: a.keypoint_noise_px, drop: a.keypoint_drop, swap: a.keypoint_swap };
+    let kp = sillywalk::synth::noisy_keypoints(&truth, &noise, a.seed);
+    let indexed: Vec<_> = truth.frames.iter().map(|f| f.index).zip(kp).collect();
+    let kp_path = a.out.join("keypoints.json");
+    sillywalk::error::write_atomic(
+        &kp_path,
+        sillywalk::formats::joints2d::to_json_with_confidence(&indexed).as_bytes(),
+    )?;
     Ok(Summary::new("synth")
         .val("frames", truth.frames.len())
         .val("width", truth.width)
         .val("height", truth.height)
         .val("fps", super::mocap::fps_rounded(truth.fps))
         .num("seconds", t.elapsed().as_secs_f64(), 2)
-        .path("out", &a.out))
+        .path("out", &a.out)
+        .path("keypoints", &kp_path))
 }

@@ -183,3 +183,18 @@ pub fn to_json(frames: &[[Vec2; NUM_JOINTS]]) -> String {
     });
     v.to_string()
 }
+
+/// `joints2d.json` of `frames` (each with its video frame index), missing joints at confidence 0.
+pub fn to_json_with_confidence(frames: &[(usize, Frame2d)]) -> String {
+    let frames: Vec<Value> = frames
+        .iter()
+        .map(|(i, f)| {
+            serde_json::json!({
+                "index": i,
+                "joints2d_px": f.joints.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+                "confidence": f.confidence.to_vec(),
+            })
+        })
+        .collect();
+    serde_json::json!({ "joint_names": JOINT_NAMES, "frames": frames }).to_string()
+}

@@ -73,6 +73,8 @@ pub struct Keypoints {
     pub first_index: usize,
     /// One entry per frame from `first_index` on; a frame without the subject has every confidence 0.
     pub frames: Vec<Frame2d>,
+    /// The nose, toes and heels of the same person in the same frames, where the format has them.
+    pub face_feet: Vec<FaceFeet>,
     /// The most people seen in one frame.
     pub max_people: usize,
     /// Frames where the subject was not found.
@@ -91,10 +93,20 @@ impl Keypoints {
             .unwrap_or(Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] })
     }
 
+    /// The nose, toes and heels at video frame `index` (missing outside the sequence or where the format lacks them).
+    pub fn face_feet_at(&self, index: usize) -> FaceFeet {
+        index.checked_sub(self.first_index).and_then(|k| self.face_feet.get(k)).copied().unwrap_or(FaceFeet::MISSING)
+    }
+
     /// Every keypoint moved by `f`.
     pub fn map_pixels(&mut self, f: impl Fn(Vec2) -> Vec2) {
         for fr in &mut self.frames {
             for j in fr.joints.iter_mut() {
+                *j = f(*j);
+            }
+        }
+        for fr in &mut self.face_feet {
+            for j in fr.points.iter_mut() {
                 *j = f(*j);
             }
         }
@@ -111,6 +123,47 @@ impl Keypoints {
             None => self.map_pixels(|q| super::calib::keypoint_to_frame(q + to_opencv, scale)),
         }
     }
+}
+
+/// The keypoints beyond the 15 joints that tell which way the body faces:
+/// the nose (the head's front) and each foot's big toe and heel (the
+/// foot's direction), in the order of [`FaceFeet::NAMES`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceFeet {
+    pub points: [Vec2; NUM_FACE_FEET],
+    /// 0 where not seen (or the format has no such keypoint).
+    pub confidence: [f32; NUM_FACE_FEET],
+}
+
+/// How many [`FaceFeet`] keypoints there are.
+pub const NUM_FACE_FEET: usize = 5;
+
+impl FaceFeet {
+    /// The keypoints' names, in order.
+    pub const NAMES: [&'static str; NUM_FACE_FEET] = ["nose", "l_toe", "l_heel", "r_toe", "r_heel"];
+    /// None seen.
+    pub const MISSING: FaceFeet = FaceFeet { points: [Vec2::ZERO; NUM_FACE_FEET], confidence: [0.0; NUM_FACE_FEET] };
+}
+
+/// A person's nose, big toes and heels, where `format` has them.
+fn face_feet(format: KeypointFormat, k: &Raw) -> FaceFeet {
+    use KeypointFormat::*;
+    let idx: [Option<usize>; NUM_FACE_FEET] = match format {
+        Body25 | Body25B => [Some(0), Some(19), Some(21), Some(22), Some(24)],
+        Coco18 | Coco17 => [Some(0), None, None, None, None],
+        MediaPipe33 => [Some(0), Some(31), Some(29), Some(32), Some(30)],
+        Joints2d => [None; NUM_FACE_FEET],
+    };
+    let mut out = FaceFeet::MISSING;
+    for (q, i) in idx.iter().enumerate() {
+        if let Some((p, c)) = i.and_then(|i| k.get(i)) {
+            if p.is_finite() && *c >= MIN_CONFIDENCE {
+                out.points[q] = *p;
+                out.confidence[q] = c.min(1.0);
+            }
+        }
+    }
+    out
 }
 
 type Raw = Vec<(Vec2, f32)>;
@@ -429,15 +482,15 @@ fn distance(a: &Frame2d, b: &Frame2d) -> Option<f32> {
 /// Chooses the subject in the first frame that has anyone, then follows
 /// them: in each frame the person nearest the subject's last place, if
 /// within half the diagonal of the subject's box; else the frame is missing.
-fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<(Vec<Frame2d>, usize)> {
-    let missing = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
+fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<(Vec<Option<usize>>, usize)> {
     let start = people
         .iter()
         .position(|f| f.iter().any(|p| bbox(p).is_some()))
         .ok_or_else(|| Error::file(path, "no person with three or more keypoints in any frame"))?;
-    let candidates: Vec<&Frame2d> = people[start].iter().filter(|p| bbox(p).is_some()).collect();
+    let candidates: Vec<(usize, &Frame2d)> =
+        people[start].iter().enumerate().filter(|(_, p)| bbox(p).is_some()).collect();
     let first = match choice {
-        PersonChoice::Auto => candidates.iter().max_by(|a, b| {
+        PersonChoice::Auto => candidates.iter().max_by(|(_, a), (_, b)| {
             let score = |p: &Frame2d| {
                 let (lo, hi) = bbox(p).unwrap_or_default();
                 let d = hi - lo;
@@ -445,7 +498,7 @@ fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<
             };
             score(a).total_cmp(&score(b))
         }),
-        PersonChoice::At(at) => candidates.iter().min_by(|a, b| {
+        PersonChoice::At(at) => candidates.iter().min_by(|(_, a), (_, b)| {
             let dist = |p: &Frame2d| {
                 let (lo, hi) = bbox(p).unwrap_or_default();
                 (at.clamp(lo, hi)).distance(at) + 1e-3 * (0.5 * (lo + hi)).distance(at)
@@ -453,26 +506,28 @@ fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<
             dist(a).total_cmp(&dist(b))
         }),
     };
-    let mut last = (*first.expect("a frame with a person has a candidate")).clone();
-    let mut out = vec![missing.clone(); start];
+    let (k0, p0) = *first.expect("a frame with a person has a candidate");
+    let mut last = p0.clone();
+    let mut out = vec![None; start];
     let mut lost = start;
-    out.push(last.clone());
+    out.push(Some(k0));
     for frame in &people[start + 1..] {
         let (lo, hi) = bbox(&last).unwrap_or_default();
         let gate = 0.5 * (hi - lo).length();
         let best = frame
             .iter()
-            .filter_map(|p| distance(p, &last).map(|d| (d, p)))
+            .enumerate()
+            .filter_map(|(k, p)| distance(p, &last).map(|d| (d, (k, p))))
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .filter(|(d, _)| *d <= gate);
         match best {
-            Some((_, p)) => {
+            Some((_, (k, p))) => {
                 last = p.clone();
-                out.push(p.clone());
+                out.push(Some(k));
             }
             None => {
                 lost += 1;
-                out.push(missing.clone());
+                out.push(None);
             }
         }
     }
@@ -549,6 +604,7 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
                     KeypointFormat::Body25
                 },
                 first_index: 0,
+                face_feet: vec![FaceFeet::MISSING; frames.len()],
                 frames,
                 max_people: usize::from(n > 0),
                 missing_frames: 0,
@@ -558,8 +614,12 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
     };
     let max_people = raw.iter().map(|f| f.len()).max().unwrap_or(0);
     let mapped: Vec<Vec<Frame2d>> = raw.iter().map(|f| f.iter().map(|p| to_joints(fmt, p)).collect()).collect();
-    let (frames, missing_frames) = follow(path, &mapped, person)?;
-    Ok(Keypoints { format: fmt, first_index, frames, max_people, missing_frames, format_note: note })
+    let (chosen, missing_frames) = follow(path, &mapped, person)?;
+    let missing = Frame2d { joints: [Vec2::ZERO; NUM_JOINTS], confidence: [0.0; NUM_JOINTS] };
+    let frames = chosen.iter().zip(&mapped).map(|(c, m)| c.map_or(missing.clone(), |k| m[k].clone())).collect();
+    let face_feet =
+        chosen.iter().zip(&raw).map(|(c, r)| c.map_or(FaceFeet::MISSING, |k| face_feet(fmt, &r[k]))).collect();
+    Ok(Keypoints { format: fmt, first_index, frames, face_feet, max_people, missing_frames, format_note: note })
 }
 
 /// Parses a format name (`body25`, `body25b`, `coco18`, `coco17`, `mediapipe33`, `joints2d`).

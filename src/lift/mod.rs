@@ -8,6 +8,7 @@
 
 pub use crate::formats::joints2d::Frame2d;
 
+mod fit;
 mod options;
 mod own_body;
 mod perspective;
@@ -16,6 +17,7 @@ mod sequence;
 mod signs;
 mod start;
 
+pub use fit::*;
 pub use options::*;
 pub use own_body::*;
 pub use perspective::*;

@@ -1,11 +1,14 @@
 //! The subject's own body from the 2D keypoints of a sequence seen by a
-//! calibrated camera whose place in a y-up world is known: the person's
-//! depth in each frame from the lower ankle standing on the ground (its
-//! pixel's ray meets the plane a standing ankle's height above y = 0), each
-//! segment at least as long as its longest projection at that depth (the
-//! 90th percentile over the frames, against a detector's outliers), left
-//! and right pooled, then pooled with the generic body of the stature the
-//! legs and trunk imply (the anthropometric prior).
+//! calibrated camera whose place in a y-up world is known: in each frame
+//! the standing foot from the lower ankle on the ground (its pixel's ray
+//! meets the plane a standing ankle's height above y = 0), every joint's
+//! depth where its ray passes the vertical through that foot (a camera
+//! looking down sees the head much nearer than the feet), each segment at
+//! least as long as its longest projection at its depth (the 90th
+//! percentile over the frames, against a detector's outliers), left and
+//! right pooled, the shoulders' width and drop below the neck point and
+//! the hips' width measured the same way, then pooled with the generic
+//! body of the stature the legs and trunk imply (the anthropometric prior).
 
 use super::Frame2d;
 use crate::body::{joint as J, BodyShape};
@@ -21,22 +24,44 @@ const MEASURED_WEIGHT: f32 = 0.7;
 /// Frames needed with both ends of a segment seen.
 const MIN_FRAMES: usize = 5;
 
-/// The person's depth along the camera's axis in a frame, from the lower
-/// ankle on the ground; `None` when no ankle is seen or its ray does not
-/// come down to the ground in front of the camera.
-pub fn ground_depth(f: &Frame2d, cam: &PinholeCamera, ankle_height: f32) -> Option<f32> {
+/// The standing ankle in a frame, in the world: the lower ankle's ray met
+/// with the plane `ankle_height` above the ground; `None` when no ankle is
+/// seen or its ray does not come down to that plane in front of the camera.
+pub fn ground_ankle(f: &Frame2d, cam: &PinholeCamera, ankle_height: f32) -> Option<Vec3> {
     let seen = [J::L_ANKLE, J::R_ANKLE].into_iter().filter(|&j| f.confidence[j] > 0.0);
     let j = seen.max_by(|&a, &b| f.joints[a].y.total_cmp(&f.joints[b].y))?;
-    let p: Vec2 = f.joints[j];
-    let dir_cam = Vec3::new((p.x - cam.cx) / cam.fx, (p.y - cam.cy) / cam.fy, 1.0);
-    let r = cam.rotation_matrix();
-    let dir = r.transpose() * dir_cam; // into the world
+    let dir = world_ray(f.joints[j], cam);
     let c = cam.center();
     if dir.y >= -1e-6 {
         return None;
     }
-    let t = (ankle_height - c.y) / dir.y; // camera z = t, since dir_cam.z = 1
-    (t > 0.1).then_some(t)
+    let t = (ankle_height - c.y) / dir.y; // camera z = t, since the ray's camera z is 1
+    (t > 0.1).then(|| c + t * dir)
+}
+
+/// The person's depth along the camera's axis in a frame: the standing ankle's ([`ground_ankle`]).
+pub fn ground_depth(f: &Frame2d, cam: &PinholeCamera, ankle_height: f32) -> Option<f32> {
+    ground_ankle(f, cam, ankle_height).map(|a| cam.to_camera(a).z)
+}
+
+/// A pixel's ray in the world, scaled so that its camera z is 1.
+fn world_ray(p: Vec2, cam: &PinholeCamera) -> Vec3 {
+    cam.rotation_matrix().transpose() * Vec3::new((p.x - cam.cx) / cam.fx, (p.y - cam.cy) / cam.fy, 1.0)
+}
+
+/// Every joint's depth (camera z) where its ray passes nearest the vertical through `foot`.
+fn joint_depths(f: &Frame2d, cam: &PinholeCamera, foot: Vec3) -> [f32; crate::body::NUM_JOINTS] {
+    let c = cam.center();
+    std::array::from_fn(|j| {
+        let d = world_ray(f.joints[j], cam);
+        let h = Vec2::new(d.x, d.z);
+        let g = Vec2::new(foot.x - c.x, foot.z - c.z);
+        // The ray's camera z is its parameter t; a ray nearly vertical keeps the foot's depth.
+        if h.length_squared() < 1e-8 {
+            return cam.to_camera(foot).z;
+        }
+        (g.dot(h) / h.length_squared()).max(0.1)
+    })
 }
 
 fn percentile(mut v: Vec<f32>, q: f32) -> Option<f32> {
@@ -52,7 +77,8 @@ fn percentile(mut v: Vec<f32>, q: f32) -> Option<f32> {
 /// measurements are pooled with and what they cannot see.
 pub fn own_body(frames: &[Frame2d], cam: &PinholeCamera, generic: &BodyShape) -> Option<BodyShape> {
     let ankle = ANKLE_HEIGHT_PER_STATURE * generic.stature();
-    let depths: Vec<Option<f32>> = frames.iter().map(|f| ground_depth(f, cam, ankle)).collect();
+    let depths: Vec<Option<[f32; crate::body::NUM_JOINTS]>> =
+        frames.iter().map(|f| ground_ankle(f, cam, ankle).map(|g| joint_depths(f, cam, g))).collect();
     if depths.iter().flatten().count() < MIN_FRAMES {
         return None;
     }
@@ -63,14 +89,15 @@ pub fn own_body(frames: &[Frame2d], cam: &PinholeCamera, generic: &BodyShape) ->
             .zip(&depths)
             .filter_map(|(f, z)| {
                 let z = (*z)?;
-                (f.confidence[a] > 0.0 && f.confidence[b] > 0.0).then(|| f.joints[a].distance(f.joints[b]) * z / f_px)
+                (f.confidence[a] > 0.0 && f.confidence[b] > 0.0)
+                    .then(|| f.joints[a].distance(f.joints[b]) * 0.5 * (z[a] + z[b]) / f_px)
             })
             .collect();
         percentile(v, LENGTH_PERCENTILE)
     };
-    // Left and right pooled (a body is nearly symmetric; one side is often foreshortened).
+    // Left and right pooled (a body is nearly symmetric): their mean.
     let pair = |l: (usize, usize), r: (usize, usize)| match (bound(l.0, l.1), bound(r.0, r.1)) {
-        (Some(a), Some(b)) => Some(a.max(b)),
+        (Some(a), Some(b)) => Some(0.5 * (a + b)),
         (a, b) => a.or(b),
     };
     let mid = |f: &Frame2d, a: usize, b: usize| 0.5 * (f.joints[a] + f.joints[b]);
@@ -81,7 +108,8 @@ pub fn own_body(frames: &[Frame2d], cam: &PinholeCamera, generic: &BodyShape) ->
             .filter_map(|(f, z)| {
                 let z = (*z)?;
                 let ok = [J::L_HIP, J::R_HIP, J::THORAX].iter().all(|&j| f.confidence[j] > 0.0);
-                ok.then(|| mid(f, J::L_HIP, J::R_HIP).distance(f.joints[J::THORAX]) * z / f_px)
+                let zm = 0.25 * (z[J::L_HIP] + z[J::R_HIP]) + 0.5 * z[J::THORAX];
+                ok.then(|| mid(f, J::L_HIP, J::R_HIP).distance(f.joints[J::THORAX]) * zm / f_px)
             })
             .collect();
         percentile(v, LENGTH_PERCENTILE)
@@ -91,6 +119,25 @@ pub fn own_body(frames: &[Frame2d], cam: &PinholeCamera, generic: &BodyShape) ->
     let upper_arm = pair((J::L_SHOULDER, J::L_ELBOW), (J::R_SHOULDER, J::R_ELBOW));
     let lower_arm = pair((J::L_ELBOW, J::L_WRIST), (J::R_ELBOW, J::R_WRIST));
     let head = bound(J::THORAX, J::HEAD);
+    let shoulder_width = bound(J::L_SHOULDER, J::R_SHOULDER);
+    let hip_width = bound(J::L_HIP, J::R_HIP);
+    // The shoulders' drop below the neck point, as a fraction of the trunk
+    // (both foreshortened alike): the median over the frames of the neck
+    // point's height above the shoulders' midpoint along the trunk.
+    let drop = {
+        let v: Vec<f32> = frames
+            .iter()
+            .filter_map(|f| {
+                let ok = [J::L_HIP, J::R_HIP, J::THORAX, J::L_SHOULDER, J::R_SHOULDER]
+                    .iter()
+                    .all(|&j| f.confidence[j] > 0.0);
+                let up = f.joints[J::THORAX] - mid(f, J::L_HIP, J::R_HIP);
+                (ok && up.length() > 1.0)
+                    .then(|| (f.joints[J::THORAX] - mid(f, J::L_SHOULDER, J::R_SHOULDER)).dot(up) / up.length_squared())
+            })
+            .collect();
+        percentile(v, 0.5).map(|d| d.clamp(-0.2, 0.3))
+    };
     // The prior: the generic body at the stature the measured legs and trunk imply.
     let mut measured = generic.clone();
     measured.thigh = [thigh; 2];
@@ -110,6 +157,15 @@ pub fn own_body(frames: &[Frame2d], cam: &PinholeCamera, generic: &BodyShape) ->
     out.shin = [pool(Some(shin), prior.shin[0]); 2];
     out.upper_arm = [pool(upper_arm, prior.upper_arm[0]); 2];
     out.lower_arm = [pool(lower_arm, prior.lower_arm[0]); 2];
+    if let Some(w) = shoulder_width {
+        let half = 0.5 * (MEASURED_WEIGHT * w + (1.0 - MEASURED_WEIGHT) * 2.0 * prior.shoulder_offset[0][0]);
+        let dy = -drop.unwrap_or(0.0) * out.torso;
+        out.shoulder_offset = [[half, dy, 0.0], [-half, dy, 0.0]];
+    }
+    if let Some(w) = hip_width {
+        let half = 0.5 * (MEASURED_WEIGHT * w + (1.0 - MEASURED_WEIGHT) * 2.0 * prior.hip_offset[0][0]);
+        out.hip_offset = [[half, 0.0, 0.0], [-half, 0.0, 0.0]];
+    }
     out.radii = BodyShape::from_stature(out.stature()).radii;
     out.validate().ok().map(|_| out)
 }

@@ -119,6 +119,14 @@ pub fn refine_in_camera(
         }
         r
     };
+    levenberg_marquardt(start, residuals, iterations)
+}
+
+/// Levenberg–Marquardt over a pose from `start`: numeric Jacobian
+/// (forward differences), damping adapted, every step kept within the
+/// limits; stops after `iterations` or when no step lowers the cost.
+pub(crate) fn levenberg_marquardt(start: &Pose, residuals: impl Fn(&Pose) -> Vec<f64>, iterations: usize) -> Pose {
+    use crate::body::POSE_DIM;
     let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
     let mut p = *start;
     let mut r = residuals(&p);

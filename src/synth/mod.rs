@@ -9,11 +9,13 @@
 
 pub mod render;
 
+mod keypoints;
 mod motion;
 mod params;
 mod scene;
 mod sequence;
 
+pub use keypoints::*;
 pub use motion::*;
 pub use params::*;
 pub use scene::*;

@@ -1,0 +1,481 @@
+//! Fitting a whole sequence of 2D keypoints in a known camera: every
+//! frame's depth-sign alternatives refined onto its keypoints through a
+//! heavy-tailed error, the hypotheses carried over from the previous frame
+//! beside them, the path through them that moves least (Viterbi), then the
+//! chosen poses smoothed against their neighbours. The lifting in a camera
+//! (`sillywalk lift --calib`), and the tracker's keypoint proposals.
+
+use super::{levenberg_marquardt, start_hypotheses, Frame2d};
+use crate::body::{forward_kinematics, BodyShape, Pose, NUM_JOINTS, POSE_DIM};
+use crate::camera::PinholeCamera;
+use crate::formats::keypoints::{FaceFeet, NUM_FACE_FEET};
+use crate::prior::PosePrior;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// The fit's weights. Pixels are those of a camera whose focal length is
+/// [`REFERENCE_FOCAL_PX`]; other cameras' are scaled by their focal length,
+/// so that a video read at half size is fitted alike.
+#[derive(Debug, Clone)]
+pub struct FitOptions {
+    /// The scale of the reprojection error's Cauchy tail, pixels: an error
+    /// well past it (a swapped or wandering keypoint) costs only its logarithm.
+    pub robust_px: f32,
+    /// The pull of every joint angle towards the pose distribution's mean,
+    /// pixels per σ (weak: it breaks ties between mirror images).
+    pub prior_px_per_sigma: f32,
+    /// The weight of the pose distribution's cost (½ Σ z² over the angles)
+    /// when a frame's hypotheses are chosen among, pixels² per unit.
+    pub choice_prior: f32,
+    /// The cost of moving between frames, pixels per metre of each joint's motion.
+    pub motion_px_per_m: f32,
+    /// The smoothing's pull of every joint towards its neighbours' mean, pixels per metre.
+    pub smooth_px_per_m: f32,
+    /// Rounds of smoothing (each frame refined once a round).
+    pub smooth_rounds: usize,
+    /// The weight of the nose, toes and heels against a joint's.
+    pub face_feet_weight: f32,
+    /// What each frame's pose is made from before the smoothing.
+    pub hedge: Hedge,
+    /// Hypotheses kept per frame.
+    pub max_candidates: usize,
+    /// Hypotheses of a frame carried to the next as starting points.
+    pub carried: usize,
+    /// Levenberg–Marquardt iterations per refinement.
+    pub iterations: usize,
+}
+
+/// The focal length the pixels of [`FitOptions`] are measured at.
+pub const REFERENCE_FOCAL_PX: f32 = 1000.0;
+
+impl FitOptions {
+    /// The pixel quantities in the pixels of a camera of focal length `focal_px`.
+    fn in_pixels_of(&self, focal_px: f32) -> FitOptions {
+        let k = (focal_px / REFERENCE_FOCAL_PX).max(1e-3);
+        FitOptions {
+            robust_px: self.robust_px * k,
+            prior_px_per_sigma: self.prior_px_per_sigma * k,
+            motion_px_per_m: self.motion_px_per_m * k,
+            smooth_px_per_m: self.smooth_px_per_m * k,
+            choice_prior: self.choice_prior * k * k,
+            ..self.clone()
+        }
+    }
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            robust_px: 8.0,
+            prior_px_per_sigma: 0.3,
+            choice_prior: 0.0,
+            motion_px_per_m: 10.0,
+            smooth_px_per_m: 300.0,
+            smooth_rounds: 3,
+            face_feet_weight: 0.5,
+            max_candidates: 12,
+            hedge: Hedge::PosteriorMean,
+            carried: 4,
+            iterations: 15,
+        }
+    }
+}
+
+/// What a frame's pose is made from, of its hypotheses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hedge {
+    /// The hypothesis on the path through the frames that costs least (Viterbi).
+    Path,
+    /// The frame's most probable hypothesis (its posterior from forward–backward).
+    MostProbable,
+    /// The posterior mean of the hypotheses' poses: where the keypoints
+    /// cannot tell a limb from its mirror image, a pose between the two
+    /// (half the error of the wrong one) rather than a guess.
+    PosteriorMean,
+}
+
+/// One frame's hypothesis: a pose and its cost (the refinement's:
+/// reprojection and pull, pixels²) and its cost under the pose distribution.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    pub pose: Pose,
+    pub cost: f32,
+    pub prior_cost: f32,
+    pub joints: [Vec3; NUM_JOINTS],
+}
+
+impl Candidate {
+    /// The cost the hypotheses of a frame are chosen by.
+    pub fn unary(&self, choice_prior: f32) -> f32 {
+        self.cost + choice_prior * self.prior_cost
+    }
+}
+
+/// A fitted sequence.
+#[derive(Debug, Clone)]
+pub struct Fit {
+    /// The chosen and smoothed pose of every frame (world coordinates of the camera).
+    pub poses: Vec<Pose>,
+    /// Their joints, metres.
+    pub joints: Vec<[Vec3; NUM_JOINTS]>,
+    /// Every frame's hypotheses, best first (before smoothing).
+    pub candidates: Vec<Vec<Candidate>>,
+    /// Frames whose chosen hypothesis was not their own cheapest.
+    pub overruled: usize,
+}
+
+/// Mean distance between two sets of joints, metres.
+fn joint_distance(a: &[Vec3; NUM_JOINTS], b: &[Vec3; NUM_JOINTS]) -> f32 {
+    a.iter().zip(b).map(|(p, q)| p.distance(*q)).sum::<f32>() / NUM_JOINTS as f32
+}
+
+/// Where a pose puts the nose, the toes and the heels ([`FaceFeet::NAMES`]'s
+/// order): the nose in front of the head segment's middle, each toe in
+/// front of and below its ankle, each heel behind it, in the frames of the
+/// neck and the shins (a foot at right angles to its shin: the body has no
+/// ankle joint), in proportion to the segments.
+pub fn face_feet_points(sk: &crate::body::Skeleton, shape: &BodyShape) -> [Vec3; NUM_FACE_FEET] {
+    use crate::body::joint as J;
+    let neck = sk.limb_frames[1];
+    let nose = sk.joints[J::THORAX] + neck * Vec3::new(0.0, 0.5 * shape.head, 0.35 * shape.head);
+    let foot = |limb: usize, ankle: usize, side: usize, along: f32| {
+        sk.joints[ankle] + sk.limb_frames[limb] * (shape.shin[side] * Vec3::new(0.0, -0.15, along))
+    };
+    [
+        nose,
+        foot(7, J::L_ANKLE, 0, 0.35),
+        foot(7, J::L_ANKLE, 0, -0.12),
+        foot(9, J::R_ANKLE, 1, 0.35),
+        foot(9, J::R_ANKLE, 1, -0.12),
+    ]
+}
+
+/// Pushes the reprojection residuals of `points` against `seen` (pixels,
+/// confidences scaled by `weight`) through a Cauchy tail: two components
+/// per point whose squares sum to `ρ(e) = c²·s²·ln(1 + e²/s²)`.
+fn push_robust(
+    points: &[Vec3],
+    seen: &[glam::Vec2],
+    conf: &[f32],
+    weight: f32,
+    cam: &PinholeCamera,
+    s: f64,
+    out: &mut Vec<f64>,
+) {
+    for ((p, k), c) in points.iter().zip(seen).zip(conf) {
+        let c = (c.clamp(0.0, 1.0) * weight) as f64;
+        if c == 0.0 {
+            out.extend([0.0, 0.0]);
+            continue;
+        }
+        let (dx, dy) = match cam.project(*p) {
+            Some(uv) => ((uv.x - k.x) as f64, (uv.y - k.y) as f64),
+            None => (1e3, 1e3),
+        };
+        let e2 = dx * dx + dy * dy;
+        let f = if e2 > 1e-12 { c * (s * s * (1.0 + e2 / (s * s)).ln() / e2).sqrt() } else { c };
+        out.push(f * dx);
+        out.push(f * dy);
+    }
+}
+
+/// Residuals of a pose against one frame's keypoints: per joint (and per
+/// nose, toe and heel seen) the reprojection error through a Cauchy tail,
+/// then the pull towards the pose distribution.
+#[allow(clippy::too_many_arguments)]
+fn frame_residuals(
+    p: &Pose,
+    frame: &Frame2d,
+    ff: &FaceFeet,
+    shape: &BodyShape,
+    cam: &PinholeCamera,
+    prior: Option<&PosePrior>,
+    opts: &FitOptions,
+    out: &mut Vec<f64>,
+) -> [Vec3; NUM_JOINTS] {
+    let sk = forward_kinematics(shape, p);
+    let j = sk.joints;
+    let s = opts.robust_px as f64;
+    push_robust(&j, &frame.joints, &frame.confidence, 1.0, cam, s, out);
+    if ff.confidence.iter().any(|c| *c > 0.0) {
+        push_robust(&face_feet_points(&sk, shape), &ff.points, &ff.confidence, opts.face_feet_weight, cam, s, out);
+    }
+    if let Some(pp) = prior {
+        let w = opts.prior_px_per_sigma as f64;
+        for k in crate::prior::FIRST_JOINT_ANGLE..POSE_DIM {
+            out.push(w * ((p[k] - pp.mean[k]) / pp.sigma[k]) as f64);
+        }
+    }
+    j
+}
+
+fn cost_of(
+    p: &Pose,
+    frame: &Frame2d,
+    ff: &FaceFeet,
+    shape: &BodyShape,
+    cam: &PinholeCamera,
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+) -> (f32, [Vec3; NUM_JOINTS]) {
+    let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM);
+    let j = frame_residuals(p, frame, ff, shape, cam, prior, o, &mut r);
+    (r.iter().map(|x| x * x).sum::<f64>() as f32, j)
+}
+
+fn candidate(
+    pose: Pose,
+    frame: &Frame2d,
+    ff: &FaceFeet,
+    shape: &BodyShape,
+    cam: &PinholeCamera,
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+) -> Candidate {
+    let (cost, joints) = cost_of(&pose, frame, ff, shape, cam, prior, o);
+    let prior_cost = prior.map_or(0.0, |pp| pp.cost(&pose, &[]));
+    Candidate { pose, cost, prior_cost, joints }
+}
+
+/// Refines `start` on one frame, with an optional pull of every joint towards `target` (pixels per metre).
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    start: &Pose,
+    frame: &Frame2d,
+    ff: &FaceFeet,
+    shape: &BodyShape,
+    cam: &PinholeCamera,
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+    target: Option<(&[Vec3; NUM_JOINTS], f32)>,
+) -> Pose {
+    levenberg_marquardt(
+        start,
+        |p| {
+            let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM + 3 * NUM_JOINTS);
+            let j = frame_residuals(p, frame, ff, shape, cam, prior, o, &mut r);
+            if let Some((t, w)) = target {
+                for (a, b) in j.iter().zip(t) {
+                    let d = (*a - *b) * w;
+                    r.extend([d.x as f64, d.y as f64, d.z as f64]);
+                }
+            }
+            r
+        },
+        o.iterations,
+    )
+}
+
+fn seen(frame: &Frame2d) -> usize {
+    frame.confidence.iter().filter(|c| **c > 0.0).count()
+}
+
+/// Keeps the cheapest of hypotheses that lie within 2 cm of each other, at most `n`, best first.
+fn distinct(mut c: Vec<Candidate>, n: usize, choice_prior: f32) -> Vec<Candidate> {
+    c.sort_by(|a, b| a.unary(choice_prior).total_cmp(&b.unary(choice_prior)));
+    let mut out: Vec<Candidate> = Vec::new();
+    for h in c {
+        if out.len() >= n {
+            break;
+        }
+        if out.iter().all(|o| joint_distance(&o.joints, &h.joints) > 0.02) {
+            out.push(h);
+        }
+    }
+    out
+}
+
+/// Fits `frames` seen through `cams` (one camera, or one per frame) with
+/// the body `shape`. Frames with fewer than 6 keypoints seen take the
+/// previous frame's hypotheses as they are.
+pub fn fit_sequence(
+    frames: &[Frame2d],
+    face_feet: &[FaceFeet],
+    shape: &BodyShape,
+    cams: &[PinholeCamera],
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+) -> Fit {
+    let n = frames.len();
+    let o = &o.in_pixels_of(cams[0].fx);
+    let cam = |t: usize| &cams[t.min(cams.len() - 1)];
+    let ff = |t: usize| face_feet.get(t).unwrap_or(&FaceFeet::MISSING);
+    // Every frame's own hypotheses, independently (in parallel).
+    let own: Vec<Vec<Candidate>> = (0..n)
+        .into_par_iter()
+        .map(|t| {
+            if seen(&frames[t]) < 6 {
+                return Vec::new();
+            }
+            let hs = start_hypotheses(&frames[t], shape, cam(t));
+            let c = hs
+                .iter()
+                .map(|h| {
+                    let p = refine(h, &frames[t], ff(t), shape, cam(t), prior, o, None);
+                    candidate(p, &frames[t], ff(t), shape, cam(t), prior, o)
+                })
+                .collect();
+            distinct(c, o.max_candidates, o.choice_prior)
+        })
+        .collect();
+    // The previous frame's best carried forward and refined on this one.
+    let mut candidates: Vec<Vec<Candidate>> = Vec::with_capacity(n);
+    for t in 0..n {
+        let mut c = own[t].clone();
+        if t > 0 {
+            let prev: Vec<Candidate> = candidates[t - 1].iter().take(o.carried).cloned().collect();
+            if seen(&frames[t]) < 6 {
+                c = prev;
+            } else {
+                let carried: Vec<Candidate> = prev
+                    .par_iter()
+                    .map(|h| {
+                        let p = refine(&h.pose, &frames[t], ff(t), shape, cam(t), prior, o, None);
+                        candidate(p, &frames[t], ff(t), shape, cam(t), prior, o)
+                    })
+                    .collect();
+                c.extend(carried);
+            }
+        }
+        candidates.push(distinct(c, o.max_candidates, o.choice_prior));
+    }
+    // Frames before the first with hypotheses take its own.
+    if let Some(first) = candidates.iter().position(|c| !c.is_empty()) {
+        for t in 0..first {
+            candidates[t] = candidates[first].clone();
+        }
+    } else {
+        let rest = crate::body::rest_pose(Vec3::ZERO);
+        let joints = forward_kinematics(shape, &rest).joints;
+        return Fit { poses: vec![rest; n], joints: vec![joints; n], candidates: vec![Vec::new(); n], overruled: 0 };
+    }
+    // Viterbi: unary cost plus the motion between consecutive choices.
+    let w2 = o.motion_px_per_m * o.motion_px_per_m;
+    let motion = |a: &Candidate, b: &Candidate| -> f32 {
+        w2 * a.joints.iter().zip(&b.joints).map(|(p, q)| p.distance_squared(*q)).sum::<f32>()
+    };
+    let mut acc: Vec<Vec<f32>> = vec![candidates[0].iter().map(|c| c.unary(o.choice_prior)).collect()];
+    let mut back: Vec<Vec<usize>> = vec![vec![0; candidates[0].len()]];
+    for t in 1..n {
+        let (a, b): (Vec<f32>, Vec<usize>) = candidates[t]
+            .iter()
+            .map(|h| {
+                let (k, v) = candidates[t - 1]
+                    .iter()
+                    .enumerate()
+                    .map(|(k, g)| (k, acc[t - 1][k] + motion(g, h)))
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .expect("every frame has hypotheses here");
+                (v + h.unary(o.choice_prior), k)
+            })
+            .unzip();
+        acc.push(a);
+        back.push(b);
+    }
+    let mut choice = vec![0usize; n];
+    choice[n - 1] = (0..acc[n - 1].len()).min_by(|&a, &b| acc[n - 1][a].total_cmp(&acc[n - 1][b])).unwrap_or(0);
+    for t in (1..n).rev() {
+        choice[t - 1] = back[t][choice[t]];
+    }
+    let overruled = choice.iter().filter(|&&k| k != 0).count();
+    let mut poses: Vec<Pose> = (0..n).map(|t| candidates[t][choice[t]].pose).collect();
+    if o.hedge != Hedge::Path {
+        let m = marginals(&candidates, o);
+        for t in 0..n {
+            if o.hedge == Hedge::MostProbable {
+                let k = (0..m[t].len()).max_by(|&a, &b| m[t][a].total_cmp(&m[t][b])).unwrap_or(0);
+                poses[t] = candidates[t][k].pose;
+            } else {
+                poses[t] = mean_pose(&candidates[t], &m[t]);
+            }
+        }
+    }
+    let mut joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
+    // Smoothing: each frame refined with its joints pulled to its neighbours' mean (Jacobi rounds, in parallel).
+    for _ in 0..o.smooth_rounds {
+        if n < 3 {
+            break;
+        }
+        let next: Vec<Pose> = (0..n)
+            .into_par_iter()
+            .map(|t| {
+                let lo = t.saturating_sub(1);
+                let hi = (t + 1).min(n - 1);
+                let target: [Vec3; NUM_JOINTS] = std::array::from_fn(|q| 0.5 * (joints[lo][q] + joints[hi][q]));
+                refine(&poses[t], &frames[t], ff(t), shape, cam(t), prior, o, Some((&target, o.smooth_px_per_m)))
+            })
+            .collect();
+        poses = next;
+        joints = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
+    }
+    Fit { poses, joints, candidates, overruled }
+}
+
+/// `start` refined on one frame's keypoints as the fit refines its hypotheses, with its cost.
+pub fn refine_candidate(
+    start: &Pose,
+    frame: &Frame2d,
+    ff: &FaceFeet,
+    shape: &BodyShape,
+    cam: &PinholeCamera,
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+) -> Candidate {
+    let o = &o.in_pixels_of(cam.fx);
+    let pose = refine(start, frame, ff, shape, cam, prior, o, None);
+    candidate(pose, frame, ff, shape, cam, prior, o)
+}
+
+/// Each frame's posterior over its hypotheses (forward–backward), the
+/// costs read as negative log-likelihoods of errors `robust_px` wide.
+fn marginals(c: &[Vec<Candidate>], o: &FitOptions) -> Vec<Vec<f32>> {
+    let n = c.len();
+    let nat = 1.0 / (2.0 * o.robust_px * o.robust_px);
+    let w2 = o.motion_px_per_m * o.motion_px_per_m;
+    let pair = |a: &Candidate, b: &Candidate| -> f32 {
+        nat * w2 * a.joints.iter().zip(&b.joints).map(|(p, q)| p.distance_squared(*q)).sum::<f32>()
+    };
+    let lse = |v: &mut dyn Iterator<Item = f32>| -> f32 {
+        let v: Vec<f32> = v.collect();
+        let m = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        m + v.iter().map(|x| (x - m).exp()).sum::<f32>().ln()
+    };
+    let un: Vec<Vec<f32>> = c.iter().map(|f| f.iter().map(|h| -nat * h.unary(o.choice_prior)).collect()).collect();
+    let mut fw = vec![un[0].clone()];
+    for t in 1..n {
+        let f: Vec<f32> = (0..c[t].len())
+            .map(|i| un[t][i] + lse(&mut (0..c[t - 1].len()).map(|k| fw[t - 1][k] - pair(&c[t - 1][k], &c[t][i]))))
+            .collect();
+        fw.push(f);
+    }
+    let mut bw = vec![Vec::new(); n];
+    bw[n - 1] = vec![0.0; c[n - 1].len()];
+    for t in (0..n - 1).rev() {
+        bw[t] = (0..c[t].len())
+            .map(|i| lse(&mut (0..c[t + 1].len()).map(|k| bw[t + 1][k] + un[t + 1][k] - pair(&c[t][i], &c[t + 1][k]))))
+            .collect();
+    }
+    (0..n)
+        .map(|t| {
+            let l: Vec<f32> = (0..c[t].len()).map(|i| fw[t][i] + bw[t][i]).collect();
+            let z = lse(&mut l.iter().copied());
+            l.iter().map(|x| (x - z).exp()).collect()
+        })
+        .collect()
+}
+
+/// The weighted mean of hypotheses' poses (the yaw averaged on the circle).
+fn mean_pose(c: &[Candidate], w: &[f32]) -> Pose {
+    let mut p = [0.0f32; POSE_DIM];
+    let yaw = crate::body::Dof::RootYaw as usize;
+    let (mut sy, mut cy) = (0.0f32, 0.0f32);
+    for (h, wi) in c.iter().zip(w) {
+        for k in 0..POSE_DIM {
+            p[k] += wi * h.pose[k];
+        }
+        sy += wi * h.pose[yaw].sin();
+        cy += wi * h.pose[yaw].cos();
+    }
+    p[yaw] = sy.atan2(cy);
+    p
+}
