@@ -107,6 +107,8 @@ fn short_sequence(
     let setup = track::TrackSetup {
         frames: sillywalk::video::FrameSource::folder(&out.join("frames"), &Default::default()).unwrap(),
         keypoints: None,
+        proposals: None,
+        face_feet: Vec::new(),
         cameras: truth.frames.iter().map(|f| f.camera).collect(),
         shape: truth.shape.clone(),
         init: vec![init],

@@ -14,7 +14,7 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     pub input: FrameArgs,
-    /// The subject's keypoints; the first frame's are lifted to 3D to start from
+    /// The subject's keypoints: the sequence is fitted to them in the camera to start from and to propose particles from
     #[command(flatten)]
     pub keypoints: KeypointArgs,
     /// Start from the truth's pose at the first frame instead (for measuring); its cameras and body are used
@@ -45,24 +45,27 @@ pub struct Args {
     /// Track with the prior alone (the control: how much does the image matter?)
     #[arg(long)]
     pub no_likelihood: bool,
-    /// The likelihood's cues: edge, ridge, motion, keypoints (the --keypoints of every frame), or all
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "edge,ridge,motion")]
-    pub cues: Vec<CueArg>,
+    /// The likelihood's cues: edge, ridge, motion, keypoints (the --keypoints of every frame), or all (default: all with --keypoints, else edge,ridge,motion)
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub cues: Option<Vec<CueArg>>,
     /// The keypoint term's error scale at the frames' resolution, pixels (default: the model's)
     #[arg(long)]
     pub keypoint_sigma_px: Option<f32>,
     /// The keypoint term's weight against the image cues (default: the model's)
     #[arg(long)]
     pub keypoint_weight: Option<f32>,
+    /// With --keypoints: the fraction of the particles proposed each frame from its keypoint-fitted hypotheses (0: the motion prior alone)
+    #[arg(long, default_value_t = 0.3)]
+    pub proposals: f32,
     /// Likelihood model (default: the bundled one)
     #[arg(long)]
     pub model: Option<PathBuf>,
     /// Stature of the generic body with --init, metres
     #[arg(long, default_value_t = 1.75)]
     pub stature: f32,
-    /// The subject's own segment lengths from the keypoints (needs --calib with extrinsics), pooled with the generic body
+    /// With --keypoints: the generic body of --stature instead of the subject's own (measured from the keypoints and the ground where the camera's place in the world is known)
     #[arg(long)]
-    pub own_body: bool,
+    pub generic_body: bool,
     /// Frame rate of the frames (default: the truth's, else 30)
     #[arg(long)]
     pub fps: Option<f32>,
@@ -128,12 +131,13 @@ impl Args {
             first_layers: 1,
             backend: if cpu { BackendArg::Cpu } else { BackendArg::Gpu },
             no_likelihood: false,
-            cues: vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion],
+            cues: Some(vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion]),
             keypoint_sigma_px: None,
             keypoint_weight: None,
+            proposals: 0.3,
             model: None,
             stature: 1.75,
-            own_body: false,
+            generic_body: false,
             fps: None,
             prior_spread: 1.0,
             start_boost: 0.0,
@@ -154,6 +158,7 @@ impl Args {
         a.camera_args =
             CameraArgs { calib: Some(r("calibration/Calib.toml")), cam: Some("cam_01".into()), fov_deg: None };
         a.camera = None;
+        a.cues = None; // every cue: the image's and the keypoints'
         a
     }
 
@@ -162,6 +167,7 @@ impl Args {
         check_count("layers", self.layers, 1..=50)?;
         check_count("first-layers", self.first_layers, 1..=50)?;
         check_range("min-ess-fraction", self.min_ess_fraction, 0.0..=0.99)?;
+        check_range("proposals", self.proposals, 0.0..=1.0)?;
         check_range("stature", self.stature, 0.5..=3.0)?;
         check_range("prior-spread", self.prior_spread, 0.0..=100.0)?;
         check_range("start-boost", self.start_boost, 0.0..=1000.0)?;
@@ -189,7 +195,7 @@ impl Args {
                     .keypoints
                     .read(calib.as_ref(), frames.scale(), p)?
                     .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
-                Start::Keypoints { keypoints, camera, stature: self.stature, own_body: self.own_body }
+                Start::Keypoints { keypoints, camera, stature: self.stature, own_body: !self.generic_body }
             }
         };
         Ok(TrackSpec {
@@ -212,6 +218,7 @@ impl Args {
             start_boost: self.start_boost,
             start_frames: self.start_frames,
             min_ess_fraction: self.min_ess_fraction,
+            proposal_fraction: self.proposals,
             ..Default::default()
         }
     }
@@ -235,7 +242,14 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         ));
     }
     let opts = a.filter_options();
-    let cues = cue_set(&a.cues);
+    let cue_args = a.cues.clone().unwrap_or_else(|| {
+        if a.keypoints.keypoints.is_some() {
+            vec![CueArg::All]
+        } else {
+            vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion]
+        }
+    });
+    let cues = cue_set(&cue_args);
     if cues.keypoints && a.truth.is_some() {
         p.warn("track: --cues keypoints with --truth: there are no keypoints to compare with");
     }
@@ -258,7 +272,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         (false, None) => Some(&mut cpu),
     };
     let setup = &prepared.setup;
-    if a.own_body {
+    if prepared.own_body {
         let b = &setup.shape;
         p.note(format!(
             "track: the subject's own body: stature {:.2} m, torso {:.2}, head {:.2}, upper arm {:.2}, forearm {:.2}, thigh {:.2}, shin {:.2} m",
@@ -283,8 +297,9 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("layers", opts.layers)
         .val("prior", prepared.prior.name())
         .val("backend", &backend)
-        .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&a.cues) })
+        .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&cue_args) })
         .val("adapter", &adapter)
+        .val("body", if prepared.own_body { "own" } else { "generic" })
         .num("fps", setup.fps, 2)
         .num("frames_per_s", frames_per_s, 2)
         .num("mean_ess", mean_ess, 1)

@@ -24,6 +24,46 @@ pub struct EvalReport {
     /// Each joint's mean root-aligned and Procrustes-aligned error, mm.
     pub per_joint_rel_mm: [f32; NUM_JOINTS],
     pub per_joint_pa_mm: [f32; NUM_JOINTS],
+    /// Jitter: the mean magnitude of the root-relative joints' second
+    /// difference between consecutive frames compared, mm per frame², of
+    /// the track and of the truth on the same frames.
+    pub accel_mm: f32,
+    pub truth_accel_mm: f32,
+    /// How much the track's segments change length: each segment's σ over
+    /// its mean across the frames, averaged over the segments, percent.
+    pub limb_length_cv_pct: f32,
+}
+
+/// Mean |j[t+1] − 2 j[t] + j[t−1]| of root-relative joints, mm (0 under three frames).
+pub fn root_relative_acceleration_mm(frames: &[[Vec3; NUM_JOINTS]]) -> f32 {
+    if frames.len() < 3 {
+        return 0.0;
+    }
+    let rel = |f: &[Vec3; NUM_JOINTS]| f.map(|p| p - f[0]);
+    let r: Vec<[Vec3; NUM_JOINTS]> = frames.iter().map(rel).collect();
+    let mut sum = 0.0f64;
+    for t in 1..r.len() - 1 {
+        for j in 1..NUM_JOINTS {
+            sum += (r[t + 1][j] - 2.0 * r[t][j] + r[t - 1][j]).length() as f64;
+        }
+    }
+    (sum / ((r.len() - 2) * (NUM_JOINTS - 1)) as f64 * 1000.0) as f32
+}
+
+/// Each segment's length σ / mean over the frames, averaged over the segments, percent.
+pub fn limb_length_cv_pct(frames: &[[Vec3; NUM_JOINTS]]) -> f32 {
+    if frames.is_empty() {
+        return 0.0;
+    }
+    let mut total = 0.0f64;
+    for j in 1..NUM_JOINTS {
+        let p = crate::body::JOINT_PARENT[j].expect("every joint but the pelvis has a parent");
+        let l: Vec<f64> = frames.iter().map(|f| f[j].distance(f[p]) as f64).collect();
+        let m = l.iter().sum::<f64>() / l.len() as f64;
+        let v = l.iter().map(|x| (x - m).powi(2)).sum::<f64>() / l.len() as f64;
+        total += if m > 0.0 { v.sqrt() / m } else { 0.0 };
+    }
+    (total / (NUM_JOINTS - 1) as f64 * 100.0) as f32
 }
 
 /// Compares the frames both files have, matched by their video frame
@@ -71,7 +111,12 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         e2 += (err2 / NUM_JOINTS as f32) as f64;
     }
     let nf = n as f64;
+    let est_frames: Vec<[Vec3; NUM_JOINTS]> = pairs.iter().map(|&(k, _)| poses.frames[k].joints3d_m()).collect();
+    let truth_frames: Vec<[Vec3; NUM_JOINTS]> = pairs.iter().map(|&(_, t)| truth.frames[t].joints3d_m()).collect();
     Ok(EvalReport {
+        accel_mm: root_relative_acceleration_mm(&est_frames),
+        truth_accel_mm: root_relative_acceleration_mm(&truth_frames),
+        limb_length_cv_pct: limb_length_cv_pct(&est_frames),
         frames: n,
         mpjpe_mm: (a / nf * 1000.0) as f32,
         rel_mpjpe_mm: (r / nf * 1000.0) as f32,
@@ -127,4 +172,31 @@ pub fn compare(a: &PosesFile, b: &PosesFile) -> Result<CompareReport> {
         max_mm: per.iter().copied().fold(0.0, f32::max),
         agree_frames: per.iter().take_while(|d| **d <= 10.0).count(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jitter_and_length_change_are_measured_as_defined() {
+        // Joints moving at constant velocity (and the root with them): no acceleration.
+        let base: [Vec3; NUM_JOINTS] = std::array::from_fn(|j| Vec3::new(0.1 * j as f32, 1.0, 0.0));
+        let steady: Vec<[Vec3; NUM_JOINTS]> =
+            (0..5).map(|t| base.map(|p| p + Vec3::new(0.0, 0.0, 0.01 * t as f32))).collect();
+        assert!(root_relative_acceleration_mm(&steady) < 1e-3);
+        // One joint 1 cm off in the middle frame of three: |+1 −2·… | = 20 mm for it, 0 for the 13 others.
+        let mut bumped = vec![base; 3];
+        bumped[1][5].x += 0.01;
+        let a = root_relative_acceleration_mm(&bumped);
+        assert!((a - 20.0 / 14.0).abs() < 1e-3, "{a}");
+        // A rigid skeleton keeps its lengths; one stretched in one frame of two does not.
+        assert!(limb_length_cv_pct(&steady) < 1e-3);
+        let mut stretched = vec![base; 2];
+        for p in stretched[1].iter_mut() {
+            *p *= 1.1;
+        }
+        let cv = limb_length_cv_pct(&stretched);
+        assert!((cv - 100.0 * 0.05 / 1.05).abs() < 0.01, "{cv}");
+    }
 }

@@ -45,6 +45,16 @@ pub struct FilterOptions {
     /// fraction of the particles effective, its log is scaled down (by
     /// bisection) until it leaves that many; 0 for the plain filter.
     pub min_ess_fraction: f32,
+    /// The fraction of the particles proposed each frame from that frame's
+    /// keypoint-fitted hypotheses (where the track has them) instead of the
+    /// motion prior alone: each such particle is moved, with its history,
+    /// to a hypothesis drawn by its posterior weight, spread by
+    /// `proposal_spread`. A mixture proposal (Isard & Blake's importance
+    /// sampling from a detector) not weighted back: the hypotheses are
+    /// treated as the prior's own guesses.
+    pub proposal_fraction: f32,
+    /// σ of a proposed particle around its hypothesis: translation (m) and every angle (rad).
+    pub proposal_spread: (f32, f32),
     pub seed: u64,
 }
 
@@ -61,6 +71,8 @@ impl Default for FilterOptions {
             start_boost: 0.0,
             start_frames: 10.0,
             min_ess_fraction: 0.2,
+            proposal_fraction: 0.0,
+            proposal_spread: (0.02, 0.05),
             seed: 1,
         }
     }
@@ -136,6 +148,36 @@ impl ParticleFilter {
         f
     }
 
+    /// Moves a [`FilterOptions::proposal_fraction`] of the particles (every
+    /// k-th, so that the rest keep the prior's predictions) to hypotheses
+    /// drawn by weight, each spread by [`FilterOptions::proposal_spread`].
+    fn propose_from(&mut self, proposals: &[(Pose, f32)]) {
+        let total: f32 = proposals.iter().map(|(_, w)| w.max(0.0)).sum();
+        let frac = self.opts.proposal_fraction.clamp(0.0, 1.0);
+        if proposals.is_empty() || !(total > 0.0) || frac == 0.0 {
+            return;
+        }
+        let stride = (1.0 / frac).round().max(1.0) as usize;
+        let (st, sa) = self.opts.proposal_spread;
+        for i in (0..self.particles.len()).step_by(stride) {
+            let mut u = self.rng.random::<f32>() * total;
+            let mut pick = proposals.len() - 1;
+            for (k, (_, w)) in proposals.iter().enumerate() {
+                u -= w.max(0.0);
+                if u <= 0.0 {
+                    pick = k;
+                    break;
+                }
+            }
+            let mut q = proposals[pick].0;
+            for (k, v) in q.iter_mut().enumerate() {
+                *v += if k < NUM_TRANSLATION { st } else { sa } * normal(&mut self.rng);
+            }
+            enforce_limits(&mut q);
+            self.particles[i].shift_to(q);
+        }
+    }
+
     fn resample(&mut self, w: &[f32]) {
         let u0: f32 = self.rng.random::<f32>();
         let idx = systematic_resample(w, self.particles.len(), u0);
@@ -151,6 +193,19 @@ impl ParticleFilter {
         likelihood: Option<&mut (dyn Likelihood + 'l)>,
         frame: &FrameObs,
         shape: &BodyShape,
+    ) -> Result<FrameEstimate> {
+        self.step_with(prior, likelihood, frame, shape, &[])
+    }
+
+    /// [`step`](Self::step) with this frame's hypotheses (pose, weight) to
+    /// propose [`FilterOptions::proposal_fraction`] of the particles from.
+    pub fn step_with<'l>(
+        &mut self,
+        prior: &dyn MotionPrior,
+        likelihood: Option<&mut (dyn Likelihood + 'l)>,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        proposals: &[(Pose, f32)],
     ) -> Result<FrameEstimate> {
         let n = self.particles.len();
         // Prediction from the prior.
@@ -180,6 +235,7 @@ impl ParticleFilter {
             next.push(prior.propose(p, spread_now, &mut self.rng));
         }
         self.particles = next;
+        self.propose_from(proposals);
         let Some(lk) = likelihood else {
             let w = vec![1.0 / n as f32; n];
             let mean = weighted_mean(&self.particles, &w);

@@ -27,6 +27,12 @@ pub struct TrackSetup {
     pub init: Vec<Pose>,
     pub cue_params: CueParams,
     pub fps: f32,
+    /// Each frame's keypoint-fitted hypotheses with their posterior weights
+    /// (the sequence fitted in the camera, [`crate::lift::fit_sequence`]), where
+    /// the track starts from keypoints: the filter proposes particles from them.
+    pub proposals: Option<Vec<Vec<(Pose, f32)>>>,
+    /// The nose, toes and heels of each frame taken, where the keypoints have them.
+    pub face_feet: Vec<crate::formats::keypoints::FaceFeet>,
 }
 
 /// The track.
@@ -36,6 +42,10 @@ pub struct TrackResult {
     pub clouds: Vec<Vec<Pose>>,
     pub seconds: f64,
 }
+
+/// Rounds of the smoother run over a track from keypoints (chosen on the
+/// real camera 1: jitter 22 → 17 mm/frame² from 3 to 8 rounds at the same accuracy).
+pub const TRACK_SMOOTH_ROUNDS: usize = 8;
 
 /// Runs the filter over every frame. The first frame is weighed too: the
 /// initial cloud is predicted (at rest) and scored like any other.
@@ -68,11 +78,30 @@ pub fn track_sequence<'l>(
         let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];
         let keypoints = setup.keypoints.as_ref().and_then(|kp| kp.get(k));
         let obs = FrameObs { cues: &now, keypoints, prev: prev_cues.as_ref(), camera: cam, prev_camera: prev_cam };
-        let est = filter.step(prior, likelihood.as_deref_mut(), &obs, &setup.shape)?;
+        let props = setup.proposals.as_ref().and_then(|p| p.get(k)).map_or(&[][..], |p| p.as_slice());
+        let est = filter.step_with(prior, likelihood.as_deref_mut(), &obs, &setup.shape, props)?;
         estimates.push(est);
         clouds.push(filter.particles.iter().step_by((filter.particles.len() / 40).max(1)).map(|p| p.pose).collect());
         prev_cues = Some(now);
         progress(k + 1, setup.frames.len());
+    }
+    // From keypoints: the filtered means smoothed over the sequence against
+    // the keypoints (a fixed-interval smoother; the filter alone jitters
+    // from frame to frame where its proposals jump between hypotheses).
+    if let Some(kp) = &setup.keypoints {
+        let mut means: Vec<Pose> = estimates.iter().map(|e| e.mean).collect();
+        crate::lift::smooth_in_camera(
+            &mut means,
+            kp,
+            &setup.face_feet,
+            &setup.shape,
+            &setup.cameras,
+            None,
+            &crate::lift::FitOptions { smooth_rounds: TRACK_SMOOTH_ROUNDS, ..Default::default() },
+        );
+        for (e, m) in estimates.iter_mut().zip(means) {
+            e.mean = m;
+        }
     }
     Ok(TrackResult { estimates, clouds, seconds: t0.elapsed().as_secs_f64() })
 }
@@ -241,7 +270,9 @@ pub fn write_outputs(dir: &Path, setup: &TrackSetup, r: &TrackResult, backend: &
 pub enum Start {
     /// From a truth's pose at the first frame taken, in its cameras, with its body (for measuring).
     Truth(PathBuf),
-    /// From the first frame's keypoints, lifted in `camera`, with a generic body of `stature`.
+    /// From the keypoints, fitted in `camera`; with the subject's own body
+    /// where `own_body` and the camera's place in the world allow it, else
+    /// the generic body of `stature`.
     Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32, own_body: bool },
 }
 
@@ -281,6 +312,8 @@ pub struct Prepared {
     pub model: crate::likelihood::LikelihoodModel,
     /// The motion priors' own frame rate (they are used per frame, at the track's rate).
     pub prior_fps: f32,
+    /// The body was measured from the keypoints ([`crate::lift::own_body`]).
+    pub own_body: bool,
 }
 
 /// A truth's camera per frame taken (matched by video frame index; a truth
@@ -313,6 +346,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
     let (w, h) = frames.size();
     let first = frames.indices()[0];
     let every = frames.indices().get(1).map_or(1, |i| i - first) as f32;
+    let mut measured = false;
     let (cameras, shape, init, truth_fps, keypoints) = match spec.start {
         Start::Truth(t) => {
             let truth = crate::formats::truth::read(&t)?;
@@ -322,6 +356,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             (cams, truth.shape.clone(), vec![f0], Some(truth.fps / every), None)
         }
         Start::Keypoints { keypoints, camera, stature, own_body } => {
+            measured = false;
             let mut shape = BodyShape::from_stature(stature);
             let (cams, fps) = match camera {
                 CameraSource::Truth(c) => {
@@ -332,12 +367,10 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             };
             if own_body {
                 let taken: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
-                shape = crate::lift::own_body(&taken, &cams[0], &shape).ok_or_else(|| {
-                    Error::Invalid(
-                        "the subject's own body needs a calibrated camera with its place in the world and ankles seen"
-                            .into(),
-                    )
-                })?;
+                if let Some(own) = crate::lift::own_body(&taken, &cams[0], &shape) {
+                    shape = own;
+                    measured = true;
+                }
             }
             let k0 = keypoints.at(first);
             if k0.confidence.iter().filter(|c| **c > 0.0).count() < 6 {
@@ -345,9 +378,28 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
                     "the keypoints have the subject in frame {first} with fewer than 6 joints: nothing to start from"
                 )));
             }
-            let hyps = crate::lift::start_hypotheses(&k0, &shape, &cams[0]);
-            let per_frame = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
-            (cams, shape, hyps, fps, Some(per_frame))
+            let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
+            let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
+            let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, None, &Default::default());
+            // Proposals only where the frame's own keypoints were fitted (a
+            // frame with too few carries the previous frame's hypotheses).
+            let proposals: Vec<Vec<(Pose, f32)>> = fit
+                .candidates
+                .iter()
+                .zip(&fit.weights)
+                .zip(&per_frame)
+                .map(|((c, w), f)| {
+                    if crate::lift::enough_keypoints(f) {
+                        c.iter().zip(w).map(|(h, w)| (h.pose, *w)).collect()
+                    } else {
+                        Vec::new()
+                    }
+                })
+                .collect();
+            // The start: the fitted first frame, then its other hypotheses.
+            let mut hyps = vec![fit.poses[0]];
+            hyps.extend(fit.candidates[0].iter().map(|c| c.pose));
+            (cams, shape, hyps, fps, Some((per_frame, proposals, face_feet)))
         }
     };
     if (cameras[0].width, cameras[0].height) != (w, h) {
@@ -357,6 +409,18 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         ));
     }
     let fps = spec.fps.or(frames.fps()).or(truth_fps).unwrap_or(DEFAULT_FPS);
-    let setup = TrackSetup { frames, keypoints, cameras, shape, init, cue_params: model.cues.clone(), fps };
-    Ok(Prepared { setup, prior, model, prior_fps: models.fps })
+    let (keypoints, proposals, face_feet) =
+        keypoints.map_or((None, None, Vec::new()), |(k, p, f)| (Some(k), Some(p), f));
+    let setup = TrackSetup {
+        frames,
+        keypoints,
+        cameras,
+        shape,
+        init,
+        cue_params: model.cues.clone(),
+        fps,
+        proposals,
+        face_feet,
+    };
+    Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured })
 }

@@ -120,6 +120,8 @@ pub struct Fit {
     pub joints: Vec<[Vec3; NUM_JOINTS]>,
     /// Every frame's hypotheses, best first (before smoothing).
     pub candidates: Vec<Vec<Candidate>>,
+    /// Their posterior weights (forward–backward), summing to 1 in each frame.
+    pub weights: Vec<Vec<f32>>,
     /// Frames whose chosen hypothesis was not their own cheapest.
     pub overruled: usize,
 }
@@ -266,8 +268,12 @@ fn refine(
     )
 }
 
-fn seen(frame: &Frame2d) -> usize {
-    frame.confidence.iter().filter(|c| **c > 0.0).count()
+/// The fewest keypoints a frame is fitted from (fewer: it carries the previous frame's hypotheses).
+pub const MIN_FIT_KEYPOINTS: usize = 6;
+
+/// Whether a frame has keypoints enough to be fitted.
+pub fn enough_keypoints(frame: &Frame2d) -> bool {
+    frame.confidence.iter().filter(|c| **c > 0.0).count() >= MIN_FIT_KEYPOINTS
 }
 
 /// Keeps the cheapest of hypotheses that lie within 2 cm of each other, at most `n`, best first.
@@ -304,7 +310,7 @@ pub fn fit_sequence(
     let own: Vec<Vec<Candidate>> = (0..n)
         .into_par_iter()
         .map(|t| {
-            if seen(&frames[t]) < 6 {
+            if !enough_keypoints(&frames[t]) {
                 return Vec::new();
             }
             let hs = start_hypotheses(&frames[t], shape, cam(t));
@@ -324,7 +330,7 @@ pub fn fit_sequence(
         let mut c = own[t].clone();
         if t > 0 {
             let prev: Vec<Candidate> = candidates[t - 1].iter().take(o.carried).cloned().collect();
-            if seen(&frames[t]) < 6 {
+            if !enough_keypoints(&frames[t]) {
                 c = prev;
             } else {
                 let carried: Vec<Candidate> = prev
@@ -347,7 +353,13 @@ pub fn fit_sequence(
     } else {
         let rest = crate::body::rest_pose(Vec3::ZERO);
         let joints = forward_kinematics(shape, &rest).joints;
-        return Fit { poses: vec![rest; n], joints: vec![joints; n], candidates: vec![Vec::new(); n], overruled: 0 };
+        return Fit {
+            poses: vec![rest; n],
+            joints: vec![joints; n],
+            candidates: vec![Vec::new(); n],
+            weights: vec![Vec::new(); n],
+            overruled: 0,
+        };
     }
     // Viterbi: unary cost plus the motion between consecutive choices.
     let w2 = o.motion_px_per_m * o.motion_px_per_m;
@@ -379,8 +391,8 @@ pub fn fit_sequence(
     }
     let overruled = choice.iter().filter(|&&k| k != 0).count();
     let mut poses: Vec<Pose> = (0..n).map(|t| candidates[t][choice[t]].pose).collect();
+    let m = marginals(&candidates, o);
     if o.hedge != Hedge::Path {
-        let m = marginals(&candidates, o);
         for t in 0..n {
             if o.hedge == Hedge::MostProbable {
                 let k = (0..m[t].len()).max_by(|&a, &b| m[t][a].total_cmp(&m[t][b])).unwrap_or(0);
@@ -390,12 +402,45 @@ pub fn fit_sequence(
             }
         }
     }
-    let mut joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
-    // Smoothing: each frame refined with its joints pulled to its neighbours' mean (Jacobi rounds, in parallel).
+    smooth_rounds(&mut poses, frames, face_feet, shape, cams, prior, o);
+    let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
+    Fit { poses, joints, candidates, weights: m, overruled }
+}
+
+/// Smooths a sequence of poses against its keypoints (the fit's last step):
+/// [`FitOptions::smooth_rounds`] rounds in which every frame is refined
+/// onto its keypoints with its joints pulled towards the mean of its
+/// neighbours' (Jacobi rounds, in parallel). The tracker's fixed-interval smoother.
+pub fn smooth_in_camera(
+    poses: &mut [Pose],
+    frames: &[Frame2d],
+    face_feet: &[FaceFeet],
+    shape: &BodyShape,
+    cams: &[PinholeCamera],
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+) {
+    let o = &o.in_pixels_of(cams[0].fx);
+    smooth_rounds(poses, frames, face_feet, shape, cams, prior, o);
+}
+
+fn smooth_rounds(
+    poses: &mut [Pose],
+    frames: &[Frame2d],
+    face_feet: &[FaceFeet],
+    shape: &BodyShape,
+    cams: &[PinholeCamera],
+    prior: Option<&PosePrior>,
+    o: &FitOptions,
+) {
+    let n = poses.len().min(frames.len());
+    let cam = |t: usize| &cams[t.min(cams.len() - 1)];
+    let ff = |t: usize| face_feet.get(t).unwrap_or(&FaceFeet::MISSING);
     for _ in 0..o.smooth_rounds {
         if n < 3 {
             break;
         }
+        let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
         let next: Vec<Pose> = (0..n)
             .into_par_iter()
             .map(|t| {
@@ -405,10 +450,8 @@ pub fn fit_sequence(
                 refine(&poses[t], &frames[t], ff(t), shape, cam(t), prior, o, Some((&target, o.smooth_px_per_m)))
             })
             .collect();
-        poses = next;
-        joints = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
+        poses[..n].copy_from_slice(&next);
     }
-    Fit { poses, joints, candidates, overruled }
 }
 
 /// `start` refined on one frame's keypoints as the fit refines its hypotheses, with its cost.
