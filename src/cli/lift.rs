@@ -115,8 +115,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             &kp.face_feet,
             &opts.shape,
             cams,
-            opts.pose_prior.as_ref(),
-            &sillywalk::lift::FitOptions::default(),
+            None,
+            &sillywalk::lift::FitOptions::at_fps(a.fps),
         );
         let file = sillywalk::formats::PosesFile {
             fps: a.fps,

@@ -43,10 +43,6 @@ pub struct TrackResult {
     pub seconds: f64,
 }
 
-/// Rounds of the smoother run over a track from keypoints (chosen on the
-/// real camera 1: jitter 22 → 17 mm/frame² from 3 to 8 rounds at the same accuracy).
-pub const TRACK_SMOOTH_ROUNDS: usize = 8;
-
 /// Runs the filter over every frame. The first frame is weighed too: the
 /// initial cloud is predicted (at rest) and scored like any other.
 pub fn track_sequence<'l>(
@@ -97,7 +93,7 @@ pub fn track_sequence<'l>(
             &setup.shape,
             &setup.cameras,
             None,
-            &crate::lift::FitOptions { smooth_rounds: TRACK_SMOOTH_ROUNDS, ..Default::default() },
+            &crate::lift::FitOptions::at_fps(setup.fps),
         );
         for (e, m) in estimates.iter_mut().zip(means) {
             e.mean = m;

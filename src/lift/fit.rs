@@ -31,8 +31,11 @@ pub struct FitOptions {
     pub motion_px_per_m: f32,
     /// The smoothing's pull of every joint towards its neighbours' mean, pixels per metre.
     pub smooth_px_per_m: f32,
-    /// Rounds of smoothing (each frame refined once a round).
+    /// Rounds of smoothing (each frame refined once a round; 8 chosen on the
+    /// real camera 1: its jitter 22 → 17 mm/frame² from 3 rounds, the same accuracy).
     pub smooth_rounds: usize,
+    /// Then a Gaussian in time over the poses, σ in frames (0: none; see [`SMOOTH_SECONDS`]).
+    pub smooth_sigma_frames: f32,
     /// The weight of the nose, toes and heels against a joint's.
     pub face_feet_weight: f32,
     /// What each frame's pose is made from before the smoothing.
@@ -43,6 +46,19 @@ pub struct FitOptions {
     pub carried: usize,
     /// Levenberg–Marquardt iterations per refinement.
     pub iterations: usize,
+}
+
+/// The σ of the Gaussian in time the fit's poses are smoothed with, seconds
+/// (× the frame rate: [`FitOptions::smooth_sigma_frames`]). Chosen on the real
+/// camera 1 (every second frame): the jitter 17 → 5 mm/frame² (the
+/// triangulation's 10) at the same accuracy.
+pub const SMOOTH_SECONDS: f32 = 0.03;
+
+impl FitOptions {
+    /// The defaults, with the Gaussian smoothing of [`SMOOTH_SECONDS`] at `fps`.
+    pub fn at_fps(fps: f32) -> FitOptions {
+        FitOptions { smooth_sigma_frames: SMOOTH_SECONDS * fps, ..Default::default() }
+    }
 }
 
 /// The focal length the pixels of [`FitOptions`] are measured at.
@@ -71,7 +87,8 @@ impl Default for FitOptions {
             choice_prior: 0.0,
             motion_px_per_m: 10.0,
             smooth_px_per_m: 300.0,
-            smooth_rounds: 3,
+            smooth_rounds: 8,
+            smooth_sigma_frames: 0.0,
             face_feet_weight: 0.5,
             max_candidates: 12,
             hedge: Hedge::PosteriorMean,
@@ -403,6 +420,7 @@ pub fn fit_sequence(
         }
     }
     smooth_rounds(&mut poses, frames, face_feet, shape, cams, prior, o);
+    gaussian_smooth_poses(&mut poses, o.smooth_sigma_frames);
     let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
     Fit { poses, joints, candidates, weights: m, overruled }
 }
@@ -422,6 +440,7 @@ pub fn smooth_in_camera(
 ) {
     let o = &o.in_pixels_of(cams[0].fx);
     smooth_rounds(poses, frames, face_feet, shape, cams, prior, o);
+    gaussian_smooth_poses(poses, o.smooth_sigma_frames);
 }
 
 fn smooth_rounds(
@@ -521,4 +540,42 @@ fn mean_pose(c: &[Candidate], w: &[f32]) -> Pose {
     }
     p[yaw] = sy.atan2(cy);
     p
+}
+
+/// Smooths poses in time with a Gaussian of `sigma_frames` (the root's yaw
+/// unwrapped first, then wrapped back; the window cut at 3σ and
+/// renormalised at the ends), every entry kept within its limits.
+pub fn gaussian_smooth_poses(poses: &mut [Pose], sigma_frames: f32) {
+    let n = poses.len();
+    if n < 2 || sigma_frames <= 0.0 {
+        return;
+    }
+    let yaw = crate::body::Dof::RootYaw as usize;
+    let mut src = poses.to_vec();
+    for t in 1..n {
+        let d = crate::math::wrap_angle(src[t][yaw] - src[t - 1][yaw]);
+        src[t][yaw] = src[t - 1][yaw] + d;
+    }
+    let half = (3.0 * sigma_frames).ceil() as isize;
+    let w: Vec<f32> = (-half..=half).map(|k| (-0.5 * (k as f32 / sigma_frames).powi(2)).exp()).collect();
+    for (t, out) in poses.iter_mut().enumerate() {
+        let mut acc = [0.0f32; POSE_DIM];
+        let mut total = 0.0f32;
+        for (i, k) in (-half..=half).enumerate() {
+            let s = t as isize + k;
+            if s < 0 || s >= n as isize {
+                continue;
+            }
+            for (a, v) in acc.iter_mut().zip(&src[s as usize]) {
+                *a += w[i] * v;
+            }
+            total += w[i];
+        }
+        for a in acc.iter_mut() {
+            *a /= total;
+        }
+        acc[yaw] = crate::math::wrap_angle(acc[yaw]);
+        crate::body::enforce_limits(&mut acc);
+        *out = acc;
+    }
 }
