@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Measures the keypoint term on the bundled real footage (Pose2Sim cameras 1
-# and 2, every second frame at half size, 2000 particles, CPU path): the
-# keypoints alone, and with the image cues at weights 1–30, with the
-# generic body and with the subject's own (--own-body), PA-MPJPE and
-# root-aligned MPJPE against the imported triangulation, mean over seeds 1–3
-# and the worst seed, the depth-sign flips and the frames per second
-# (540×960 frames, all cues, 2000 particles). The weight is chosen on one camera and read on the
-# other (README, "Real footage"). About 8 minutes on 2 cores.
+# Tracking the bundled real footage from its keypoints (Pose2Sim cameras 1
+# and 2, every second frame at half size, 2000 particles, CPU path), what
+# each source adds: every cue (the default with keypoints), the keypoints
+# alone, no likelihood (the keypoint proposals and the prior), the filter
+# without the keypoint proposals, and the generic body instead of the
+# subject's own; then the lifting alone. PA-MPJPE and root-aligned MPJPE
+# against the imported triangulation (mean of seeds 1–3 and the worst
+# seed), the depth-sign flips, the jitter (root-relative joint
+# acceleration, mm/frame², the truth's on the same frames beside it) and
+# the frames per second. About 8 minutes on 2 cores.
 #   usage: bash assets/keypoint-figures.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,25 +17,35 @@ r="$root/assets/real/pose2sim"
 c="$root/cache/keypoint-figures"
 mkdir -p "$c"
 get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
-echo "| camera | cues | keypoint weight | body | PA-MPJPE mm (mean, seeds 1–3) | worst seed | root-aligned mm | sign flips | frames/s |"
-echo "| --- | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: |"
+echo "| camera | tracked with | PA-MPJPE mm (mean, seeds 1–3) | worst seed | root-aligned mm | sign flips | jitter mm/frame² (truth's) | frames/s |"
+echo "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"
 for cam in 01 02; do
   calib=(--calib "$r/calibration/Calib.toml" --cam "cam_$cam")
   "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
     --scale 0.5 --out "$c/truth$cam.json" >/dev/null
-  for setting in "keypoints 1 generic" "all 1 generic" "all 3 generic" "all 10 generic" "all 30 generic" \
-    "keypoints 1 own" "all 30 own"; do
-    read -r cues w body <<<"$setting"
-    own=()
-    [ "$body" = own ] && own=(--own-body)
+  for setting in "every-cue" "keypoints-alone" "no-likelihood" "no-proposals" "generic-body"; do
+    case $setting in
+      every-cue) opts=(); label="every cue (image and keypoints; the default)" ;;
+      keypoints-alone) opts=(--cues keypoints); label="the keypoints alone" ;;
+      no-likelihood) opts=(--no-likelihood); label="no likelihood (the keypoint proposals and the prior)" ;;
+      no-proposals) opts=(--cues keypoints --proposals 0); label="the keypoints alone, no proposals (the filter alone)" ;;
+      generic-body) opts=(--cues keypoints --generic-body); label="the keypoints alone, the generic 1.75 m body" ;;
+    esac
     acc=""
     for seed in 1 2 3; do
       t=$("$bin" track --quiet --video "$r/videos/cam$cam.mp4" "${calib[@]}" --keypoints "$r/pose/cam$cam" \
-        --every 2 --scale 0.5 --cues "$cues" --keypoint-weight "$w" "${own[@]}" --backend cpu --seed "$seed" --out "$c/out")
+        --every 2 --scale 0.5 "${opts[@]}" --backend cpu --seed "$seed" --out "$c/out")
       e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/out/poses.json")
-      acc+="$(get "$e" pa_mpjpe_mm) $(get "$e" rel_mpjpe_mm) $(get "$t" sign_flips) $(get "$t" frames_per_s)"$'\n'
+      acc+="$(get "$e" pa_mpjpe_mm) $(get "$e" rel_mpjpe_mm) $(get "$t" sign_flips) $(get "$e" accel_mm) $(get "$e" truth_accel_mm) $(get "$t" frames_per_s)"$'\n'
     done
-    awk -v cam="$cam" -v cues="$cues" -v w="$w" -v body="$body" 'NF==4 { p+=$1; r+=$2; f+=$3; s+=$4; n++; if ($1>x) x=$1 }
-      END { printf "| cam %s | %s | %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f |\n", cam, cues, w, body, p/n, x, r/n, f/n, s/n }' <<<"$acc"
+    awk -v cam="$cam" -v label="$label" 'NF==6 { p+=$1; r+=$2; f+=$3; a+=$4; ta=$5; s+=$6; n++; if ($1>x) x=$1 }
+      END { printf "| cam %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f (%.1f) | %.1f |\n", cam, label, p/n, x, r/n, f/n, a/n, ta, s/n }' <<<"$acc"
+  done
+  for body in own generic; do
+    g=()
+    [ "$body" = generic ] && g=(--generic-body)
+    "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 "${g[@]}" --out "$c/lift.json" >/dev/null
+    e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/lift.json")
+    echo "| cam $cam | lift alone (the sequence fitted in the camera, $body body; all 100 frames, so the jitter is per 60 fps frame) | $(get "$e" pa_mpjpe_mm) | – | $(get "$e" rel_mpjpe_mm) | – | $(get "$e" accel_mm) ($(get "$e" truth_accel_mm)) | – |"
   done
 done

@@ -268,7 +268,7 @@ fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
         })
         .collect();
     let generic = BodyShape::from_stature(1.75);
-    let own = lift::own_body(&frames, &truth.frames[0].camera, &generic).expect("the ankles are seen");
+    let own = lift::own_body(&frames, &[truth.frames[0].camera], &generic).expect("the ankles are seen");
     let t = &truth.shape;
     let rel = |a: f32, b: f32| (a - b).abs() / b;
     for (name, est, want, gen) in [

@@ -487,7 +487,7 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
         let flat = sillywalk::lab::baselines::flat_skeleton(&truth, &kp, &indices).unwrap().pa_mpjpe_mm;
         let cam_ = cal.camera(1080, 1920, 1.0);
         let generic = sillywalk::body::BodyShape::from_stature(1.75);
-        let shape = sillywalk::lift::own_body(&kp.frames, &cam_, &generic).unwrap();
+        let shape = sillywalk::lift::own_body(&kp.frames, &[cam_], &generic).unwrap();
         assert!((1.6..1.9).contains(&shape.stature()), "{cam}: own stature {}", shape.stature());
         let fit = sillywalk::lift::fit_sequence(
             &kp.frames,

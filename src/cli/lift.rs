@@ -99,8 +99,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     let mut opts = opts;
     let mut body = "generic";
     if method == Method::Fit && !a.generic_body {
-        let cam = cams.as_ref().map(|c| c[0]).ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
-        if let Some(own) = sillywalk::lift::own_body(frames, &cam, &opts.shape) {
+        let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
+        if let Some(own) = sillywalk::lift::own_body(frames, cams, &opts.shape) {
             opts.shape = own;
             body = "own";
         } else {

@@ -363,7 +363,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             };
             if own_body {
                 let taken: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
-                if let Some(own) = crate::lift::own_body(&taken, &cams[0], &shape) {
+                if let Some(own) = crate::lift::own_body(&taken, &cams, &shape) {
                     shape = own;
                     measured = true;
                 }

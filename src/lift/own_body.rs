@@ -21,6 +21,8 @@ const ANKLE_HEIGHT_PER_STATURE: f32 = 0.045;
 const LENGTH_PERCENTILE: f32 = 0.9;
 /// The weight of the measured lengths against the anthropometric prior.
 const MEASURED_WEIGHT: f32 = 0.7;
+/// The frames either side of a frame whose ground points give its standing foot (their median).
+const FOOT_WINDOW: usize = 15;
 /// Frames needed with both ends of a segment seen.
 const MIN_FRAMES: usize = 5;
 
@@ -75,14 +77,37 @@ fn percentile(mut v: Vec<f32>, q: f32) -> Option<f32> {
 /// The body estimated from `frames` in `cam`, or `None` where the ground
 /// gives no depth in enough frames. `generic` supplies the proportions the
 /// measurements are pooled with and what they cannot see.
-pub fn own_body(frames: &[Frame2d], cam: &PinholeCamera, generic: &BodyShape) -> Option<BodyShape> {
+pub fn own_body(frames: &[Frame2d], cams: &[PinholeCamera], generic: &BodyShape) -> Option<BodyShape> {
+    if cams.is_empty() {
+        return None;
+    }
+    let cam_at = |t: usize| &cams[t.min(cams.len() - 1)];
     let ankle = ANKLE_HEIGHT_PER_STATURE * generic.stature();
-    let depths: Vec<Option<[f32; crate::body::NUM_JOINTS]>> =
-        frames.iter().map(|f| ground_ankle(f, cam, ankle).map(|g| joint_depths(f, cam, g))).collect();
+    // The standing foot of each frame: the median of the ground points over
+    // the frames around it (an ankle off the ground — a jump, a kick — meets
+    // the ground plane far behind the person; within half a second at 30
+    // fps most frames have a foot down).
+    let ground: Vec<Option<Vec3>> = frames.iter().enumerate().map(|(t, f)| ground_ankle(f, cam_at(t), ankle)).collect();
+    let depths: Vec<Option<[f32; crate::body::NUM_JOINTS]>> = frames
+        .iter()
+        .enumerate()
+        .map(|(t, f)| {
+            ground[t]?;
+            let lo = t.saturating_sub(FOOT_WINDOW);
+            let hi = (t + FOOT_WINDOW + 1).min(frames.len());
+            let near: Vec<Vec3> = ground[lo..hi].iter().flatten().copied().collect();
+            let med = |k: usize| {
+                let mut v: Vec<f32> = near.iter().map(|p| p[k]).collect();
+                v.sort_by(f32::total_cmp);
+                v[v.len() / 2]
+            };
+            Some(joint_depths(f, cam_at(t), Vec3::new(med(0), med(1), med(2))))
+        })
+        .collect();
     if depths.iter().flatten().count() < MIN_FRAMES {
         return None;
     }
-    let f_px = 0.5 * (cam.fx + cam.fy);
+    let f_px = 0.5 * (cams[0].fx + cams[0].fy);
     let bound = |a: usize, b: usize| -> Option<f32> {
         let v: Vec<f32> = frames
             .iter()
