@@ -2,9 +2,10 @@
 # Measures the README's figures on the bundled real footage (the Pose2Sim
 # demo, cameras 1 and 2, every second frame at half size, 50 frames): the
 # baselines (a flat skeleton of the OpenPose keypoints, MediaPipe's 3D world
-# landmarks), the keypoints lifted (sillywalk lift) and sillywalk's tracks
-# started from the first frame's keypoints in the calibrated camera, every
-# prior, with and without the image likelihood, PA-MPJPE against the
+# landmarks), the keypoints lifted (sillywalk lift: orthographic, on rays,
+# and the sequence fitted in the calibrated camera) and sillywalk's tracks
+# from the keypoints (the defaults: every cue, keypoint proposals, the own
+# body), every prior, with and without the likelihood, PA-MPJPE against the
 # imported triangulation. Mean over seeds 1–3 (and the worst seed), CPU
 # path. Writes Markdown to stdout (about 7 minutes on 2 cores).
 #   usage: bash assets/real-figures.sh [path/to/sillywalk]
@@ -49,7 +50,7 @@ for cam in 01 02; do
         e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/out/poses.json")
         acc+="$(get "$e" pa_mpjpe_mm) $(get "$e" rel_mpjpe_mm) $(get "$e" err2d_px)"$'\n'
       done
-      name="sillywalk, $prior prior${lk:+, no image likelihood}"
+      name="sillywalk track, $prior prior${lk:+, no likelihood (the keypoint proposals and the prior)}"
       awk -v cam="$cam" -v name="$name" 'NF==3 { p+=$1; r+=$2; d+=$3; n++; if ($1>w) w=$1 }
         END { printf "| cam %s | %s | %.1f | %.1f | %.1f | %.1f |\n", cam, name, p/n, w, r/n, d/n }' <<<"$acc"
     done

@@ -242,6 +242,17 @@ fn perspective_lifting_puts_every_joint_back_on_its_ray() {
     }
 }
 
+/// The bundled DeepMimic walk rendered with `p` into a temporary folder (removed again): its truth.
+fn render_walk(name: &str, p: &sillywalk::synth::SynthParams) -> sillywalk::formats::Truth {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("sillywalk-{name}-{}", std::process::id()));
+    let truth =
+        sillywalk::synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, p, &mut |_, _| {})
+            .unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    truth
+}
+
 #[test]
 fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
     // A rendered walk (the DeepMimic actor, stature about 1.6 m, its lengths
@@ -249,16 +260,8 @@ fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
     // stature measured from the 2D joints and the ground come within 5% of
     // the actor's, and the stature nearer than the generic body's (whose
     // thigh happens to be the actor's within 2%).
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = std::env::temp_dir().join(format!("sillywalk-own-body-{}", std::process::id()));
     let p = sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(39), ..Default::default() };
-    let truth = sillywalk::synth::synthesize(
-        &root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"),
-        &out,
-        &p,
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let truth = render_walk("own-body", &p);
     let frames: Vec<Frame2d> = truth
         .frames
         .iter()
@@ -291,8 +294,6 @@ fn fitting_in_the_camera_beats_the_orthographic_lifting_on_noisy_keypoints() {
     // with the generic body comes much nearer the truth than the scaled
     // orthographic lifting, and its joints fall on the keypoints.
     use sillywalk::math::procrustes_mpjpe;
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = std::env::temp_dir().join(format!("sillywalk-fit-{}", std::process::id()));
     let p = sillywalk::synth::SynthParams {
         width: 320,
         height: 240,
@@ -300,14 +301,7 @@ fn fitting_in_the_camera_beats_the_orthographic_lifting_on_noisy_keypoints() {
         view_deg: 60.0,
         ..Default::default()
     };
-    let truth = sillywalk::synth::synthesize(
-        &root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"),
-        &out,
-        &p,
-        &mut |_, _| {},
-    )
-    .unwrap();
-    let _ = std::fs::remove_dir_all(&out);
+    let truth = render_walk("fit", &p);
     let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), 7);
     assert!(frames.iter().any(|f| f.confidence.contains(&0.0)), "some joints are missed");
     let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();

@@ -84,7 +84,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
                 .map(|k| {
                     let i = k + kp.first_index;
                     truth.frames.iter().find(|f| f.index == i).map(|f| f.camera).ok_or_else(|| {
-                        sillywalk::error::Error::file(t, format!("has no frame {i} for the keypoints' frame {i}"))
+                        sillywalk::error::Error::file(t, format!("has no frame {i}, which the keypoints have"))
                     })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
@@ -136,16 +136,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
                 .collect(),
         };
         file.validate(&a.out)?;
-        let json = file.to_json(&a.out)?;
-        let bvh = match &a.bvh {
-            Some(b) => Some((b, sillywalk::mocap::bvh::to_string(b, &opts.shape, &fit.poses, a.fps)?)),
-            None => None,
-        };
-        sillywalk::error::write_all_atomic(
-            &std::iter::once((a.out.as_path(), json.as_bytes()))
-                .chain(bvh.iter().map(|(p, t)| (p.as_path(), t.as_bytes())))
-                .collect::<Vec<_>>(),
-        )?;
+        write_outputs(a, &file, &opts.shape, &fit.poses)?;
         return Ok(Summary::new("lift")
             .val("frames", fit.poses.len())
             .val("method", "fit")
@@ -168,18 +159,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     for f in &mut file.frames {
         f.index += kp.first_index;
     }
-    // Everything is made and checked before anything is written, so that a
-    // failure leaves neither file.
-    let json = file.to_json(&a.out)?;
-    let bvh = match &a.bvh {
-        Some(b) => Some((b, sillywalk::mocap::bvh::to_string(b, &opts.shape, &lifted.poses, a.fps)?)),
-        None => None,
-    };
-    sillywalk::error::write_all_atomic(
-        &std::iter::once((a.out.as_path(), json.as_bytes()))
-            .chain(bvh.iter().map(|(p, t)| (p.as_path(), t.as_bytes())))
-            .collect::<Vec<_>>(),
-    )?;
+    write_outputs(a, &file, &opts.shape, &lifted.poses)?;
     Ok(Summary::new("lift")
         .val("frames", lifted.joints.len())
         .val("method", if method == Method::Rays { "rays" } else { "lao" })
@@ -187,4 +167,25 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .val("clamped_segments", lifted.clamped)
         .val("prior_adapt_rounds", lifted.adapt_rounds)
         .path("out", &a.out))
+}
+
+/// Writes poses.json and, where asked, the BVH: everything made and
+/// checked before anything is written, so that a failure leaves neither file.
+fn write_outputs(
+    a: &Args,
+    file: &sillywalk::formats::PosesFile,
+    shape: &BodyShape,
+    poses: &[sillywalk::body::Pose],
+) -> anyhow::Result<()> {
+    let json = file.to_json(&a.out)?;
+    let bvh = match &a.bvh {
+        Some(b) => Some((b, sillywalk::mocap::bvh::to_string(b, shape, poses, a.fps)?)),
+        None => None,
+    };
+    sillywalk::error::write_all_atomic(
+        &std::iter::once((a.out.as_path(), json.as_bytes()))
+            .chain(bvh.iter().map(|(p, t)| (p.as_path(), t.as_bytes())))
+            .collect::<Vec<_>>(),
+    )?;
+    Ok(())
 }
