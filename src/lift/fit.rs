@@ -198,91 +198,67 @@ fn push_robust(
     }
 }
 
-/// Residuals of a pose against one frame's keypoints: per joint (and per
-/// nose, toe and heel seen) the reprojection error through a Cauchy tail,
-/// then the pull towards the pose distribution.
-#[allow(clippy::too_many_arguments)]
-fn frame_residuals(
-    p: &Pose,
-    frame: &Frame2d,
-    ff: &FaceFeet,
-    shape: &BodyShape,
-    cam: &PinholeCamera,
-    prior: Option<&PosePrior>,
-    opts: &FitOptions,
-    out: &mut Vec<f64>,
-) -> [Vec3; NUM_JOINTS] {
-    let sk = forward_kinematics(shape, p);
-    let j = sk.joints;
-    let s = opts.robust_px as f64;
-    push_robust(&j, &frame.joints, &frame.confidence, 1.0, cam, s, out);
-    if ff.confidence.iter().any(|c| *c > 0.0) {
-        push_robust(&face_feet_points(&sk, shape), &ff.points, &ff.confidence, opts.face_feet_weight, cam, s, out);
-    }
-    if let Some(pp) = prior {
-        let w = opts.prior_px_per_sigma as f64;
-        for k in crate::prior::FIRST_JOINT_ANGLE..POSE_DIM {
-            out.push(w * ((p[k] - pp.mean[k]) / pp.sigma[k]) as f64);
+/// One frame as the fit sees it: its keypoints, nose, toes and heels, the
+/// body, the camera, the pose distribution (if any) and the options.
+struct FrameFit<'a> {
+    frame: &'a Frame2d,
+    ff: &'a FaceFeet,
+    shape: &'a BodyShape,
+    cam: &'a PinholeCamera,
+    prior: Option<&'a PosePrior>,
+    o: &'a FitOptions,
+}
+
+impl FrameFit<'_> {
+    /// Residuals of a pose against the frame's keypoints: per joint (and per
+    /// nose, toe and heel seen) the reprojection error through a Cauchy tail,
+    /// then the pull towards the pose distribution.
+    fn residuals(&self, p: &Pose, out: &mut Vec<f64>) -> [Vec3; NUM_JOINTS] {
+        let sk = forward_kinematics(self.shape, p);
+        let j = sk.joints;
+        let s = self.o.robust_px as f64;
+        push_robust(&j, &self.frame.joints, &self.frame.confidence, 1.0, self.cam, s, out);
+        let ff = self.ff;
+        if ff.confidence.iter().any(|c| *c > 0.0) {
+            let points = face_feet_points(&sk, self.shape);
+            push_robust(&points, &ff.points, &ff.confidence, self.o.face_feet_weight, self.cam, s, out);
         }
-    }
-    j
-}
-
-fn cost_of(
-    p: &Pose,
-    frame: &Frame2d,
-    ff: &FaceFeet,
-    shape: &BodyShape,
-    cam: &PinholeCamera,
-    prior: Option<&PosePrior>,
-    o: &FitOptions,
-) -> (f32, [Vec3; NUM_JOINTS]) {
-    let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM);
-    let j = frame_residuals(p, frame, ff, shape, cam, prior, o, &mut r);
-    (r.iter().map(|x| x * x).sum::<f64>() as f32, j)
-}
-
-fn candidate(
-    pose: Pose,
-    frame: &Frame2d,
-    ff: &FaceFeet,
-    shape: &BodyShape,
-    cam: &PinholeCamera,
-    prior: Option<&PosePrior>,
-    o: &FitOptions,
-) -> Candidate {
-    let (cost, joints) = cost_of(&pose, frame, ff, shape, cam, prior, o);
-    let prior_cost = prior.map_or(0.0, |pp| pp.cost(&pose, &[]));
-    Candidate { pose, cost, prior_cost, joints }
-}
-
-/// Refines `start` on one frame, with an optional pull of every joint towards `target` (pixels per metre).
-#[allow(clippy::too_many_arguments)]
-fn refine(
-    start: &Pose,
-    frame: &Frame2d,
-    ff: &FaceFeet,
-    shape: &BodyShape,
-    cam: &PinholeCamera,
-    prior: Option<&PosePrior>,
-    o: &FitOptions,
-    target: Option<(&[Vec3; NUM_JOINTS], f32)>,
-) -> Pose {
-    levenberg_marquardt(
-        start,
-        |p| {
-            let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM + 3 * NUM_JOINTS);
-            let j = frame_residuals(p, frame, ff, shape, cam, prior, o, &mut r);
-            if let Some((t, w)) = target {
-                for (a, b) in j.iter().zip(t) {
-                    let d = (*a - *b) * w;
-                    r.extend([d.x as f64, d.y as f64, d.z as f64]);
-                }
+        if let Some(pp) = self.prior {
+            let w = self.o.prior_px_per_sigma as f64;
+            for k in crate::prior::FIRST_JOINT_ANGLE..POSE_DIM {
+                out.push(w * ((p[k] - pp.mean[k]) / pp.sigma[k]) as f64);
             }
-            r
-        },
-        o.iterations,
-    )
+        }
+        j
+    }
+
+    /// A pose as a hypothesis of this frame: its costs and joints.
+    fn candidate(&self, pose: Pose) -> Candidate {
+        let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM);
+        let joints = self.residuals(&pose, &mut r);
+        let cost = r.iter().map(|x| x * x).sum::<f64>() as f32;
+        let prior_cost = self.prior.map_or(0.0, |pp| pp.cost(&pose, &[]));
+        Candidate { pose, cost, prior_cost, joints }
+    }
+
+    /// Refines `start` on the frame, with an optional pull of every joint towards `target` (pixels per metre).
+    fn refine(&self, start: &Pose, target: Option<(&[Vec3; NUM_JOINTS], f32)>) -> Pose {
+        levenberg_marquardt(
+            start,
+            |p| {
+                let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM + 3 * NUM_JOINTS);
+                let j = self.residuals(p, &mut r);
+                if let Some((t, w)) = target {
+                    for (a, b) in j.iter().zip(t) {
+                        let d = (*a - *b) * w;
+                        r.extend([d.x as f64, d.y as f64, d.z as f64]);
+                    }
+                }
+                r
+            },
+            self.o.iterations,
+        )
+    }
 }
 
 /// The fewest keypoints a frame is fitted from (fewer: it carries the previous frame's hypotheses).
@@ -321,8 +297,14 @@ pub fn fit_sequence(
 ) -> Fit {
     let n = frames.len();
     let o = &o.in_pixels_of(cams[0].fx);
-    let cam = |t: usize| &cams[t.min(cams.len() - 1)];
-    let ff = |t: usize| face_feet.get(t).unwrap_or(&FaceFeet::MISSING);
+    let at = |t: usize| FrameFit {
+        frame: &frames[t],
+        ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
+        shape,
+        cam: &cams[t.min(cams.len() - 1)],
+        prior,
+        o,
+    };
     // Every frame's own hypotheses, independently (in parallel).
     let own: Vec<Vec<Candidate>> = (0..n)
         .into_par_iter()
@@ -330,14 +312,9 @@ pub fn fit_sequence(
             if !enough_keypoints(&frames[t]) {
                 return Vec::new();
             }
-            let hs = start_hypotheses(&frames[t], shape, cam(t));
-            let c = hs
-                .iter()
-                .map(|h| {
-                    let p = refine(h, &frames[t], ff(t), shape, cam(t), prior, o, None);
-                    candidate(p, &frames[t], ff(t), shape, cam(t), prior, o)
-                })
-                .collect();
+            let f = at(t);
+            let hs = start_hypotheses(f.frame, shape, f.cam);
+            let c = hs.iter().map(|h| f.candidate(f.refine(h, None))).collect();
             distinct(c, o.max_candidates, o.choice_prior)
         })
         .collect();
@@ -350,13 +327,8 @@ pub fn fit_sequence(
             if !enough_keypoints(&frames[t]) {
                 c = prev;
             } else {
-                let carried: Vec<Candidate> = prev
-                    .par_iter()
-                    .map(|h| {
-                        let p = refine(&h.pose, &frames[t], ff(t), shape, cam(t), prior, o, None);
-                        candidate(p, &frames[t], ff(t), shape, cam(t), prior, o)
-                    })
-                    .collect();
+                let f = at(t);
+                let carried: Vec<Candidate> = prev.par_iter().map(|h| f.candidate(f.refine(&h.pose, None))).collect();
                 c.extend(carried);
             }
         }
@@ -453,8 +425,14 @@ fn smooth_rounds(
     o: &FitOptions,
 ) {
     let n = poses.len().min(frames.len());
-    let cam = |t: usize| &cams[t.min(cams.len() - 1)];
-    let ff = |t: usize| face_feet.get(t).unwrap_or(&FaceFeet::MISSING);
+    let at = |t: usize| FrameFit {
+        frame: &frames[t],
+        ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
+        shape,
+        cam: &cams[t.min(cams.len() - 1)],
+        prior,
+        o,
+    };
     for _ in 0..o.smooth_rounds {
         if n < 3 {
             break;
@@ -466,7 +444,7 @@ fn smooth_rounds(
                 let lo = t.saturating_sub(1);
                 let hi = (t + 1).min(n - 1);
                 let target: [Vec3; NUM_JOINTS] = std::array::from_fn(|q| 0.5 * (joints[lo][q] + joints[hi][q]));
-                refine(&poses[t], &frames[t], ff(t), shape, cam(t), prior, o, Some((&target, o.smooth_px_per_m)))
+                at(t).refine(&poses[t], Some((&target, o.smooth_px_per_m)))
             })
             .collect();
         poses[..n].copy_from_slice(&next);
@@ -484,8 +462,8 @@ pub fn refine_candidate(
     o: &FitOptions,
 ) -> Candidate {
     let o = &o.in_pixels_of(cam.fx);
-    let pose = refine(start, frame, ff, shape, cam, prior, o, None);
-    candidate(pose, frame, ff, shape, cam, prior, o)
+    let f = FrameFit { frame, ff, shape, cam, prior, o };
+    f.candidate(f.refine(start, None))
 }
 
 /// Each frame's posterior over its hypotheses (forward–backward), the
