@@ -34,7 +34,7 @@ pub struct EvalReport {
     pub limb_length_cv_pct: f32,
 }
 
-/// Mean |j[t+1] − 2 j[t] + j[t−1]| of root-relative joints, mm (0 under three frames).
+/// Mean `|j(t+1) − 2 j(t) + j(t−1)|` of root-relative joints, mm (0 under three frames).
 pub fn root_relative_acceleration_mm(frames: &[[Vec3; NUM_JOINTS]]) -> f32 {
     if frames.len() < 3 {
         return 0.0;
