@@ -327,3 +327,43 @@ fn fitting_in_the_camera_beats_the_orthographic_lifting_on_noisy_keypoints() {
     e.sort_by(f32::total_cmp);
     assert!(e[e.len() / 2] < 6.0, "median reprojection error {:.1} px", e[e.len() / 2]);
 }
+
+#[test]
+fn a_fit_without_a_fitting_camera_is_one_line() {
+    // `--method fit` with no camera; a truth's cameras that lack a frame the keypoints have.
+    let p = sillywalk::synth::SynthParams { width: 160, height: 120, frames: Some(3), ..Default::default() };
+    let truth = render_walk("fit-cam-render", &p);
+    let d = std::env::temp_dir().join(format!("sillywalk-fit-cam-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let truth_path = d.join("truth.json");
+    sillywalk::formats::truth::write(&truth_path, &truth).unwrap();
+    let frames: Vec<[Vec2; NUM_JOINTS]> =
+        (0..5).map(|k| std::array::from_fn(|j| Vec2::from(truth.frames[k.min(2)].joints2d_px[j]))).collect();
+    let kp = d.join("kp.json");
+    std::fs::write(&kp, sillywalk::formats::joints2d::to_json(&frames)).unwrap();
+    let out = d.join("poses.json");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+            .args(["lift", "--keypoints", kp.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (o, needle) in [
+        (run(&["--method", "fit"]), "need --calib or --camera"),
+        (run(&["--camera", truth_path.to_str().unwrap()]), "truth.json: has no frame 3"),
+    ] {
+        assert_eq!(o.status.code(), Some(1));
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains(needle), "'{needle}' not in {e}");
+        assert!(!out.exists());
+    }
+    // The three frames the truth has fit.
+    let three: Vec<[Vec2; NUM_JOINTS]> = frames[..3].to_vec();
+    std::fs::write(&kp, sillywalk::formats::joints2d::to_json(&three)).unwrap();
+    let o = run(&["--camera", truth_path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("method=fit"));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -175,3 +175,43 @@ fn the_synth_command_prints_its_summary() {
     assert!(s.lines().any(|l| l.starts_with("synth: frames=3 width=160 height=120")), "{s}");
     assert!(out.join("frames/000002.png").exists() && out.join("truth.json").exists());
 }
+
+#[test]
+fn detector_keypoints_have_the_errors_asked_for() {
+    // 20 frames × 15 joints: the jitter's σ, the missed fraction and the
+    // swapped pairs as asked (a large swap rate so that swaps are seen),
+    // seeded, and nothing asked gives the truth's own 2D joints back.
+    let (out, t) = render(&small(30.0, 3), "keypoints");
+    let _ = std::fs::remove_dir_all(&out);
+    let clean = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 0.0 }, 1);
+    for (f, tf) in clean.iter().zip(&t.frames) {
+        for j in 0..15 {
+            let inside = (0.0..320.0).contains(&tf.joints2d_px[j][0]) && (0.0..240.0).contains(&tf.joints2d_px[j][1]);
+            assert_eq!(f.confidence[j] > 0.0, inside, "joint {j}: seen exactly where it is in the image");
+            assert_eq!(f.joints[j].to_array(), tf.joints2d_px[j]);
+        }
+    }
+    let noise = synth::KeypointNoise { sigma_px: 3.0, drop: 0.05, swap: 0.0 };
+    let a = synth::noisy_keypoints(&t, &noise, 5);
+    let again = synth::noisy_keypoints(&t, &noise, 5);
+    assert!(a.iter().zip(&again).all(|(x, y)| x.joints == y.joints), "seeded");
+    let (mut sq, mut n, mut missed) = (0.0f64, 0usize, 0usize);
+    for ((f, c), tf) in a.iter().zip(&clean).zip(&t.frames) {
+        for j in 0..15 {
+            sq += (f.joints[j] - glam::Vec2::from(tf.joints2d_px[j])).length_squared() as f64;
+            n += 1;
+            missed += usize::from(f.confidence[j] == 0.0 && c.confidence[j] > 0.0);
+        }
+    }
+    let sigma = (sq / (2 * n) as f64).sqrt();
+    assert!((sigma - 3.0).abs() < 0.3, "jitter σ {sigma:.2} px");
+    assert!(missed > 0 && missed < n / 8, "{missed} of {n} missed at a rate of 0.05");
+    // Every pair swapped, no jitter: each side carries the other's joint.
+    let all = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 1.0 }, 5);
+    for (f, tf) in all.iter().zip(&t.frames) {
+        for (l, r) in synth::LEFT_RIGHT {
+            assert_eq!(f.joints[l].to_array(), tf.joints2d_px[r]);
+            assert_eq!(f.joints[r].to_array(), tf.joints2d_px[l]);
+        }
+    }
+}
