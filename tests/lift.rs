@@ -306,7 +306,7 @@ fn fitting_in_the_camera_beats_the_orthographic_lifting_on_noisy_keypoints() {
     assert!(frames.iter().any(|f| f.confidence.contains(&0.0)), "some joints are missed");
     let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
     let shape = BodyShape::from_stature(1.75);
-    let fit = lift::fit_sequence(&frames, &[], &shape, &cams, None, &lift::FitOptions::default());
+    let fit = lift::fit_sequence(&frames, &[], &shape, &cams, &lift::FitOptions::default());
     let lao = lift::lift(&frames, &LiftOptions { shape: shape.clone(), ..Default::default() });
     let pa = |j: &[[Vec3; NUM_JOINTS]]| {
         j.iter().zip(&truth.frames).map(|(a, t)| procrustes_mpjpe(a, &t.joints3d_m())).sum::<f32>() * 1000.0

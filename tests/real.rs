@@ -494,7 +494,6 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
             &kp.face_feet,
             &shape,
             &[cam_],
-            None,
             &sillywalk::lift::FitOptions::default(),
         );
         let pa = fit

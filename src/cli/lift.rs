@@ -115,7 +115,6 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             &kp.face_feet,
             &opts.shape,
             cams,
-            None,
             &sillywalk::lift::FitOptions::at_fps(a.fps),
         );
         let file = sillywalk::formats::PosesFile {

@@ -92,7 +92,6 @@ pub fn track_sequence<'l>(
             &setup.face_feet,
             &setup.shape,
             &setup.cameras,
-            None,
             &crate::lift::FitOptions::at_fps(setup.fps),
         );
         for (e, m) in estimates.iter_mut().zip(means) {
@@ -376,7 +375,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             }
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
             let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
-            let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, None, &Default::default());
+            let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &Default::default());
             // Proposals only where the frame's own keypoints were fitted (a
             // frame with too few carries the previous frame's hypotheses).
             let proposals: Vec<Vec<(Pose, f32)>> = fit

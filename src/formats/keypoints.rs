@@ -193,6 +193,11 @@ fn coco_limbs(k: &Raw, pelvis: (Vec2, f32), thorax: (Vec2, f32), head: (Vec2, f3
     [pelvis, thorax, head, p(5), p(7), p(9), p(6), p(8), p(10), p(11), p(13), p(15), p(12), p(14), p(16)]
 }
 
+/// MediaPipe's landmarks of the arms and legs, in the order of the 15
+/// joints from the left shoulder on (shoulder, elbow, wrist; hip, knee,
+/// ankle; left then right), for its 2D landmarks and its world landmarks alike.
+pub(crate) const MEDIAPIPE_LIMBS: [usize; 12] = [11, 13, 15, 12, 14, 16, 23, 25, 27, 24, 26, 28];
+
 /// A person's keypoints onto the 15 joints (pelvis, thorax, head, left
 /// arm, right arm, left leg, right leg).
 pub(crate) fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
@@ -216,23 +221,13 @@ pub(crate) fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
         MediaPipe33 => {
             let thorax = mid(p(11), p(12));
             let head = crown(mid(p(7), p(8)), thorax);
-            [
-                mid(p(23), p(24)),
-                thorax,
-                head,
-                p(11),
-                p(13),
-                p(15),
-                p(12),
-                p(14),
-                p(16),
-                p(23),
-                p(25),
-                p(27),
-                p(24),
-                p(26),
-                p(28),
-            ]
+            let pelvis = mid(p(23), p(24));
+            std::array::from_fn(|q| match q {
+                0 => pelvis,
+                1 => thorax,
+                2 => head,
+                q => p(MEDIAPIPE_LIMBS[q - crate::body::joint::L_SHOULDER]),
+            })
         }
         Joints2d => std::array::from_fn(p),
     };

@@ -76,20 +76,7 @@ pub fn mediapipe_world(truth: &Truth, path: &Path, indices: &[usize]) -> Result<
         e[J::PELVIS] = 0.5 * (p(23)? + p(24)?);
         e[J::THORAX] = thorax;
         e[J::HEAD] = ears + 0.5 * (ears - thorax);
-        for (j, k) in [
-            (J::L_SHOULDER, 11),
-            (J::L_ELBOW, 13),
-            (J::L_WRIST, 15),
-            (J::R_SHOULDER, 12),
-            (J::R_ELBOW, 14),
-            (J::R_WRIST, 16),
-            (J::L_HIP, 23),
-            (J::L_KNEE, 25),
-            (J::L_ANKLE, 27),
-            (J::R_HIP, 24),
-            (J::R_KNEE, 26),
-            (J::R_ANKLE, 28),
-        ] {
+        for (j, k) in (J::L_SHOULDER..NUM_JOINTS).zip(crate::formats::keypoints::MEDIAPIPE_LIMBS) {
             e[j] = p(k)?;
         }
         pairs.push((e, t.joints3d_m()));

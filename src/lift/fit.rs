@@ -1,15 +1,15 @@
 //! Fitting a whole sequence of 2D keypoints in a known camera: every
 //! frame's depth-sign alternatives refined onto its keypoints through a
 //! heavy-tailed error, the hypotheses carried over from the previous frame
-//! beside them, the path through them that moves least (Viterbi), then the
-//! chosen poses smoothed against their neighbours. The lifting in a camera
+//! beside them, each frame's posterior over them (forward–backward, the
+//! motion between frames the link) and its posterior mean pose, then the
+//! poses smoothed against their neighbours. The lifting in a camera
 //! (`sillywalk lift --calib`), and the tracker's keypoint proposals.
 
 use super::{levenberg_marquardt, start_hypotheses, Frame2d};
 use crate::body::{forward_kinematics, BodyShape, Pose, NUM_JOINTS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::formats::keypoints::{FaceFeet, NUM_FACE_FEET};
-use crate::prior::PosePrior;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -21,12 +21,6 @@ pub struct FitOptions {
     /// The scale of the reprojection error's Cauchy tail, pixels: an error
     /// well past it (a swapped or wandering keypoint) costs only its logarithm.
     pub robust_px: f32,
-    /// The pull of every joint angle towards the pose distribution's mean,
-    /// pixels per σ (weak: it breaks ties between mirror images).
-    pub prior_px_per_sigma: f32,
-    /// The weight of the pose distribution's cost (½ Σ z² over the angles)
-    /// when a frame's hypotheses are chosen among, pixels² per unit.
-    pub choice_prior: f32,
     /// The cost of moving between frames, pixels per metre of each joint's motion.
     pub motion_px_per_m: f32,
     /// The smoothing's pull of every joint towards its neighbours' mean, pixels per metre.
@@ -38,8 +32,6 @@ pub struct FitOptions {
     pub smooth_sigma_frames: f32,
     /// The weight of the nose, toes and heels against a joint's.
     pub face_feet_weight: f32,
-    /// What each frame's pose is made from before the smoothing.
-    pub hedge: Hedge,
     /// Hypotheses kept per frame.
     pub max_candidates: usize,
     /// Hypotheses of a frame carried to the next as starting points.
@@ -70,10 +62,8 @@ impl FitOptions {
         let k = (focal_px / REFERENCE_FOCAL_PX).max(1e-3);
         FitOptions {
             robust_px: self.robust_px * k,
-            prior_px_per_sigma: self.prior_px_per_sigma * k,
             motion_px_per_m: self.motion_px_per_m * k,
             smooth_px_per_m: self.smooth_px_per_m * k,
-            choice_prior: self.choice_prior * k * k,
             ..self.clone()
         }
     }
@@ -83,55 +73,30 @@ impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
             robust_px: 8.0,
-            prior_px_per_sigma: 0.3,
-            choice_prior: 0.0,
             motion_px_per_m: 10.0,
             smooth_px_per_m: 300.0,
             smooth_rounds: 8,
             smooth_sigma_frames: 0.0,
             face_feet_weight: 0.5,
             max_candidates: 12,
-            hedge: Hedge::PosteriorMean,
             carried: 4,
             iterations: 15,
         }
     }
 }
 
-/// What a frame's pose is made from, of its hypotheses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Hedge {
-    /// The hypothesis on the path through the frames that costs least (Viterbi).
-    Path,
-    /// The frame's most probable hypothesis (its posterior from forward–backward).
-    MostProbable,
-    /// The posterior mean of the hypotheses' poses: where the keypoints
-    /// cannot tell a limb from its mirror image, a pose between the two
-    /// (half the error of the wrong one) rather than a guess.
-    PosteriorMean,
-}
-
-/// One frame's hypothesis: a pose and its cost (the refinement's:
-/// reprojection and pull, pixels²) and its cost under the pose distribution.
+/// One frame's hypothesis: a pose, its cost (reprojection, pixels²) and its joints.
 #[derive(Debug, Clone)]
 pub struct Candidate {
     pub pose: Pose,
     pub cost: f32,
-    pub prior_cost: f32,
     pub joints: [Vec3; NUM_JOINTS],
-}
-
-impl Candidate {
-    /// The cost the hypotheses of a frame are chosen by.
-    pub fn unary(&self, choice_prior: f32) -> f32 {
-        self.cost + choice_prior * self.prior_cost
-    }
 }
 
 /// A fitted sequence.
 #[derive(Debug, Clone)]
 pub struct Fit {
-    /// The chosen and smoothed pose of every frame (world coordinates of the camera).
+    /// Every frame's posterior mean pose, smoothed (world coordinates of the camera).
     pub poses: Vec<Pose>,
     /// Their joints, metres.
     pub joints: Vec<[Vec3; NUM_JOINTS]>,
@@ -139,8 +104,6 @@ pub struct Fit {
     pub candidates: Vec<Vec<Candidate>>,
     /// Their posterior weights (forward–backward), summing to 1 in each frame.
     pub weights: Vec<Vec<f32>>,
-    /// Frames whose chosen hypothesis was not their own cheapest.
-    pub overruled: usize,
 }
 
 /// Mean distance between two sets of joints, metres.
@@ -199,20 +162,18 @@ fn push_robust(
 }
 
 /// One frame as the fit sees it: its keypoints, nose, toes and heels, the
-/// body, the camera, the pose distribution (if any) and the options.
+/// body, the camera and the options.
 struct FrameFit<'a> {
     frame: &'a Frame2d,
     ff: &'a FaceFeet,
     shape: &'a BodyShape,
     cam: &'a PinholeCamera,
-    prior: Option<&'a PosePrior>,
     o: &'a FitOptions,
 }
 
 impl FrameFit<'_> {
     /// Residuals of a pose against the frame's keypoints: per joint (and per
-    /// nose, toe and heel seen) the reprojection error through a Cauchy tail,
-    /// then the pull towards the pose distribution.
+    /// nose, toe and heel seen) the reprojection error through a Cauchy tail.
     fn residuals(&self, p: &Pose, out: &mut Vec<f64>) -> [Vec3; NUM_JOINTS] {
         let sk = forward_kinematics(self.shape, p);
         let j = sk.joints;
@@ -223,12 +184,6 @@ impl FrameFit<'_> {
             let points = face_feet_points(&sk, self.shape);
             push_robust(&points, &ff.points, &ff.confidence, self.o.face_feet_weight, self.cam, s, out);
         }
-        if let Some(pp) = self.prior {
-            let w = self.o.prior_px_per_sigma as f64;
-            for k in crate::prior::FIRST_JOINT_ANGLE..POSE_DIM {
-                out.push(w * ((p[k] - pp.mean[k]) / pp.sigma[k]) as f64);
-            }
-        }
         j
     }
 
@@ -237,8 +192,7 @@ impl FrameFit<'_> {
         let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM);
         let joints = self.residuals(&pose, &mut r);
         let cost = r.iter().map(|x| x * x).sum::<f64>() as f32;
-        let prior_cost = self.prior.map_or(0.0, |pp| pp.cost(&pose, &[]));
-        Candidate { pose, cost, prior_cost, joints }
+        Candidate { pose, cost, joints }
     }
 
     /// Refines `start` on the frame, with an optional pull of every joint towards `target` (pixels per metre).
@@ -270,8 +224,8 @@ pub fn enough_keypoints(frame: &Frame2d) -> bool {
 }
 
 /// Keeps the cheapest of hypotheses that lie within 2 cm of each other, at most `n`, best first.
-fn distinct(mut c: Vec<Candidate>, n: usize, choice_prior: f32) -> Vec<Candidate> {
-    c.sort_by(|a, b| a.unary(choice_prior).total_cmp(&b.unary(choice_prior)));
+fn distinct(mut c: Vec<Candidate>, n: usize) -> Vec<Candidate> {
+    c.sort_by(|a, b| a.cost.total_cmp(&b.cost));
     let mut out: Vec<Candidate> = Vec::new();
     for h in c {
         if out.len() >= n {
@@ -292,7 +246,6 @@ pub fn fit_sequence(
     face_feet: &[FaceFeet],
     shape: &BodyShape,
     cams: &[PinholeCamera],
-    prior: Option<&PosePrior>,
     o: &FitOptions,
 ) -> Fit {
     let n = frames.len();
@@ -302,7 +255,6 @@ pub fn fit_sequence(
         ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
         shape,
         cam: &cams[t.min(cams.len() - 1)],
-        prior,
         o,
     };
     // Every frame's own hypotheses, independently (in parallel).
@@ -315,7 +267,7 @@ pub fn fit_sequence(
             let f = at(t);
             let hs = start_hypotheses(f.frame, shape, f.cam);
             let c = hs.iter().map(|h| f.candidate(f.refine(h, None))).collect();
-            distinct(c, o.max_candidates, o.choice_prior)
+            distinct(c, o.max_candidates)
         })
         .collect();
     // The previous frame's best carried forward and refined on this one.
@@ -332,7 +284,7 @@ pub fn fit_sequence(
                 c.extend(carried);
             }
         }
-        candidates.push(distinct(c, o.max_candidates, o.choice_prior));
+        candidates.push(distinct(c, o.max_candidates));
     }
     // Frames before the first with hypotheses take its own.
     if let Some(first) = candidates.iter().position(|c| !c.is_empty()) {
@@ -347,54 +299,13 @@ pub fn fit_sequence(
             joints: vec![joints; n],
             candidates: vec![Vec::new(); n],
             weights: vec![Vec::new(); n],
-            overruled: 0,
         };
     }
-    // Viterbi: unary cost plus the motion between consecutive choices.
-    let w2 = o.motion_px_per_m * o.motion_px_per_m;
-    let motion = |a: &Candidate, b: &Candidate| -> f32 {
-        w2 * a.joints.iter().zip(&b.joints).map(|(p, q)| p.distance_squared(*q)).sum::<f32>()
-    };
-    let mut acc: Vec<Vec<f32>> = vec![candidates[0].iter().map(|c| c.unary(o.choice_prior)).collect()];
-    let mut back: Vec<Vec<usize>> = vec![vec![0; candidates[0].len()]];
-    for t in 1..n {
-        let (a, b): (Vec<f32>, Vec<usize>) = candidates[t]
-            .iter()
-            .map(|h| {
-                let (k, v) = candidates[t - 1]
-                    .iter()
-                    .enumerate()
-                    .map(|(k, g)| (k, acc[t - 1][k] + motion(g, h)))
-                    .min_by(|x, y| x.1.total_cmp(&y.1))
-                    .expect("every frame has hypotheses here");
-                (v + h.unary(o.choice_prior), k)
-            })
-            .unzip();
-        acc.push(a);
-        back.push(b);
-    }
-    let mut choice = vec![0usize; n];
-    choice[n - 1] = (0..acc[n - 1].len()).min_by(|&a, &b| acc[n - 1][a].total_cmp(&acc[n - 1][b])).unwrap_or(0);
-    for t in (1..n).rev() {
-        choice[t - 1] = back[t][choice[t]];
-    }
-    let overruled = choice.iter().filter(|&&k| k != 0).count();
-    let mut poses: Vec<Pose> = (0..n).map(|t| candidates[t][choice[t]].pose).collect();
-    let m = marginals(&candidates, o);
-    if o.hedge != Hedge::Path {
-        for t in 0..n {
-            if o.hedge == Hedge::MostProbable {
-                let k = (0..m[t].len()).max_by(|&a, &b| m[t][a].total_cmp(&m[t][b])).unwrap_or(0);
-                poses[t] = candidates[t][k].pose;
-            } else {
-                poses[t] = mean_pose(&candidates[t], &m[t]);
-            }
-        }
-    }
-    smooth_rounds(&mut poses, frames, face_feet, shape, cams, prior, o);
-    gaussian_smooth_poses(&mut poses, o.smooth_sigma_frames);
+    let weights = marginals(&candidates, o);
+    let mut poses: Vec<Pose> = (0..n).map(|t| mean_pose(&candidates[t], &weights[t])).collect();
+    smooth(&mut poses, frames, face_feet, shape, cams, o);
     let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
-    Fit { poses, joints, candidates, weights: m, overruled }
+    Fit { poses, joints, candidates, weights }
 }
 
 /// Smooths a sequence of poses against its keypoints (the fit's last step):
@@ -407,21 +318,18 @@ pub fn smooth_in_camera(
     face_feet: &[FaceFeet],
     shape: &BodyShape,
     cams: &[PinholeCamera],
-    prior: Option<&PosePrior>,
     o: &FitOptions,
 ) {
-    let o = &o.in_pixels_of(cams[0].fx);
-    smooth_rounds(poses, frames, face_feet, shape, cams, prior, o);
-    gaussian_smooth_poses(poses, o.smooth_sigma_frames);
+    smooth(poses, frames, face_feet, shape, cams, &o.in_pixels_of(cams[0].fx));
 }
 
-fn smooth_rounds(
+/// [`smooth_in_camera`] with the options already in the camera's pixels.
+fn smooth(
     poses: &mut [Pose],
     frames: &[Frame2d],
     face_feet: &[FaceFeet],
     shape: &BodyShape,
     cams: &[PinholeCamera],
-    prior: Option<&PosePrior>,
     o: &FitOptions,
 ) {
     let n = poses.len().min(frames.len());
@@ -430,7 +338,6 @@ fn smooth_rounds(
         ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
         shape,
         cam: &cams[t.min(cams.len() - 1)],
-        prior,
         o,
     };
     for _ in 0..o.smooth_rounds {
@@ -449,21 +356,7 @@ fn smooth_rounds(
             .collect();
         poses[..n].copy_from_slice(&next);
     }
-}
-
-/// `start` refined on one frame's keypoints as the fit refines its hypotheses, with its cost.
-pub fn refine_candidate(
-    start: &Pose,
-    frame: &Frame2d,
-    ff: &FaceFeet,
-    shape: &BodyShape,
-    cam: &PinholeCamera,
-    prior: Option<&PosePrior>,
-    o: &FitOptions,
-) -> Candidate {
-    let o = &o.in_pixels_of(cam.fx);
-    let f = FrameFit { frame, ff, shape, cam, prior, o };
-    f.candidate(f.refine(start, None))
+    gaussian_smooth_poses(poses, o.smooth_sigma_frames);
 }
 
 /// Each frame's posterior over its hypotheses (forward–backward), the
@@ -480,7 +373,7 @@ fn marginals(c: &[Vec<Candidate>], o: &FitOptions) -> Vec<Vec<f32>> {
         let m = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         m + v.iter().map(|x| (x - m).exp()).sum::<f32>().ln()
     };
-    let un: Vec<Vec<f32>> = c.iter().map(|f| f.iter().map(|h| -nat * h.unary(o.choice_prior)).collect()).collect();
+    let un: Vec<Vec<f32>> = c.iter().map(|f| f.iter().map(|h| -nat * h.cost).collect()).collect();
     let mut fw = vec![un[0].clone()];
     for t in 1..n {
         let f: Vec<f32> = (0..c[t].len())

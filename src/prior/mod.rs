@@ -22,5 +22,4 @@ pub use models::{one_step_error, poses_at, LearnInput, MotionModels, MODELS_VERS
 pub use motion_prior::MotionPrior;
 pub use particle::{Particle, OLDER, STATE_LEN};
 pub use pose_prior::PosePrior;
-pub(crate) use pose_prior::FIRST_JOINT_ANGLE;
 pub use smooth::{SmoothPrior, FORMAT_VERSION};
