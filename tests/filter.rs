@@ -315,3 +315,41 @@ fn a_limb_swinging_through_the_image_plane_is_one_sign_flip_and_jitter_none() {
     assert_eq!(sign_flips(&frames), 1);
     assert_eq!(sign_flips(&frames[..10]), 0, "not yet past 5 cm on the other side");
 }
+
+#[test]
+fn a_track_off_the_person_is_counted_lost_and_restarted_from_the_keypoints() {
+    use sillywalk::likelihood::CpuLikelihood;
+    let (out, truth, mut setup, model) = short_sequence("loss", 7);
+    let noise = synth::KeypointNoise { sigma_px: 1.0, drop: 0.0, swap: 0.0, gap: None };
+    setup.keypoints = Some(synth::noisy_keypoints(&truth, &noise, 7));
+    // Started 1.5 m to the side of the person, no particle proposed from the
+    // keypoints while tracking: only a restart can bring it back.
+    let mut wrong = truth.frames[0].pose();
+    wrong[0] += 1.5;
+    setup.init = vec![wrong];
+    let opts = FilterOptions { particles: 200, proposal_fraction: 0.0, ..Default::default() };
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
+    let mut lk = CpuLikelihood { model: model.clone(), cues: CueSet::parse("keypoints").unwrap() };
+    // The control: nothing to restart from, so it stays lost, and says so.
+    setup.proposals = Some(vec![Vec::new(); 4]);
+    let r = track::track_sequence(&setup, &opts, &prior, Some(&mut lk), &mut |_, _| {}).unwrap();
+    assert!(r.estimates[0].lost && r.estimates.iter().all(|e| e.judged && !e.recovered));
+    let lost = r.estimates.iter().filter(|e| e.lost).count();
+    // With the frames' fitted hypotheses (here the truth): lost in the first
+    // frame, started again from them there, on the person from then on.
+    setup.proposals = Some(truth.frames.iter().map(|f| vec![(f.pose(), 1.0)]).collect());
+    let r = track::track_sequence(&setup, &opts, &prior, Some(&mut lk), &mut |_, _| {}).unwrap();
+    let flags: Vec<(bool, bool)> = r.estimates.iter().map(|e| (e.lost, e.recovered)).collect();
+    assert_eq!(flags, [(true, true), (false, false), (false, false), (false, false)], "control lost {lost} of 4");
+    assert!(lost >= 2, "without a restart the track was lost in only {lost} of 4 frames");
+    let poses = track::poses_file(&setup, &r, "cpu", 200);
+    let rep = sillywalk::eval::evaluate(&truth, &poses).unwrap();
+    assert!(rep.off_person_frames == 0 && rep.err2d_px < 10.0, "2D error {} px", rep.err2d_px);
+    // Without keypoints nothing judges it (the image is no judge), and no frame is called lost.
+    setup.keypoints = None;
+    setup.init = vec![truth.frames[0].pose()];
+    let mut image = CpuLikelihood { model, cues: CueSet::parse("edge,ridge,motion").unwrap() };
+    let r = track::track_sequence(&setup, &opts, &prior, Some(&mut image), &mut |_, _| {}).unwrap();
+    assert!(r.estimates.iter().all(|e| !e.judged && !e.lost));
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -183,7 +183,7 @@ fn detector_keypoints_have_the_errors_asked_for() {
     // seeded, and nothing asked gives the truth's own 2D joints back.
     let (out, t) = render(&small(30.0, 3), "keypoints");
     let _ = std::fs::remove_dir_all(&out);
-    let clean = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 0.0 }, 1);
+    let clean = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 0.0, gap: None }, 1);
     for (f, tf) in clean.iter().zip(&t.frames) {
         for j in 0..15 {
             let inside = (0.0..320.0).contains(&tf.joints2d_px[j][0]) && (0.0..240.0).contains(&tf.joints2d_px[j][1]);
@@ -191,7 +191,7 @@ fn detector_keypoints_have_the_errors_asked_for() {
             assert_eq!(f.joints[j].to_array(), tf.joints2d_px[j]);
         }
     }
-    let noise = synth::KeypointNoise { sigma_px: 3.0, drop: 0.05, swap: 0.0 };
+    let noise = synth::KeypointNoise { sigma_px: 3.0, drop: 0.05, swap: 0.0, gap: None };
     let a = synth::noisy_keypoints(&t, &noise, 5);
     let again = synth::noisy_keypoints(&t, &noise, 5);
     assert!(a.iter().zip(&again).all(|(x, y)| x.joints == y.joints), "seeded");
@@ -207,7 +207,7 @@ fn detector_keypoints_have_the_errors_asked_for() {
     assert!((sigma - 3.0).abs() < 0.3, "jitter σ {sigma:.2} px");
     assert!(missed > 0 && missed < n / 8, "{missed} of {n} missed at a rate of 0.05");
     // Every pair swapped, no jitter: each side carries the other's joint.
-    let all = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 1.0 }, 5);
+    let all = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 1.0, gap: None }, 5);
     for (f, tf) in all.iter().zip(&t.frames) {
         for (l, r) in synth::LEFT_RIGHT {
             assert_eq!(f.joints[l].to_array(), tf.joints2d_px[r]);

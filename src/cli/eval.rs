@@ -50,6 +50,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .num("pa_mpjpe_mm", r.pa_mpjpe_mm, 1)
         .num("err2d_px", r.err2d_px, 1)
         .num("pck150", r.pck150, 3)
+        .val("off_person_frames", r.off_person_frames)
         .num("accel_mm", r.accel_mm, 1)
         .num("truth_accel_mm", r.truth_accel_mm, 1)
         .num("limb_cv_pct", r.limb_length_cv_pct, 2))

@@ -65,6 +65,15 @@ pub struct Args {
     /// … the fraction of left–right pairs swapped
     #[arg(long, default_value_t = 0.02)]
     keypoint_swap: f32,
+    /// … and frames FROM:COUNT in which the detector finds nobody (e.g. 300:30)
+    #[arg(long, value_parser = parse_gap)]
+    keypoint_gap: Option<(usize, usize)>,
+}
+
+fn parse_gap(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("'{s}' is not FROM:COUNT (two whole numbers of frames, e.g. 300:30)");
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?))
 }
 
 /// Frames `synth` renders at most (a long clip at 120 fps is 10 minutes).
@@ -115,8 +124,12 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         pb.set_position(k as u64);
     })?;
     pb.finish_and_clear();
-    let noise =
-        sillywalk::synth::KeypointNoise { sigma_px: a.keypoint_noise_px, drop: a.keypoint_drop, swap: a.keypoint_swap };
+    let noise = sillywalk::synth::KeypointNoise {
+        sigma_px: a.keypoint_noise_px,
+        drop: a.keypoint_drop,
+        swap: a.keypoint_swap,
+        gap: a.keypoint_gap,
+    };
     let kp = sillywalk::synth::noisy_keypoints(&truth, &noise, a.seed);
     let indexed: Vec<_> = truth.frames.iter().map(|f| f.index).zip(kp).collect();
     let kp_path = a.out.join("keypoints.json");

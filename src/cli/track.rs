@@ -283,8 +283,12 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
     let r = track_sequence(setup, &opts, prepared.prior.as_ref(), lk, &mut |k, _| pb.set_position(k as u64))?;
     pb.finish_and_clear();
     let lost = r.estimates.iter().filter(|e| e.lost).count();
+    let recovered = r.estimates.iter().filter(|e| e.recovered).count();
+    let unjudged = r.estimates.iter().filter(|e| !e.judged).count();
     if lost > 0 {
-        p.warn(format!("track: every particle was impossible in {lost} frames (kept the prior's prediction there)"));
+        p.warn(format!(
+            "track: the estimate left the person in {lost} frames (its particles impossible, out of view, or off the keypoints); started again from the keypoints in {recovered} of them"
+        ));
     }
     write_outputs(&a.out, setup, &r, &backend, a.particles)?;
     let n = r.estimates.len() as f32;
@@ -305,6 +309,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .num("mean_ess", mean_ess, 1)
         .num("mean_temperature", mean_temperature, 3)
         .val("lost_frames", lost)
+        .val("recoveries", recovered)
+        .val("unjudged_frames", unjudged)
         .val("sign_flips", depth_sign_flips(setup, &r))
         .path("out", &a.out);
     Ok(Tracked { frames: r.estimates.len(), backend, frames_per_s, mean_ess, mean_temperature, summary })

@@ -32,6 +32,11 @@ pub struct EvalReport {
     /// How much the track's segments change length: each segment's σ over
     /// its mean across the frames, averaged over the segments, percent.
     pub limb_length_cv_pct: f32,
+    /// Frames whose projected joints miss the truth's 2D joints, at their
+    /// median, by more than [`LOST_FRACTION`](crate::filter::loss::LOST_FRACTION)
+    /// of their extent: the test the tracker applies to keypoints, here
+    /// against the truth (how many frames were really lost).
+    pub off_person_frames: usize,
 }
 
 /// Mean `|j(t+1) − 2 j(t) + j(t−1)|` of root-relative joints, mm (0 under three frames).
@@ -79,7 +84,7 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
     if n == 0 {
         return Err(Error::Invalid("no frame of the track is in the truth (no video frame index in common)".into()));
     }
-    let (mut a, mut r, mut p, mut e2, mut pck) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize);
+    let (mut a, mut r, mut p, mut e2, mut pck, mut off) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize, 0usize);
     let (mut per, mut per_pa, mut idx) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut joint_rel, mut joint_pa) = ([0.0f64; NUM_JOINTS], [0.0f64; NUM_JOINTS]);
     for &(k, t) in &pairs {
@@ -108,6 +113,12 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
             let q = cam.project(est[j]).map(|q| [q.x, q.y]).unwrap_or([f32::NAN; 2]);
             err2 += ((q[0] - t2[0]).powi(2) + (q[1] - t2[1]).powi(2)).sqrt();
         }
+        let truth2d = crate::formats::Frame2d {
+            joints: std::array::from_fn(|j| glam::Vec2::new(tf.joints2d_px[j][0], tf.joints2d_px[j][1])),
+            confidence: [1.0; NUM_JOINTS],
+        };
+        let miss = crate::filter::loss::keypoint_miss(&truth2d, &est.map(|p| cam.project(p)));
+        off += miss.is_some_and(|m| !(m <= crate::filter::loss::LOST_FRACTION)) as usize;
         e2 += (err2 / NUM_JOINTS as f32) as f64;
     }
     let nf = n as f64;
@@ -117,6 +128,7 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         accel_mm: root_relative_acceleration_mm(&est_frames),
         truth_accel_mm: root_relative_acceleration_mm(&truth_frames),
         limb_length_cv_pct: limb_length_cv_pct(&est_frames),
+        off_person_frames: off,
         frames: n,
         mpjpe_mm: (a / nf * 1000.0) as f32,
         rel_mpjpe_mm: (r / nf * 1000.0) as f32,

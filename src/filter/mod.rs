@@ -4,6 +4,7 @@
 //! [`MotionPrior`](crate::prior::MotionPrior), update by a
 //! [`Likelihood`](crate::likelihood::Likelihood), normalisation in log space.
 
+pub mod loss;
 pub mod sequence;
 pub use crate::prior::Particle;
 

@@ -90,8 +90,16 @@ pub struct FrameEstimate {
     pub temperature: f32,
     /// Log-likelihood of the most probable particle.
     pub log_likelihood: f32,
-    /// Every particle was impossible (no finite log-likelihood).
+    /// The estimate has left the person: every particle was impossible
+    /// here, or (set by the sequence, [`loss::judge`](super::loss::judge))
+    /// it left the image or the frame's keypoints say so.
     pub lost: bool,
+    /// The frame had keypoints to judge loss by (else only an impossible
+    /// frame or one out of view is known lost).
+    pub judged: bool,
+    /// The cloud was started again from the frame's keypoint-fitted
+    /// hypotheses after a loss (the estimate is then theirs).
+    pub recovered: bool,
 }
 
 /// The filter's state between frames.
@@ -178,6 +186,30 @@ impl ParticleFilter {
         }
     }
 
+    /// Starts the cloud again from hypotheses (pose, weight) after a loss:
+    /// every particle drawn from them by weight, spread by
+    /// [`FilterOptions::proposal_spread`], at rest (its history the same
+    /// pose), its prior state set up anew. Returns the new cloud's mean;
+    /// nothing changes where there are no hypotheses of positive weight.
+    pub fn restart_from(&mut self, prior: &dyn MotionPrior, hypotheses: &[(Pose, f32)]) -> Option<Pose> {
+        let w: Vec<f32> = hypotheses.iter().map(|(_, w)| w.max(0.0)).collect();
+        let w = normalise(&w.iter().map(|v| v.ln()).collect::<Vec<_>>())?;
+        let u0: f32 = self.rng.random::<f32>();
+        let idx = systematic_resample(&w, self.particles.len(), u0);
+        let (st, sa) = self.opts.proposal_spread;
+        for (p, &i) in self.particles.iter_mut().zip(&idx) {
+            let mut q = hypotheses[i].0;
+            for (k, v) in q.iter_mut().enumerate() {
+                *v += if k < NUM_TRANSLATION { st } else { sa } * normal(&mut self.rng);
+            }
+            enforce_limits(&mut q);
+            *p = Particle::new(q, q);
+            prior.init(p, &mut self.rng);
+        }
+        let n = self.particles.len();
+        Some(weighted_mean(&self.particles, &vec![1.0 / n as f32; n]))
+    }
+
     fn resample(&mut self, w: &[f32]) {
         let u0: f32 = self.rng.random::<f32>();
         let idx = systematic_resample(w, self.particles.len(), u0);
@@ -246,6 +278,8 @@ impl ParticleFilter {
                 temperature: 1.0,
                 log_likelihood: f32::NAN,
                 lost: false,
+                recovered: false,
+                judged: false,
             });
         };
         let layers =
@@ -266,6 +300,8 @@ impl ParticleFilter {
                     temperature: 1.0,
                     log_likelihood: f32::NEG_INFINITY,
                     lost: true,
+                    recovered: false,
+                    judged: false,
                 });
             }
             let last = layer + 1 == layers;
@@ -283,6 +319,8 @@ impl ParticleFilter {
                     temperature: beta,
                     log_likelihood: logw[best],
                     lost: false,
+                    recovered: false,
+                    judged: false,
                 };
                 self.resample(&w);
                 return Ok(est);

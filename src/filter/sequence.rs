@@ -2,7 +2,7 @@
 //! (frames, cameras, body, starting hypotheses), cues per frame, the
 //! filter, and the outputs (`poses.json`, `track.bvh`, overlays).
 
-use super::{FilterOptions, FrameEstimate, ParticleFilter};
+use super::{loss, FilterOptions, FrameEstimate, ParticleFilter};
 use crate::body::{self, BodyShape, Pose, JOINT_NAMES, LIMB_JOINTS, NUM_JOINTS};
 use crate::camera::PinholeCamera;
 use crate::cues::{self, CueParams, FrameCues};
@@ -75,7 +75,19 @@ pub fn track_sequence<'l>(
         let keypoints = setup.keypoints.as_ref().and_then(|kp| kp.get(k));
         let obs = FrameObs { cues: &now, keypoints, prev: prev_cues.as_ref(), camera: cam, prev_camera: prev_cam };
         let props = setup.proposals.as_ref().and_then(|p| p.get(k)).map_or(&[][..], |p| p.as_slice());
-        let est = filter.step_with(prior, likelihood.as_deref_mut(), &obs, &setup.shape, props)?;
+        let mut est = filter.step_with(prior, likelihood.as_deref_mut(), &obs, &setup.shape, props)?;
+        // Loss, judged from the frame's keypoints (see `loss`); from
+        // keypoints the cloud starts again from their fitted hypotheses.
+        let joints2d = body::forward_kinematics(&setup.shape, &est.mean).joints.map(|j| cam.project(j));
+        let verdict = loss::judge(est.lost, &joints2d, keypoints, w, h);
+        est.lost = verdict == loss::Verdict::Lost;
+        est.judged = verdict != loss::Verdict::Unjudged;
+        if est.lost {
+            if let Some(m) = filter.restart_from(prior, props) {
+                est.mean = m;
+                est.recovered = true;
+            }
+        }
         estimates.push(est);
         clouds.push(filter.particles.iter().step_by((filter.particles.len() / 40).max(1)).map(|p| p.pose).collect());
         prev_cues = Some(now);

@@ -19,12 +19,16 @@ pub struct KeypointNoise {
     /// The chance that a left–right pair (shoulders, elbows, wrists, hips,
     /// knees, ankles) is swapped in a frame.
     pub swap: f32,
+    /// Frames (from, count) of the sequence in which the detector finds
+    /// nobody (every joint missed): an occlusion, or a detector that lost
+    /// the person. The other frames draw the same errors as without it.
+    pub gap: Option<(usize, usize)>,
 }
 
 impl Default for KeypointNoise {
     /// The suite's: σ = 3 px, 5% of the joints missed, 2% of the pairs swapped.
     fn default() -> Self {
-        KeypointNoise { sigma_px: 3.0, drop: 0.05, swap: 0.02 }
+        KeypointNoise { sigma_px: 3.0, drop: 0.05, swap: 0.02, gap: None }
     }
 }
 
@@ -46,7 +50,9 @@ pub fn noisy_keypoints(truth: &Truth, noise: &KeypointNoise, seed: u64) -> Vec<F
     truth
         .frames
         .iter()
-        .map(|f| {
+        .enumerate()
+        .map(|(k, f)| {
+            let blind = noise.gap.is_some_and(|(from, count)| k >= from && k - from < count);
             let mut joints: [Vec2; NUM_JOINTS] = std::array::from_fn(|j| Vec2::from(f.joints2d_px[j]));
             for (a, b) in LEFT_RIGHT {
                 if rng.random::<f32>() < noise.swap {
@@ -58,7 +64,7 @@ pub fn noisy_keypoints(truth: &Truth, noise: &KeypointNoise, seed: u64) -> Vec<F
                 joints[j] += noise.sigma_px * Vec2::new(normal(&mut rng), normal(&mut rng));
                 let inside = joints[j].x >= 0.0 && joints[j].y >= 0.0 && joints[j].x < w && joints[j].y < h;
                 let missed = rng.random::<f32>() < noise.drop;
-                confidence[j] = if inside && !missed { 0.9 } else { 0.0 };
+                confidence[j] = if inside && !missed && !blind { 0.9 } else { 0.0 };
             }
             Frame2d { joints, confidence }
         })

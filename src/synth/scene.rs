@@ -51,6 +51,9 @@ fn heading(p: &Pose) -> Vec3 {
     Vec3::new(yaw.sin(), 0.0, yaw.cos())
 }
 
+/// The span of time a moving camera's aim averages the pelvis over, seconds.
+const PAN_WINDOW_S: f32 = 2.0;
+
 /// The camera of each frame.
 pub(super) fn cameras(motion: &Motion, params: &SynthParams) -> Vec<PinholeCamera> {
     let firsts: Vec<&Pose> = motion.frames.iter().map(|f| &f[f.len() / 2]).collect();
@@ -60,14 +63,20 @@ pub(super) fn cameras(motion: &Motion, params: &SynthParams) -> Vec<PinholeCamer
     let fwd = firsts.iter().map(|p| heading(p)).sum::<Vec3>().normalize_or(Vec3::Z);
     let dir = glam::Mat3::from_rotation_y(params.view_deg.to_radians()) * fwd;
     let focal = params.focal_px.unwrap_or(1.25 * params.width as f32);
+    let half = (PAN_WINDOW_S * 0.5 * motion.fps).round() as usize;
     firsts
         .iter()
         .enumerate()
         .map(|(k, p)| {
             let (centre, dist) = if params.moving_camera {
-                // Pan: follow the pelvis most of the way; dolly: ±15% of the distance.
+                // Pan like an operator: aim at the pelvis's average over the
+                // surrounding PAN_WINDOW_S, most of the way to where it is now
+                // (so a long walk stays in view); dolly: ±15% of the distance.
                 let phase = k as f32 / n.max(1.0) * std::f32::consts::TAU;
-                (mean.lerp(pelvis(p), 0.7), params.distance * (1.0 + 0.15 * phase.sin()))
+                let lo = k.saturating_sub(half);
+                let hi = (k + half + 1).min(firsts.len());
+                let near: Vec3 = firsts[lo..hi].iter().map(|p| pelvis(p)).sum::<Vec3>() / (hi - lo) as f32;
+                (near.lerp(pelvis(p), 0.7), params.distance * (1.0 + 0.15 * phase.sin()))
             } else {
                 (mean, params.distance)
             };
