@@ -284,6 +284,26 @@ fn the_subjects_own_lengths_come_from_its_keypoints_on_the_ground() {
             assert!(rel(est, want) < rel(gen, want), "{name}: {est:.3} no nearer {want:.3} than the generic {gen:.3}");
         }
     }
+    // A detector's jitter (σ = 2 px on a figure 100 px tall) is measured
+    // from the keypoints' second differences and taken off the lengths'
+    // high percentile, which it would otherwise lengthen by a tenth; the
+    // widths, foreshortened, are at least the prior's.
+    let noise = sillywalk::synth::KeypointNoise { sigma_px: 2.0, drop: 0.0, swap: 0.0, gap: None };
+    let noisy = sillywalk::synth::noisy_keypoints(&truth, &noise, 3);
+    let jitter = lift::keypoint_jitter_px(&noisy);
+    assert!(jitter.iter().all(|s| (1.5..3.0).contains(s)), "jitter {jitter:?} px against 2 (and the motion)");
+    let own = lift::own_body(&noisy, &[truth.frames[0].camera], &generic).expect("the ankles are seen");
+    for (name, est, want) in [
+        ("upper arm", own.upper_arm[0], t.upper_arm[0]),
+        ("forearm", own.lower_arm[0], t.lower_arm[0]),
+        ("thigh", own.thigh[0], t.thigh[0]),
+        ("shin", own.shin[0], t.shin[0]),
+        ("stature", own.stature(), t.stature()),
+    ] {
+        assert!(rel(est, want) < 0.08, "noisy {name}: {est:.3} m against the actor's {want:.3}");
+    }
+    let prior = BodyShape::from_stature(own.stature());
+    assert!(own.shoulder_offset[0][0] >= prior.shoulder_offset[0][0] && own.hip_offset[0][0] >= prior.hip_offset[0][0]);
 }
 
 #[test]

@@ -21,6 +21,8 @@ const ANKLE_HEIGHT_PER_STATURE: f32 = 0.045;
 const LENGTH_PERCENTILE: f32 = 0.9;
 /// The weight of the measured lengths against the anthropometric prior.
 const MEASURED_WEIGHT: f32 = 0.7;
+/// The frames either side of a frame whose projected lengths are averaged with its own.
+const LENGTH_SMOOTH_FRAMES: usize = 3;
 /// The frames either side of a frame whose ground points give its standing foot (their median).
 const FOOT_WINDOW: usize = 15;
 /// Frames needed with both ends of a segment seen.
@@ -66,6 +68,63 @@ fn joint_depths(f: &Frame2d, cam: &PinholeCamera, foot: Vec3) -> [f32; crate::bo
     })
 }
 
+/// Each joint's keypoint jitter, pixels: the σ of white noise that would
+/// give its second differences between consecutive frames (robustly: the
+/// median absolute second difference, both coordinates pooled, / 0.6745 /
+/// √6), 0 where a joint is seen in fewer than [`MIN_FRAMES`] runs of three.
+/// The body's own acceleration adds to it; at video rates it is small
+/// beside a detector's jitter.
+pub fn keypoint_jitter_px(frames: &[Frame2d]) -> [f32; crate::body::NUM_JOINTS] {
+    std::array::from_fn(|j| {
+        let mut d: Vec<f32> = frames
+            .windows(3)
+            .filter(|w| w.iter().all(|f| f.confidence[j] > 0.0))
+            .flat_map(|w| {
+                let a = w[2].joints[j] - 2.0 * w[1].joints[j] + w[0].joints[j];
+                [a.x.abs(), a.y.abs()]
+            })
+            .collect();
+        if d.len() < 2 * MIN_FRAMES {
+            return 0.0;
+        }
+        d.sort_by(f32::total_cmp);
+        d[d.len() / 2] / 0.6745 / 6f32.sqrt()
+    })
+}
+
+/// The standard normal's quantile at `q` for the percentiles used here (0.5 → 0, 0.9 → 1.2816).
+fn percentile_z(q: f32) -> f32 {
+    // Acklam-free: the two values this module uses, else a logistic approximation.
+    if (q - 0.9).abs() < 1e-6 {
+        1.281_551_6
+    } else {
+        (q / (1.0 - q)).ln() * 0.551_328_9
+    }
+}
+
+/// A segment's length from its per-frame projections (pixels, metres per
+/// pixel at its depth; `None` where unseen): each frame's averaged with its
+/// seen neighbours within ±[`LENGTH_SMOOTH_FRAMES`] (a length changes
+/// slowly, a detector's jitter does not), less what the remaining jitter
+/// adds to a high percentile (its quantile × the average's σ, from the
+/// keypoints' jitter `sigma_px`), then the [`LENGTH_PERCENTILE`] over the frames.
+fn high_length(v: &[Option<(f32, f32)>], sigma_px: f32) -> Option<f32> {
+    let z = percentile_z(LENGTH_PERCENTILE);
+    let smoothed: Vec<f32> = (0..v.len())
+        .filter(|&t| v[t].is_some())
+        .map(|t| {
+            let lo = t.saturating_sub(LENGTH_SMOOTH_FRAMES);
+            let hi = (t + LENGTH_SMOOTH_FRAMES + 1).min(v.len());
+            let near: Vec<(f32, f32)> = v[lo..hi].iter().flatten().copied().collect();
+            let n = near.len() as f32;
+            let px = near.iter().map(|(l, _)| l).sum::<f32>() / n;
+            let m_per_px = near.iter().map(|(_, m)| m).sum::<f32>() / n;
+            (px - z * sigma_px / n.sqrt()).max(0.0) * m_per_px
+        })
+        .collect();
+    percentile(smoothed, LENGTH_PERCENTILE)
+}
+
 fn percentile(mut v: Vec<f32>, q: f32) -> Option<f32> {
     if v.len() < MIN_FRAMES {
         return None;
@@ -108,17 +167,18 @@ pub fn own_body(frames: &[Frame2d], cams: &[PinholeCamera], generic: &BodyShape)
         return None;
     }
     let f_px = 0.5 * (cams[0].fx + cams[0].fy);
+    let sigma = keypoint_jitter_px(frames);
     let bound = |a: usize, b: usize| -> Option<f32> {
-        let v: Vec<f32> = frames
+        let v: Vec<Option<(f32, f32)>> = frames
             .iter()
             .zip(&depths)
-            .filter_map(|(f, z)| {
+            .map(|(f, z)| {
                 let z = (*z)?;
                 (f.confidence[a] > 0.0 && f.confidence[b] > 0.0)
-                    .then(|| f.joints[a].distance(f.joints[b]) * 0.5 * (z[a] + z[b]) / f_px)
+                    .then(|| (f.joints[a].distance(f.joints[b]), 0.5 * (z[a] + z[b]) / f_px))
             })
             .collect();
-        percentile(v, LENGTH_PERCENTILE)
+        high_length(&v, (sigma[a] * sigma[a] + sigma[b] * sigma[b]).sqrt())
     };
     // Left and right pooled (a body is nearly symmetric): their mean.
     let pair = |l: (usize, usize), r: (usize, usize)| match (bound(l.0, l.1), bound(r.0, r.1)) {
@@ -127,17 +187,18 @@ pub fn own_body(frames: &[Frame2d], cams: &[PinholeCamera], generic: &BodyShape)
     };
     let mid = |f: &Frame2d, a: usize, b: usize| 0.5 * (f.joints[a] + f.joints[b]);
     let torso = {
-        let v: Vec<f32> = frames
+        let v: Vec<Option<(f32, f32)>> = frames
             .iter()
             .zip(&depths)
-            .filter_map(|(f, z)| {
+            .map(|(f, z)| {
                 let z = (*z)?;
                 let ok = [J::L_HIP, J::R_HIP, J::THORAX].iter().all(|&j| f.confidence[j] > 0.0);
                 let zm = 0.25 * (z[J::L_HIP] + z[J::R_HIP]) + 0.5 * z[J::THORAX];
-                ok.then(|| mid(f, J::L_HIP, J::R_HIP).distance(f.joints[J::THORAX]) * zm / f_px)
+                ok.then(|| (mid(f, J::L_HIP, J::R_HIP).distance(f.joints[J::THORAX]), zm / f_px))
             })
             .collect();
-        percentile(v, LENGTH_PERCENTILE)
+        let s = (0.25 * (sigma[J::L_HIP].powi(2) + sigma[J::R_HIP].powi(2)) + sigma[J::THORAX].powi(2)).sqrt();
+        high_length(&v, s)
     };
     let thigh = pair((J::L_HIP, J::L_KNEE), (J::R_HIP, J::R_KNEE))?;
     let shin = pair((J::L_KNEE, J::L_ANKLE), (J::R_KNEE, J::R_ANKLE))?;
@@ -183,12 +244,14 @@ pub fn own_body(frames: &[Frame2d], cams: &[PinholeCamera], generic: &BodyShape)
     out.upper_arm = [pool(upper_arm, prior.upper_arm[0]); 2];
     out.lower_arm = [pool(lower_arm, prior.lower_arm[0]); 2];
     if let Some(w) = shoulder_width {
-        let half = 0.5 * (MEASURED_WEIGHT * w + (1.0 - MEASURED_WEIGHT) * 2.0 * prior.shoulder_offset[0][0]);
+        // A width is seen foreshortened unless the body faces the camera:
+        // the measurement bounds it from below.
+        let half = (0.5 * w).max(prior.shoulder_offset[0][0]);
         let dy = -drop.unwrap_or(0.0) * out.torso;
         out.shoulder_offset = [[half, dy, 0.0], [-half, dy, 0.0]];
     }
     if let Some(w) = hip_width {
-        let half = 0.5 * (MEASURED_WEIGHT * w + (1.0 - MEASURED_WEIGHT) * 2.0 * prior.hip_offset[0][0]);
+        let half = (0.5 * w).max(prior.hip_offset[0][0]);
         out.hip_offset = [[half, 0.0, 0.0], [-half, 0.0, 0.0]];
     }
     out.radii = BodyShape::from_stature(out.stature()).radii;
