@@ -8,7 +8,7 @@
 # against the imported triangulation (mean of seeds 1–3 and the worst
 # seed), the depth-sign flips, the jitter (root-relative joint
 # acceleration, mm/frame², the truth's on the same frames beside it) and
-# the frames per second. About 8 minutes on 2 cores.
+# the frames per second. About 5 minutes on 2 cores.
 #   usage: bash assets/keypoint-figures.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

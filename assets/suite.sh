@@ -11,7 +11,7 @@
 #   - tracked from the image alone (from the true first pose, image cues),
 #   - and the likelihood probed (how often the truth outscores a perturbed pose).
 # Root-aligned MPJPE and PA-MPJPE (mm) per sequence, then the mean and the
-# worst. About 10 minutes on 2 cores.
+# worst. About 6 minutes on 2 cores.
 #   usage: bash assets/suite.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

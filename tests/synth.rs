@@ -206,6 +206,15 @@ fn detector_keypoints_have_the_errors_asked_for() {
     let sigma = (sq / (2 * n) as f64).sqrt();
     assert!((sigma - 3.0).abs() < 0.3, "jitter σ {sigma:.2} px");
     assert!(missed > 0 && missed < n / 8, "{missed} of {n} missed at a rate of 0.05");
+    // A gap: nobody found in frames 4–9, the other frames' errors the same draws as without it.
+    let gap = synth::noisy_keypoints(&t, &synth::KeypointNoise { gap: Some((4, 6)), ..noise }, 5);
+    for (k, (g, f)) in gap.iter().zip(&a).enumerate() {
+        if (4..10).contains(&k) {
+            assert!(g.confidence.iter().all(|c| *c == 0.0), "frame {k} is in the gap");
+        } else {
+            assert!(g.joints == f.joints && g.confidence == f.confidence, "frame {k} as without the gap");
+        }
+    }
     // Every pair swapped, no jitter: each side carries the other's joint.
     let all = synth::noisy_keypoints(&t, &synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 1.0, gap: None }, 5);
     for (f, tf) in all.iter().zip(&t.frames) {
@@ -213,5 +222,39 @@ fn detector_keypoints_have_the_errors_asked_for() {
             assert_eq!(f.joints[l].to_array(), tf.joints2d_px[r]);
             assert_eq!(f.joints[r].to_array(), tf.joints2d_px[l]);
         }
+    }
+}
+
+#[test]
+fn a_moving_camera_keeps_a_long_walk_in_view() {
+    // Ten seconds of the looped walk (about 13 m of travel), panning: the
+    // camera aims at the pelvis's 2 s average, so the person stays in the
+    // frame to the end (aimed at the whole clip's mean, it left the frame
+    // after 15 s of a 20 s walk).
+    let p = SynthParams {
+        width: 80,
+        height: 60,
+        focal_px: Some(100.0),
+        fps: Some(30.0),
+        frames: Some(300),
+        view_deg: 60.0,
+        distance: 5.0,
+        moving_camera: true,
+        ..Default::default()
+    };
+    let (out, t) = render(&p, "long-pan");
+    let _ = std::fs::remove_dir_all(&out);
+    assert_eq!(t.frames.len(), 300);
+    let first = t.frames[0].pose();
+    let last = t.frames[299].pose();
+    let travel = ((last[0] - first[0]).powi(2) + (last[2] - first[2]).powi(2)).sqrt();
+    assert!(travel > 8.0, "the walk covers {travel:.1} m");
+    for f in &t.frames {
+        let pelvis = f.joints2d_px[0];
+        assert!(
+            (10.0..70.0).contains(&pelvis[0]) && (5.0..55.0).contains(&pelvis[1]),
+            "frame {}: the pelvis at {pelvis:?} px of 80×60",
+            f.index
+        );
     }
 }

@@ -85,6 +85,7 @@ pub fn track_sequence<'l>(
         if est.lost {
             if let Some(m) = filter.restart_from(prior, props) {
                 est.mean = m;
+                est.map = m;
                 est.recovered = true;
             }
         }
