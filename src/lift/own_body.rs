@@ -71,7 +71,7 @@ fn joint_depths(f: &Frame2d, cam: &PinholeCamera, foot: Vec3) -> [f32; crate::bo
 /// Each joint's keypoint jitter, pixels: the σ of white noise that would
 /// give its second differences between consecutive frames (robustly: the
 /// median absolute second difference, both coordinates pooled, / 0.6745 /
-/// √6), 0 where a joint is seen in fewer than [`MIN_FRAMES`] runs of three.
+/// √6), 0 where a joint is seen in fewer than five runs of three frames.
 /// The body's own acceleration adds to it; at video rates it is small
 /// beside a detector's jitter.
 pub fn keypoint_jitter_px(frames: &[Frame2d]) -> [f32; crate::body::NUM_JOINTS] {
