@@ -345,6 +345,13 @@ fn a_track_off_the_person_is_counted_lost_and_restarted_from_the_keypoints() {
     let poses = track::poses_file(&setup, &r, "cpu", 200);
     let rep = sillywalk::eval::evaluate(&truth, &poses).unwrap();
     assert!(rep.off_person_frames == 0 && rep.err2d_px < 10.0, "2D error {} px", rep.err2d_px);
+    // poses.json says which frames were lost and started again.
+    let file = out.join("loss-poses.json");
+    sillywalk::formats::poses::write(&file, &poses).unwrap();
+    let back = sillywalk::formats::poses::read(&file).unwrap();
+    let said: Vec<_> = back.frames.iter().map(|f| (f.lost, f.recovered, f.judged)).collect();
+    assert_eq!(said[0], (Some(true), Some(true), Some(true)));
+    assert!(said[1..].iter().all(|s| *s == (Some(false), Some(false), Some(true))), "{said:?}");
     // Without keypoints nothing judges it (the image is no judge), and no frame is called lost.
     setup.keypoints = None;
     setup.init = vec![truth.frames[0].pose()];

@@ -173,6 +173,8 @@ pub fn poses_file(setup: &TrackSetup, r: &TrackResult, backend: &str, particles:
                 temperature: Some(e.temperature),
                 log_likelihood: Some(e.log_likelihood).filter(|v| v.is_finite()),
                 lost: Some(e.lost),
+                recovered: Some(e.recovered),
+                judged: Some(e.judged),
                 ..PoseFrame::of_pose(setup.frames.indices()[k], &setup.shape, &e.mean, |j| {
                     cam.project(j).map(|p| [p.x, p.y])
                 })

@@ -3,7 +3,8 @@
 //!
 //! `{fps, joint_names, backend, particles, shape?, frames: [{index,
 //! joints3d_mm: [[x,y,z]; 15], joints2d_px: [[u,v] | null; 15], pose: [..; 28],
-//! …}]}`; a track adds `map_pose, ess, temperature, log_likelihood, lost`,
+//! …}]}`; a track adds `map_pose, ess, temperature, log_likelihood, lost,
+//! recovered, judged`,
 //! a lifting `scale_px_per_m, depth_signs, ambiguous`.
 
 use super::check;
@@ -39,6 +40,12 @@ pub struct PoseFrame {
     pub log_likelihood: Option<f32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lost: Option<bool>,
+    /// A track's cloud was started again from the frame's keypoint-fitted hypotheses (after a loss).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recovered: Option<bool>,
+    /// The frame had keypoints to judge loss by.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub judged: Option<bool>,
     /// A lifting's scale, pixels per metre.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scale_px_per_m: Option<f32>,
@@ -68,6 +75,8 @@ impl PoseFrame {
             temperature: None,
             log_likelihood: None,
             lost: None,
+            recovered: None,
+            judged: None,
             scale_px_per_m: None,
             depth_signs: None,
             ambiguous: None,
