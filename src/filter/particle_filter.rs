@@ -166,7 +166,6 @@ impl ParticleFilter {
             return;
         }
         let stride = (1.0 / frac).round().max(1.0) as usize;
-        let (st, sa) = self.opts.proposal_spread;
         for i in (0..self.particles.len()).step_by(stride) {
             let mut u = self.rng.random::<f32>() * total;
             let mut pick = proposals.len() - 1;
@@ -177,13 +176,19 @@ impl ParticleFilter {
                     break;
                 }
             }
-            let mut q = proposals[pick].0;
-            for (k, v) in q.iter_mut().enumerate() {
-                *v += if k < NUM_TRANSLATION { st } else { sa } * normal(&mut self.rng);
-            }
-            enforce_limits(&mut q);
+            let q = self.spread(proposals[pick].0);
             self.particles[i].shift_to(q);
         }
+    }
+
+    /// A hypothesis spread by [`FilterOptions::proposal_spread`] (translation, every angle), within the joint limits.
+    fn spread(&mut self, mut q: Pose) -> Pose {
+        let (st, sa) = self.opts.proposal_spread;
+        for (k, v) in q.iter_mut().enumerate() {
+            *v += if k < NUM_TRANSLATION { st } else { sa } * normal(&mut self.rng);
+        }
+        enforce_limits(&mut q);
+        q
     }
 
     /// Starts the cloud again from hypotheses (pose, weight) after a loss:
@@ -196,15 +201,11 @@ impl ParticleFilter {
         let w = normalise(&w.iter().map(|v| v.ln()).collect::<Vec<_>>())?;
         let u0: f32 = self.rng.random::<f32>();
         let idx = systematic_resample(&w, self.particles.len(), u0);
-        let (st, sa) = self.opts.proposal_spread;
-        for (p, &i) in self.particles.iter_mut().zip(&idx) {
-            let mut q = hypotheses[i].0;
-            for (k, v) in q.iter_mut().enumerate() {
-                *v += if k < NUM_TRANSLATION { st } else { sa } * normal(&mut self.rng);
-            }
-            enforce_limits(&mut q);
-            *p = Particle::new(q, q);
-            prior.init(p, &mut self.rng);
+        for (k, &i) in idx.iter().enumerate() {
+            let q = self.spread(hypotheses[i].0);
+            let mut p = Particle::new(q, q);
+            prior.init(&mut p, &mut self.rng);
+            self.particles[k] = p;
         }
         let n = self.particles.len();
         Some(weighted_mean(&self.particles, &vec![1.0 / n as f32; n]))

@@ -19,6 +19,9 @@ use glam::{Vec2, Vec3};
 const ANKLE_HEIGHT_PER_STATURE: f32 = 0.045;
 /// Which percentile of a segment's per-frame bound is taken as its length.
 const LENGTH_PERCENTILE: f32 = 0.9;
+/// The standard normal's quantile at [`LENGTH_PERCENTILE`]: how many σ of
+/// noise a high percentile of noisy lengths sits above the true one.
+const LENGTH_PERCENTILE_Z: f32 = 1.281_551_6;
 /// The weight of the measured lengths against the anthropometric prior.
 const MEASURED_WEIGHT: f32 = 0.7;
 /// The frames either side of a frame whose projected lengths are averaged with its own.
@@ -92,16 +95,6 @@ pub fn keypoint_jitter_px(frames: &[Frame2d]) -> [f32; crate::body::NUM_JOINTS] 
     })
 }
 
-/// The standard normal's quantile at `q` for the percentiles used here (0.5 → 0, 0.9 → 1.2816).
-fn percentile_z(q: f32) -> f32 {
-    // Acklam-free: the two values this module uses, else a logistic approximation.
-    if (q - 0.9).abs() < 1e-6 {
-        1.281_551_6
-    } else {
-        (q / (1.0 - q)).ln() * 0.551_328_9
-    }
-}
-
 /// A segment's length from its per-frame projections (pixels, metres per
 /// pixel at its depth; `None` where unseen): each frame's averaged with its
 /// seen neighbours within ±[`LENGTH_SMOOTH_FRAMES`] (a length changes
@@ -109,7 +102,6 @@ fn percentile_z(q: f32) -> f32 {
 /// adds to a high percentile (its quantile × the average's σ, from the
 /// keypoints' jitter `sigma_px`), then the [`LENGTH_PERCENTILE`] over the frames.
 fn high_length(v: &[Option<(f32, f32)>], sigma_px: f32) -> Option<f32> {
-    let z = percentile_z(LENGTH_PERCENTILE);
     let smoothed: Vec<f32> = (0..v.len())
         .filter(|&t| v[t].is_some())
         .map(|t| {
@@ -119,7 +111,7 @@ fn high_length(v: &[Option<(f32, f32)>], sigma_px: f32) -> Option<f32> {
             let n = near.len() as f32;
             let px = near.iter().map(|(l, _)| l).sum::<f32>() / n;
             let m_per_px = near.iter().map(|(_, m)| m).sum::<f32>() / n;
-            (px - z * sigma_px / n.sqrt()).max(0.0) * m_per_px
+            (px - LENGTH_PERCENTILE_Z * sigma_px / n.sqrt()).max(0.0) * m_per_px
         })
         .collect();
     percentile(smoothed, LENGTH_PERCENTILE)
