@@ -2,7 +2,8 @@
 # The suite: 12 rendered sequences of DeepMimic clips that no model
 # sillywalk tracks with was trained on (walk, dance, jump, kick, punch,
 # spin: the motion priors and the likelihood learned from the walker, turn,
-# run and CMU clips; the fit and the tracker use no pose prior), at views
+# run and CMU clips; the body parts the fit weighs its hypotheses by learned
+# from all the capture but the sequence's own clip), at views
 # from 0° to 90°, distances 3.5–6 m, eight backgrounds, one with a panning
 # camera, 30 fps, 640×480. Each is measured
 #   - lifted from its noisy keypoints (synth's keypoints.json: σ = 3 px,
@@ -20,6 +21,16 @@ m="$root/assets/mocap/deepmimic"
 c="$root/cache/suite"
 mkdir -p "$c"
 get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
+# The capture the bundled assets/models/pose_parts.json is learned from (all
+# but the DeepMimic walk); each sequence's parts leave its own clip out.
+parts_clips=("$m"/walker/*.txt "$m/humanoid3d_run.txt" "$root/assets/mocap/cmu/01_01.amc"
+  "$m"/humanoid3d_{dance_a,jump,kick,punch,spin}.txt)
+parts_for() {
+  local out="$c/parts-$1.json" others=()
+  for f in "${parts_clips[@]}"; do [[ $(basename "$f" .txt) == "$1" ]] || others+=("$f"); done
+  [[ -f $out ]] || "$bin" learn --quiet pose-parts --motion "${others[@]}" --out "$out" >/dev/null
+  echo "$out"
+}
 # name clip view distance background seed extra
 sequences=(
   "walk-front humanoid3d_walk 0 4 coffee 201"
@@ -41,12 +52,14 @@ acc=""
 for s in "${sequences[@]}"; do
   read -r name clip view dist bg seed extra <<<"$s"
   d="$c/$name"
+  parts=$(parts_for "$clip")
   "$bin" synth --quiet --motion "$m/$clip.txt" --fps 30 --view-deg "$view" --distance "$dist" --background "$bg" \
     --seed "$seed" ${extra:+"$extra"} --out "$d" >/dev/null
-  "$bin" lift --quiet --keypoints "$d/keypoints.json" --camera "$d/truth.json" --fps 30 --out "$d/lift.json" >/dev/null
+  "$bin" lift --quiet --keypoints "$d/keypoints.json" --camera "$d/truth.json" --fps 30 --pose-parts "$parts" \
+    --out "$d/lift.json" >/dev/null
   el=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/lift.json")
   "$bin" track --quiet --frames "$d/frames" --keypoints "$d/keypoints.json" --camera "$d/truth.json" \
-    --backend cpu --seed 1 --out "$d/track" >/dev/null
+    --pose-parts "$parts" --backend cpu --seed 1 --out "$d/track" >/dev/null
   ek=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/track/poses.json")
   "$bin" track --quiet --frames "$d/frames" --truth "$d/truth.json" --prior smooth --backend cpu --seed 1 \
     --out "$d/image" >/dev/null

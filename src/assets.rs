@@ -24,6 +24,11 @@ pub fn pose_prior() -> PathBuf {
     assets_dir().join("models/pose_prior.json")
 }
 
+/// The bundled body parts' configurations the fit weighs hypotheses by (`assets/models/pose_parts.json`).
+pub fn pose_parts() -> PathBuf {
+    assets_dir().join("models/pose_parts.json")
+}
+
 /// The bundled likelihood model (`assets/models/likelihood.json`).
 pub fn likelihood_model() -> PathBuf {
     assets_dir().join("models/likelihood.json")

@@ -126,6 +126,11 @@ fn every_command_ends_with_its_one_summary_line() {
     assert_eq!(field(&w, "frames"), 30.0);
     let pp = d.join("pp.json");
     summary_line(&sillywalk(&["learn", "pose-prior", "--motion", &walk, "--out", &s(&pp)]), "learn");
+    let parts = d.join("parts.json");
+    let run = asset("deepmimic/humanoid3d_run.txt");
+    let l = summary_line(&sillywalk(&["learn", "pose-parts", "--motion", &walk, &run, "--out", &s(&parts)]), "learn");
+    assert_eq!(field(&l, "clips"), 2.0);
+    assert!(field(&l, "l_arm_scale") > 0.0 && sillywalk::prior::PoseParts::read(&parts).is_ok(), "{l}");
     let held = asset("deepmimic/walker/0walk_forward.txt");
     let o = sillywalk(&["learn", "prior", "--motion", &walk, "--out", &s(&d.join("mp.json")), "--holdout", &held]);
     let l = summary_line(&o, "learn");

@@ -91,6 +91,17 @@ fn the_model_readers_never_panic() {
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models");
     let text = |f: &str| std::fs::read_to_string(models.join(f)).unwrap();
     fuzz_reader(&m, "pose_prior.json", &text("pose_prior.json"), &|p| err_string(sillywalk::prior::PosePrior::read(p)));
+    fuzz_reader(&m, "pose_parts.json", &text("pose_parts.json"), &|p| {
+        // Parts that read are used: a pose is scored.
+        let parts = sillywalk::prior::PoseParts::read(p).map_err(|e| e.to_string())?;
+        let shape = sillywalk::body::BodyShape::from_stature(1.75);
+        let c = parts.cost(&shape, &sillywalk::body::rest_pose(glam::Vec3::ZERO));
+        if c.is_finite() {
+            Ok(())
+        } else {
+            Err(format!("read, then scored the rest pose {c}"))
+        }
+    });
     fuzz_reader(&m, "likelihood.json", &text("likelihood.json"), &|p| {
         err_string(sillywalk::likelihood::LikelihoodModel::read(p))
     });

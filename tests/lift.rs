@@ -387,3 +387,37 @@ fn a_fit_without_a_fitting_camera_is_one_line() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("method=fit"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_learned_body_parts_bring_the_fit_nearer_the_truth_of_motion_they_never_saw() {
+    // The DeepMimic walk (which the bundled parts are not learned from) at
+    // 30° and at 75° from the front, its keypoints as a detector gives them:
+    // the fit's hypotheses weighed by the learned parts as well as by their
+    // keypoints and motion choose fewer limbs mirrored through the image
+    // plane (root-aligned, where a mirrored limb shows).
+    use sillywalk::math::root_aligned_mpjpe;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let parts = sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap();
+    assert!(parts.trained_on.iter().all(|c| !c.ends_with("humanoid3d_walk.txt")), "{:?}", parts.trained_on);
+    let parts = std::sync::Arc::new(parts);
+    let mut report = Vec::new();
+    for (view_deg, seed) in [(30.0, 11), (75.0, 12)] {
+        let p =
+            sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(38), view_deg, ..Default::default() };
+        let truth = render_walk(&format!("parts-{seed}"), &p);
+        let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), seed);
+        let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
+        let shape = truth.shape.clone();
+        let err = |o: &lift::FitOptions| {
+            let fit = lift::fit_sequence(&frames, &[], &shape, &cams, o);
+            fit.joints.iter().zip(&truth.frames).map(|(a, t)| root_aligned_mpjpe(a, &t.joints3d_m())).sum::<f32>()
+                * 1000.0
+                / frames.len() as f32
+        };
+        let without = err(&lift::FitOptions::at_fps(30.0));
+        let with = err(&lift::FitOptions { pose_parts: Some(parts.clone()), ..lift::FitOptions::at_fps(30.0) });
+        report.push(format!("{view_deg}°: {without:.1} mm without the parts, {with:.1} with"));
+        assert!(with < 0.9 * without, "{}", report.join("; "));
+    }
+    eprintln!("{}", report.join("; "));
+}

@@ -15,6 +15,14 @@ pub enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Learn the body parts' configurations the fit weighs its depth-sign hypotheses by
+    PoseParts {
+        /// Motion files to learn from (two at least: the cost's scale is measured on each held out from the others)
+        #[arg(long, num_args = 2.., required = true)]
+        motion: Vec<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Learn the motion priors (smooth, walking, textural) from motion capture
     Prior(PriorArgs),
     /// Learn p_on/p_off tables of the filter responses from rendered sequences
@@ -61,6 +69,18 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
             let pp = sillywalk::prior::PosePrior::learn(&clips)?;
             pp.write(out)?;
             Ok(Summary::new("learn").val("model", "pose_prior").val("clips", clips.len()).path("out", out))
+        }
+        Cmd::PoseParts { motion, out } => {
+            let clips = motion.iter().map(|m| mocap::load(m, &Default::default())).collect::<Result<Vec<_>, _>>()?;
+            let parts = sillywalk::prior::PoseParts::learn(&clips)?;
+            parts.write(out)?;
+            let mut s = Summary::new("learn").val("model", "pose_parts").val("clips", clips.len());
+            const KEYS: [&str; sillywalk::prior::pose_parts::NUM_PARTS] =
+                ["torso_scale", "l_arm_scale", "r_arm_scale", "l_leg_scale", "r_leg_scale"];
+            for (key, scale) in KEYS.iter().zip(&parts.scale) {
+                s = s.num(key, *scale, 3);
+            }
+            Ok(s.val("examples", parts.examples[0].len() / sillywalk::prior::pose_parts::PART_DIM).path("out", out))
         }
         Cmd::Prior(a) => prior(a, p),
         Cmd::Likelihood { train, out, frames_per_seq, seed } => {

@@ -34,6 +34,12 @@ pub struct Args {
     /// Trajectory smoothing half-width in frames (0: none)
     #[arg(long, default_value_t = 0)]
     smooth: usize,
+    /// With a camera (`fit`): the body parts' configurations the fit weighs its hypotheses by (default: assets/models/pose_parts.json)
+    #[arg(long, conflicts_with = "no_pose_parts")]
+    pose_parts: Option<PathBuf>,
+    /// With a camera (`fit`): weigh the hypotheses by their keypoints and motion alone
+    #[arg(long)]
+    no_pose_parts: bool,
     /// Pose distribution to choose depth signs by (default: assets/models/pose_prior.json)
     #[arg(long)]
     pose_prior: Option<PathBuf>,
@@ -110,12 +116,22 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if method == Method::Fit {
         let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
         let cam = |k: usize| cams[k.min(cams.len() - 1)];
+        let parts = if a.no_pose_parts {
+            None
+        } else {
+            Some(sillywalk::prior::PoseParts::read(
+                &a.pose_parts.clone().unwrap_or_else(sillywalk::assets::pose_parts),
+            )?)
+        };
         let fit = sillywalk::lift::fit_sequence(
             frames,
             &kp.face_feet,
             &opts.shape,
             cams,
-            &sillywalk::lift::FitOptions::at_fps(a.fps),
+            &sillywalk::lift::FitOptions {
+                pose_parts: parts.map(std::sync::Arc::new),
+                ..sillywalk::lift::FitOptions::at_fps(a.fps)
+            },
         );
         let file = sillywalk::formats::PosesFile {
             fps: a.fps,

@@ -33,6 +33,12 @@ pub struct Args {
     /// Motion-prior file (default: assets/models/motion_priors.json)
     #[arg(long)]
     pub prior_model: Option<PathBuf>,
+    /// With --keypoints: the body parts' configurations the fit weighs its hypotheses by (default: assets/models/pose_parts.json)
+    #[arg(long, conflicts_with = "no_pose_parts")]
+    pub pose_parts: Option<PathBuf>,
+    /// With --keypoints: weigh the fit's hypotheses by their keypoints and motion alone
+    #[arg(long)]
+    pub no_pose_parts: bool,
     /// Annealing layers per frame
     #[arg(long, default_value_t = 1)]
     pub layers: usize,
@@ -127,6 +133,8 @@ impl Args {
             particles,
             prior,
             prior_model: None,
+            pose_parts: None,
+            no_pose_parts: false,
             layers: 1,
             first_layers: 1,
             backend: if cpu { BackendArg::Cpu } else { BackendArg::Gpu },
@@ -195,7 +203,17 @@ impl Args {
                     .keypoints
                     .read(calib.as_ref(), frames.scale(), p)?
                     .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
-                Start::Keypoints { keypoints, camera, stature: self.stature, own_body: !self.generic_body }
+                Start::Keypoints {
+                    keypoints,
+                    camera,
+                    stature: self.stature,
+                    own_body: !self.generic_body,
+                    pose_parts: if self.no_pose_parts {
+                        None
+                    } else {
+                        Some(self.pose_parts.clone().unwrap_or_else(sillywalk::assets::pose_parts))
+                    },
+                }
             }
         };
         Ok(TrackSpec {

@@ -282,8 +282,10 @@ pub enum Start {
     Truth(PathBuf),
     /// From the keypoints, fitted in `camera`; with the subject's own body
     /// where `own_body` and the camera's place in the world allow it, else
-    /// the generic body of `stature`.
-    Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32, own_body: bool },
+    /// the generic body of `stature`; the fit's hypotheses weighed by the
+    /// learned body parts of `pose_parts` where given
+    /// ([`crate::prior::PoseParts`]).
+    Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32, own_body: bool, pose_parts: Option<PathBuf> },
 }
 
 /// Where the camera of a track from keypoints comes from.
@@ -365,7 +367,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let f0 = f0.ok_or_else(|| Error::file(&t, format!("has no frame {first} to start from")))?;
             (cams, truth.shape.clone(), vec![f0], Some(truth.fps / every), None)
         }
-        Start::Keypoints { keypoints, camera, stature, own_body } => {
+        Start::Keypoints { keypoints, camera, stature, own_body, pose_parts } => {
             measured = false;
             let mut shape = BodyShape::from_stature(stature);
             let (cams, fps) = match camera {
@@ -390,7 +392,9 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             }
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
             let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
-            let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &Default::default());
+            let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?;
+            let fit_opts = crate::lift::FitOptions { pose_parts: parts.map(std::sync::Arc::new), ..Default::default() };
+            let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &fit_opts);
             // Proposals only where the frame's own keypoints were fitted (a
             // frame with too few carries the previous frame's hypotheses).
             let proposals: Vec<Vec<(Pose, f32)>> = fit

@@ -189,6 +189,7 @@ pub fn agreement(opts: &AgreementOptions, progress: &mut dyn FnMut(usize, usize)
             camera: CameraSource::Truth(seq.truth_path.clone()),
             stature: 1.75,
             own_body: false,
+            pose_parts: None,
         },
         model: None,
         prior_model: None,

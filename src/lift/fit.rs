@@ -38,6 +38,9 @@ pub struct FitOptions {
     pub carried: usize,
     /// Levenberg–Marquardt iterations per refinement.
     pub iterations: usize,
+    /// The learned body parts' configurations the hypotheses are weighed by
+    /// (their cost a negative log prior beside the reprojection's; `None`: no pose prior).
+    pub pose_parts: Option<std::sync::Arc<crate::prior::PoseParts>>,
 }
 
 /// The σ of the Gaussian in time the fit's poses are smoothed with, seconds
@@ -81,6 +84,7 @@ impl Default for FitOptions {
             max_candidates: 12,
             carried: 4,
             iterations: 15,
+            pose_parts: None,
         }
     }
 }
@@ -301,7 +305,7 @@ pub fn fit_sequence(
             weights: vec![Vec::new(); n],
         };
     }
-    let weights = marginals(&candidates, o);
+    let weights = marginals(&candidates, shape, o);
     let mut poses: Vec<Pose> = (0..n).map(|t| mean_pose(&candidates[t], &weights[t])).collect();
     smooth(&mut poses, frames, face_feet, shape, cams, o);
     let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
@@ -361,7 +365,7 @@ fn smooth(
 
 /// Each frame's posterior over its hypotheses (forward–backward), the
 /// costs read as negative log-likelihoods of errors `robust_px` wide.
-fn marginals(c: &[Vec<Candidate>], o: &FitOptions) -> Vec<Vec<f32>> {
+fn marginals(c: &[Vec<Candidate>], shape: &BodyShape, o: &FitOptions) -> Vec<Vec<f32>> {
     let n = c.len();
     let nat = 1.0 / (2.0 * o.robust_px * o.robust_px);
     let w2 = o.motion_px_per_m * o.motion_px_per_m;
@@ -373,7 +377,8 @@ fn marginals(c: &[Vec<Candidate>], o: &FitOptions) -> Vec<Vec<f32>> {
         let m = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         m + v.iter().map(|x| (x - m).exp()).sum::<f32>().ln()
     };
-    let un: Vec<Vec<f32>> = c.iter().map(|f| f.iter().map(|h| -nat * h.cost).collect()).collect();
+    let prior = |h: &Candidate| o.pose_parts.as_ref().map(|pp| pp.cost(shape, &h.pose)).unwrap_or(0.0);
+    let un: Vec<Vec<f32>> = c.par_iter().map(|f| f.iter().map(|h| -nat * h.cost - prior(h)).collect()).collect();
     let mut fw = vec![un[0].clone()];
     for t in 1..n {
         let f: Vec<f32> = (0..c[t].len())
