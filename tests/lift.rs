@@ -385,6 +385,15 @@ fn a_fit_without_a_fitting_camera_is_one_line() {
     let o = run(&["--camera", truth_path.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("method=fit"));
+    // A pose-parts file that is none: one line naming it, nothing written.
+    std::fs::remove_file(&out).unwrap();
+    let bad = d.join("parts.json");
+    std::fs::write(&bad, "{\"format_version\": 1, \"examples\": []}").unwrap();
+    let o = run(&["--camera", truth_path.to_str().unwrap(), "--pose-parts", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.lines().count() == 1 && e.contains("parts.json") && e.contains("not a pose-parts file"), "{e}");
+    assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -117,6 +117,9 @@ impl PoseParts {
             return Err(Error::Invalid("the pose parts need at least two clips (one held out at a time)".into()));
         }
         let per_clip: Vec<Vec<Vec<f32>>> = clips.iter().map(clip_features).collect::<Result<_>>()?;
+        if let Some(c) = per_clip.iter().position(|f| f[0].is_empty()) {
+            return Err(Error::file(&clips[c].path, "has no frames to learn the pose parts from"));
+        }
         let mut scale = vec![0.0f32; NUM_PARTS];
         for part in 0..NUM_PARTS {
             let (mut sum, mut n) = (0.0f64, 0usize);
