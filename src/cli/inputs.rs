@@ -170,3 +170,9 @@ impl KeypointArgs {
         Ok(Some(kp))
     }
 }
+
+/// The pose-parts file that `--pose-parts FILE` and `--no-pose-parts` choose:
+/// the given one, else the bundled one, or none.
+pub fn pose_parts_path(file: &Option<PathBuf>, none: bool) -> Option<PathBuf> {
+    (!none).then(|| file.clone().unwrap_or_else(sillywalk::assets::pose_parts))
+}

@@ -116,13 +116,9 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if method == Method::Fit {
         let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
         let cam = |k: usize| cams[k.min(cams.len() - 1)];
-        let parts = if a.no_pose_parts {
-            None
-        } else {
-            Some(sillywalk::prior::PoseParts::read(
-                &a.pose_parts.clone().unwrap_or_else(sillywalk::assets::pose_parts),
-            )?)
-        };
+        let parts = super::inputs::pose_parts_path(&a.pose_parts, a.no_pose_parts)
+            .map(|f| sillywalk::prior::PoseParts::read(&f))
+            .transpose()?;
         let fit = sillywalk::lift::fit_sequence(
             frames,
             &kp.face_feet,

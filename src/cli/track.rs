@@ -208,11 +208,7 @@ impl Args {
                     camera,
                     stature: self.stature,
                     own_body: !self.generic_body,
-                    pose_parts: if self.no_pose_parts {
-                        None
-                    } else {
-                        Some(self.pose_parts.clone().unwrap_or_else(sillywalk::assets::pose_parts))
-                    },
+                    pose_parts: super::inputs::pose_parts_path(&self.pose_parts, self.no_pose_parts),
                 }
             }
         };

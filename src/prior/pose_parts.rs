@@ -71,7 +71,7 @@ pub struct PoseParts {
     /// nearest configuration (statures): the scale of the cost.
     pub scale: Vec<f32>,
     #[serde(skip)]
-    trees: Vec<Option<KdTree>>,
+    trees: Vec<KdTree>,
 }
 
 impl PartialEq for PoseParts {
@@ -97,7 +97,8 @@ fn clip_features(clip: &Clip) -> Result<Vec<Vec<f32>>> {
     Ok(out)
 }
 
-/// Squared distance from `q` to the nearest of `points` (flat, [`PART_DIM`] a point).
+/// Squared distance from `q` to the nearest of `points` (flat, [`PART_DIM`] a point):
+/// through its tree where built (parts deserialized other than by `read` have none).
 fn nearest_sq(tree: Option<&KdTree>, points: &[f32], q: &[f32; PART_DIM]) -> f32 {
     match tree {
         Some(t) => t.knn(q, 1, None).first().map(|x| x.0).unwrap_or(f32::INFINITY),
@@ -146,7 +147,7 @@ impl PoseParts {
     }
 
     fn build_trees(&mut self) {
-        self.trees = self.examples.iter().map(|e| Some(KdTree::build(e.clone(), PART_DIM))).collect();
+        self.trees = self.examples.iter().map(|e| KdTree::build(e.clone(), PART_DIM)).collect();
     }
 
     /// Reads and checks a pose-parts file (`sillywalk learn pose-parts`).
@@ -195,7 +196,7 @@ impl PoseParts {
         (0..NUM_PARTS)
             .map(|part| {
                 let q = part_features(&sk, stature, part);
-                let d2 = nearest_sq(self.trees.get(part).and_then(|t| t.as_ref()), &self.examples[part], &q);
+                let d2 = nearest_sq(self.trees.get(part), &self.examples[part], &q);
                 0.5 * d2 / (self.scale[part] * self.scale[part])
             })
             .sum()
