@@ -109,6 +109,7 @@ fn short_sequence(
         keypoints: None,
         proposals: None,
         face_feet: Vec::new(),
+        pose_parts: None,
         cameras: truth.frames.iter().map(|f| f.camera).collect(),
         shape: truth.shape.clone(),
         init: vec![init],

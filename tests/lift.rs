@@ -430,3 +430,36 @@ fn the_learned_body_parts_bring_the_fit_nearer_the_truth_of_motion_they_never_sa
     }
     eprintln!("{}", report.join("; "));
 }
+
+#[test]
+fn choosing_each_limb_on_its_own_brings_the_fit_nearer_the_truth() {
+    // The DeepMimic walk (not in the bundled parts) from the front and at
+    // 45°, noisy keypoints: the fit's whole-body hypotheses cannot hold
+    // every limb's two depth signs beside every other's; each limb chain
+    // chosen among its own alternatives afterwards comes nearer the truth.
+    use sillywalk::math::root_aligned_mpjpe;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let parts =
+        std::sync::Arc::new(sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap());
+    let mut report = Vec::new();
+    for (view_deg, seed) in [(0.0, 21), (45.0, 22)] {
+        let p =
+            sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(38), view_deg, ..Default::default() };
+        let truth = render_walk(&format!("limbs-{seed}"), &p);
+        let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), seed);
+        let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
+        let shape = truth.shape.clone();
+        let err = |limb_by_limb: bool| {
+            let o =
+                lift::FitOptions { pose_parts: Some(parts.clone()), limb_by_limb, ..lift::FitOptions::at_fps(30.0) };
+            let fit = lift::fit_sequence(&frames, &[], &shape, &cams, &o);
+            fit.joints.iter().zip(&truth.frames).map(|(a, t)| root_aligned_mpjpe(a, &t.joints3d_m())).sum::<f32>()
+                * 1000.0
+                / frames.len() as f32
+        };
+        let (whole, limbs) = (err(false), err(true));
+        report.push(format!("{view_deg}°: {whole:.1} mm whole bodies, {limbs:.1} limb by limb"));
+        assert!(limbs < 0.95 * whole, "{}", report.join("; "));
+    }
+    eprintln!("{}", report.join("; "));
+}

@@ -33,6 +33,9 @@ pub struct TrackSetup {
     pub proposals: Option<Vec<Vec<(Pose, f32)>>>,
     /// The nose, toes and heels of each frame taken, where the keypoints have them.
     pub face_feet: Vec<crate::formats::keypoints::FaceFeet>,
+    /// The learned body parts the keypoint fit weighs its hypotheses by, and
+    /// the final smoother its limbs' alternatives (`None`: no pose prior).
+    pub pose_parts: Option<std::sync::Arc<crate::prior::PoseParts>>,
 }
 
 /// The track.
@@ -99,13 +102,23 @@ pub fn track_sequence<'l>(
     // from frame to frame where its proposals jump between hypotheses).
     if let Some(kp) = &setup.keypoints {
         let mut means: Vec<Pose> = estimates.iter().map(|e| e.mean).collect();
+        // Each limb's alternatives: the fit's hypotheses of the frame beside the filter's mean.
+        let others: Vec<Vec<Pose>> = setup
+            .proposals
+            .as_ref()
+            .map(|p| p.iter().map(|f| f.iter().map(|(pose, _)| *pose).collect()).collect())
+            .unwrap_or_default();
         crate::lift::smooth_in_camera(
             &mut means,
+            &others,
             kp,
             &setup.face_feet,
             &setup.shape,
             &setup.cameras,
-            &crate::lift::FitOptions::at_fps(setup.fps),
+            &crate::lift::FitOptions {
+                pose_parts: setup.pose_parts.clone(),
+                ..crate::lift::FitOptions::at_fps(setup.fps)
+            },
         );
         for (e, m) in estimates.iter_mut().zip(means) {
             e.mean = m;
@@ -392,8 +405,8 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             }
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
             let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
-            let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?;
-            let fit_opts = crate::lift::FitOptions { pose_parts: parts.map(std::sync::Arc::new), ..Default::default() };
+            let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?.map(std::sync::Arc::new);
+            let fit_opts = crate::lift::FitOptions { pose_parts: parts.clone(), ..Default::default() };
             let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &fit_opts);
             // Proposals only where the frame's own keypoints were fitted (a
             // frame with too few carries the previous frame's hypotheses).
@@ -413,7 +426,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             // The start: the fitted first frame, then its other hypotheses.
             let mut hyps = vec![fit.poses[0]];
             hyps.extend(fit.candidates[0].iter().map(|c| c.pose));
-            (cams, shape, hyps, fps, Some((per_frame, proposals, face_feet)))
+            (cams, shape, hyps, fps, Some((per_frame, proposals, face_feet, parts)))
         }
     };
     if (cameras[0].width, cameras[0].height) != (w, h) {
@@ -423,8 +436,8 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         ));
     }
     let fps = spec.fps.or(frames.fps()).or(truth_fps).unwrap_or(DEFAULT_FPS);
-    let (keypoints, proposals, face_feet) =
-        keypoints.map_or((None, None, Vec::new()), |(k, p, f)| (Some(k), Some(p), f));
+    let (keypoints, proposals, face_feet, pose_parts) =
+        keypoints.map_or((None, None, Vec::new(), None), |(k, p, f, parts)| (Some(k), Some(p), f, parts));
     let setup = TrackSetup {
         frames,
         keypoints,
@@ -435,6 +448,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         fps,
         proposals,
         face_feet,
+        pose_parts,
     };
     Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured })
 }

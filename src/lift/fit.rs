@@ -6,10 +6,11 @@
 //! poses smoothed against their neighbours. The lifting in a camera
 //! (`sillywalk lift --calib`), and the tracker's keypoint proposals.
 
-use super::{levenberg_marquardt, start_hypotheses, Frame2d};
+use super::{levenberg_marquardt, levenberg_marquardt_over, start_hypotheses, Frame2d, LIMB_CHAINS};
 use crate::body::{forward_kinematics, BodyShape, Pose, NUM_JOINTS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::formats::keypoints::{FaceFeet, NUM_FACE_FEET};
+use crate::mocap::retarget::Retargeter;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -38,6 +39,10 @@ pub struct FitOptions {
     pub carried: usize,
     /// Levenberg–Marquardt iterations per refinement.
     pub iterations: usize,
+    /// Then each limb chain chosen on its own ([`resolve_limbs`]), where
+    /// there are `pose_parts` to choose by (the alternatives of a limb
+    /// reproject alike: without a prior the choice would follow the noise).
+    pub limb_by_limb: bool,
     /// The learned body parts' configurations the hypotheses are weighed by
     /// (their cost a negative log prior beside the reprojection's; `None`: no pose prior).
     pub pose_parts: Option<std::sync::Arc<crate::prior::PoseParts>>,
@@ -84,6 +89,7 @@ impl Default for FitOptions {
             max_candidates: 12,
             carried: 4,
             iterations: 15,
+            limb_by_limb: true,
             pose_parts: None,
         }
     }
@@ -108,11 +114,6 @@ pub struct Fit {
     pub candidates: Vec<Vec<Candidate>>,
     /// Their posterior weights (forward–backward), summing to 1 in each frame.
     pub weights: Vec<Vec<f32>>,
-}
-
-/// Mean distance between two sets of joints, metres.
-fn joint_distance(a: &[Vec3; NUM_JOINTS], b: &[Vec3; NUM_JOINTS]) -> f32 {
-    a.iter().zip(b).map(|(p, q)| p.distance(*q)).sum::<f32>() / NUM_JOINTS as f32
 }
 
 /// Where a pose puts the nose, the toes and the heels ([`FaceFeet::NAMES`]'s
@@ -228,14 +229,25 @@ pub fn enough_keypoints(frame: &Frame2d) -> bool {
 }
 
 /// Keeps the cheapest of hypotheses that lie within 2 cm of each other, at most `n`, best first.
-fn distinct(mut c: Vec<Candidate>, n: usize) -> Vec<Candidate> {
+fn distinct(c: Vec<Candidate>, n: usize) -> Vec<Candidate> {
+    distinct_by(c, n, |h| h.joints)
+}
+
+/// [`distinct`], the hypotheses compared by the mean distance of the joints `key` picks.
+fn distinct_by<const K: usize>(
+    mut c: Vec<Candidate>,
+    n: usize,
+    key: impl Fn(&Candidate) -> [Vec3; K],
+) -> Vec<Candidate> {
     c.sort_by(|a, b| a.cost.total_cmp(&b.cost));
     let mut out: Vec<Candidate> = Vec::new();
     for h in c {
         if out.len() >= n {
             break;
         }
-        if out.iter().all(|o| joint_distance(&o.joints, &h.joints) > 0.02) {
+        let kh = key(&h);
+        let apart = |o: &Candidate| key(o).iter().zip(&kh).map(|(a, b)| a.distance(*b)).sum::<f32>() / K as f32 > 0.02;
+        if out.iter().all(apart) {
             out.push(h);
         }
     }
@@ -307,24 +319,44 @@ pub fn fit_sequence(
     }
     let weights = marginals(&candidates, shape, o);
     let mut poses: Vec<Pose> = (0..n).map(|t| mean_pose(&candidates[t], &weights[t])).collect();
+    if o.limb_by_limb && o.pose_parts.is_some() {
+        let others: Vec<Vec<Pose>> = candidates.iter().map(|c| c.iter().map(|h| h.pose).collect()).collect();
+        resolve_limbs(&mut poses, &others, &at);
+    }
     smooth(&mut poses, frames, face_feet, shape, cams, o);
     let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
     Fit { poses, joints, candidates, weights }
 }
 
-/// Smooths a sequence of poses against its keypoints (the fit's last step):
+/// Smooths a sequence of poses against its keypoints (the fit's last
+/// steps): where [`FitOptions::limb_by_limb`], each limb chosen on its own
+/// among its alternatives and those of `others` (per frame: other poses of
+/// the frame, e.g. the fit's hypotheses), then
 /// [`FitOptions::smooth_rounds`] rounds in which every frame is refined
 /// onto its keypoints with its joints pulled towards the mean of its
 /// neighbours' (Jacobi rounds, in parallel). The tracker's fixed-interval smoother.
 pub fn smooth_in_camera(
     poses: &mut [Pose],
+    others: &[Vec<Pose>],
     frames: &[Frame2d],
     face_feet: &[FaceFeet],
     shape: &BodyShape,
     cams: &[PinholeCamera],
     o: &FitOptions,
 ) {
-    smooth(poses, frames, face_feet, shape, cams, &o.in_pixels_of(cams[0].fx));
+    let o = &o.in_pixels_of(cams[0].fx);
+    let n = poses.len().min(frames.len());
+    if o.limb_by_limb && o.pose_parts.is_some() && n > 0 {
+        let at = |t: usize| FrameFit {
+            frame: &frames[t],
+            ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
+            shape,
+            cam: &cams[t.min(cams.len() - 1)],
+            o,
+        };
+        resolve_limbs(&mut poses[..n], others, &at);
+    }
+    smooth(poses, frames, face_feet, shape, cams, o);
 }
 
 /// [`smooth_in_camera`] with the options already in the camera's pixels.
@@ -366,40 +398,148 @@ fn smooth(
 /// Each frame's posterior over its hypotheses (forward–backward), the
 /// costs read as negative log-likelihoods of errors `robust_px` wide.
 fn marginals(c: &[Vec<Candidate>], shape: &BodyShape, o: &FitOptions) -> Vec<Vec<f32>> {
-    let n = c.len();
     let nat = 1.0 / (2.0 * o.robust_px * o.robust_px);
     let w2 = o.motion_px_per_m * o.motion_px_per_m;
-    let pair = |a: &Candidate, b: &Candidate| -> f32 {
-        nat * w2 * a.joints.iter().zip(&b.joints).map(|(p, q)| p.distance_squared(*q)).sum::<f32>()
-    };
+    let prior = |h: &Candidate| o.pose_parts.as_ref().map(|pp| pp.cost(shape, &h.pose)).unwrap_or(0.0);
+    let un: Vec<Vec<f32>> = c.par_iter().map(|f| f.iter().map(|h| -nat * h.cost - prior(h)).collect()).collect();
+    forward_backward(&un, |t, k, i| {
+        nat * w2 * c[t][k].joints.iter().zip(&c[t + 1][i].joints).map(|(p, q)| p.distance_squared(*q)).sum::<f32>()
+    })
+}
+
+/// Each frame's posterior over its states, from their log-likelihoods
+/// `un[t][i]` and the cost `pair(t, k, i)` of state `k` at `t` followed by `i` at `t + 1`.
+fn forward_backward(un: &[Vec<f32>], pair: impl Fn(usize, usize, usize) -> f32) -> Vec<Vec<f32>> {
+    let n = un.len();
     let lse = |v: &mut dyn Iterator<Item = f32>| -> f32 {
         let v: Vec<f32> = v.collect();
         let m = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         m + v.iter().map(|x| (x - m).exp()).sum::<f32>().ln()
     };
-    let prior = |h: &Candidate| o.pose_parts.as_ref().map(|pp| pp.cost(shape, &h.pose)).unwrap_or(0.0);
-    let un: Vec<Vec<f32>> = c.par_iter().map(|f| f.iter().map(|h| -nat * h.cost - prior(h)).collect()).collect();
     let mut fw = vec![un[0].clone()];
     for t in 1..n {
-        let f: Vec<f32> = (0..c[t].len())
-            .map(|i| un[t][i] + lse(&mut (0..c[t - 1].len()).map(|k| fw[t - 1][k] - pair(&c[t - 1][k], &c[t][i]))))
+        let f: Vec<f32> = (0..un[t].len())
+            .map(|i| un[t][i] + lse(&mut (0..un[t - 1].len()).map(|k| fw[t - 1][k] - pair(t - 1, k, i))))
             .collect();
         fw.push(f);
     }
     let mut bw = vec![Vec::new(); n];
-    bw[n - 1] = vec![0.0; c[n - 1].len()];
+    bw[n - 1] = vec![0.0; un[n - 1].len()];
     for t in (0..n - 1).rev() {
-        bw[t] = (0..c[t].len())
-            .map(|i| lse(&mut (0..c[t + 1].len()).map(|k| bw[t + 1][k] + un[t + 1][k] - pair(&c[t][i], &c[t + 1][k]))))
+        bw[t] = (0..un[t].len())
+            .map(|i| lse(&mut (0..un[t + 1].len()).map(|k| bw[t + 1][k] + un[t + 1][k] - pair(t, i, k))))
             .collect();
     }
     (0..n)
         .map(|t| {
-            let l: Vec<f32> = (0..c[t].len()).map(|i| fw[t][i] + bw[t][i]).collect();
+            let l: Vec<f32> = (0..un[t].len()).map(|i| fw[t][i] + bw[t][i]).collect();
             let z = lse(&mut l.iter().copied());
             l.iter().map(|x| (x - z).exp()).collect()
         })
         .collect()
+}
+
+/// Where a ray from `origin` along the unit `dir` meets the sphere of
+/// radius `r` about `centre`: its two points (twice the ray's nearest to
+/// the centre where it passes outside).
+fn ray_sphere(origin: Vec3, dir: Vec3, centre: Vec3, r: f32) -> [Vec3; 2] {
+    let oc = centre - origin;
+    let b = dir.dot(oc);
+    let disc = (b * b - (oc.length_squared() - r * r)).max(0.0).sqrt();
+    [origin + dir * (b - disc).max(0.0), origin + dir * (b + disc)]
+}
+
+/// Each limb chosen on its own. The fit's hypotheses are whole bodies, and
+/// a dozen cannot hold every arm's and leg's two depth signs beside every
+/// other limb's: measured on rendered clips, the best hypothesis of each
+/// limb is half as far from the truth as the chosen whole body's. So for
+/// each limb chain (arms, legs) and frame, the rest of the frame's pose
+/// kept: the chain as `poses[t]` has it, as each of `others[t]` has it,
+/// and its four depth-sign alternatives (the middle joint where its
+/// keypoint's ray meets the sphere of the upper segment about the base
+/// joint, the end joint where its ray meets the lower segment's about the
+/// middle one), each refined on the keypoints over the chain's angles and
+/// costed by its reprojection and its part's learned configurations; then
+/// the chain's most probable alternative per frame (forward–backward over
+/// the sequence, the motion of its two joints the link).
+fn resolve_limbs<'a>(poses: &mut [Pose], others: &[Vec<Pose>], at: &(dyn Fn(usize) -> FrameFit<'a> + Sync)) {
+    let n = poses.len();
+    let o = at(0).o;
+    let nat = 1.0 / (2.0 * o.robust_px * o.robust_px);
+    let w2 = o.motion_px_per_m * o.motion_px_per_m;
+    for (c, (mid, end, dofs)) in LIMB_CHAINS.iter().enumerate() {
+        let (mid, end) = (*mid, *end);
+        let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
+        let part = c + 1; // LIMB_CHAINS and the parts after the torso: left arm, right arm, left leg, right leg.
+        let alternatives: Vec<Vec<Candidate>> = (0..n)
+            .into_par_iter()
+            .map(|t| {
+                let f = at(t);
+                let with = |from: &Pose| {
+                    let mut p = poses[t];
+                    for d in dofs {
+                        p[*d] = from[*d];
+                    }
+                    p
+                };
+                let mut starts: Vec<Pose> =
+                    std::iter::once(&poses[t]).chain(others.get(t).into_iter().flatten()).map(&with).collect();
+                let k = f.frame;
+                if enough_keypoints(k) && k.confidence[mid] > 0.0 && k.confidence[end] > 0.0 {
+                    let sk = forward_kinematics(f.shape, &poses[t]);
+                    let upper = sk.joints[base].distance(sk.joints[mid]);
+                    let lower = sk.joints[mid].distance(sk.joints[end]);
+                    let to_world = f.cam.rotation_matrix().transpose();
+                    let ray = |q: usize| {
+                        let uv = k.joints[q];
+                        (to_world * Vec3::new((uv.x - f.cam.cx) / f.cam.fx, (uv.y - f.cam.cy) / f.cam.fy, 1.0))
+                            .normalize()
+                    };
+                    let eye = f.cam.center();
+                    for m in ray_sphere(eye, ray(mid), sk.joints[base], upper) {
+                        for e in ray_sphere(eye, ray(end), m, lower) {
+                            let mut world = sk.joints;
+                            world[mid] = m;
+                            world[end] = e;
+                            starts.push(with(&Retargeter::default().solve(&world)));
+                        }
+                    }
+                }
+                let stature = f.shape.stature();
+                let hs: Vec<Candidate> = starts
+                    .iter()
+                    .map(|s| {
+                        let residuals = |p: &Pose| {
+                            let mut r = Vec::with_capacity(2 * (NUM_JOINTS + NUM_FACE_FEET));
+                            f.residuals(p, &mut r);
+                            r
+                        };
+                        let mut h = f.candidate(levenberg_marquardt_over(s, dofs, residuals, f.o.iterations));
+                        if let Some(pp) = &f.o.pose_parts {
+                            // In the reprojection's units: cost × nat is the negative log-likelihood.
+                            let sk = forward_kinematics(f.shape, &h.pose);
+                            h.cost += pp.part_cost(&sk, stature, part) / nat;
+                        }
+                        h
+                    })
+                    .collect();
+                distinct_by(hs, f.o.max_candidates, |h| [h.joints[mid], h.joints[end]])
+            })
+            .collect();
+        let un: Vec<Vec<f32>> = alternatives.iter().map(|f| f.iter().map(|h| -nat * h.cost).collect()).collect();
+        let weights = forward_backward(&un, |t, k, i| {
+            let (a, b) = (&alternatives[t][k].joints, &alternatives[t + 1][i].joints);
+            nat * w2 * (a[mid].distance_squared(b[mid]) + a[end].distance_squared(b[end]))
+        });
+        for (t, (hs, w)) in alternatives.iter().zip(&weights).enumerate() {
+            let best = w.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).map(|(i, _)| i);
+            if let Some(i) = best {
+                for d in dofs {
+                    poses[t][*d] = hs[i].pose[*d];
+                }
+            }
+        }
+    }
 }
 
 /// The weighted mean of hypotheses' poses (the yaw averaged on the circle).
@@ -453,5 +593,22 @@ pub fn gaussian_smooth_poses(poses: &mut [Pose], sigma_frames: f32) {
         acc[yaw] = crate::math::wrap_angle(acc[yaw]);
         crate::body::enforce_limits(&mut acc);
         *out = acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ray_meets_a_sphere_at_its_two_depths_or_passes_at_its_nearest() {
+        let eye = Vec3::ZERO;
+        let dir = Vec3::Z;
+        // Through a sphere of radius 0.5 about (0.3, 0, 4): depths 4 ∓ 0.4.
+        let [near, far] = ray_sphere(eye, dir, Vec3::new(0.3, 0.0, 4.0), 0.5);
+        assert!(near.distance(Vec3::new(0.0, 0.0, 3.6)) < 1e-5 && far.distance(Vec3::new(0.0, 0.0, 4.4)) < 1e-5);
+        // Past a sphere it does not reach: both at the ray's point nearest the centre.
+        let [a, b] = ray_sphere(eye, dir, Vec3::new(1.0, 0.0, 4.0), 0.5);
+        assert!(a.distance(Vec3::new(0.0, 0.0, 4.0)) < 1e-5 && b.distance(a) < 1e-5);
     }
 }

@@ -126,7 +126,18 @@ pub fn refine_in_camera(
 /// (forward differences), damping adapted, every step kept within the
 /// limits; stops after `iterations` or when no step lowers the cost.
 pub(crate) fn levenberg_marquardt(start: &Pose, residuals: impl Fn(&Pose) -> Vec<f64>, iterations: usize) -> Pose {
-    use crate::body::POSE_DIM;
+    let all: [usize; crate::body::POSE_DIM] = std::array::from_fn(|k| k);
+    levenberg_marquardt_over(start, &all, residuals, iterations)
+}
+
+/// [`levenberg_marquardt`] over the entries `dofs` of the pose only (the rest kept as in `start`).
+pub(crate) fn levenberg_marquardt_over(
+    start: &Pose,
+    dofs: &[usize],
+    residuals: impl Fn(&Pose) -> Vec<f64>,
+    iterations: usize,
+) -> Pose {
+    let n = dofs.len();
     let cost = |r: &[f64]| r.iter().map(|x| x * x).sum::<f64>();
     let mut p = *start;
     let mut r = residuals(&p);
@@ -135,43 +146,43 @@ pub(crate) fn levenberg_marquardt(start: &Pose, residuals: impl Fn(&Pose) -> Vec
     for _ in 0..iterations {
         // Numeric Jacobian (forward differences).
         let m = r.len();
-        let mut jac = vec![0.0f64; m * POSE_DIM];
-        for k in 0..POSE_DIM {
+        let mut jac = vec![0.0f64; m * n];
+        for (k, &d) in dofs.iter().enumerate() {
             let h = 1e-3;
             let mut q = p;
-            q[k] += h;
+            q[d] += h;
             let rq = residuals(&q);
             for i in 0..m {
-                jac[i * POSE_DIM + k] = (rq[i] - r[i]) / h as f64;
+                jac[i * n + k] = (rq[i] - r[i]) / h as f64;
             }
         }
-        let mut jtj = vec![0.0f64; POSE_DIM * POSE_DIM];
-        let mut jtr = vec![0.0f64; POSE_DIM];
+        let mut jtj = vec![0.0f64; n * n];
+        let mut jtr = vec![0.0f64; n];
         for i in 0..m {
-            for a in 0..POSE_DIM {
-                let ja = jac[i * POSE_DIM + a];
+            for a in 0..n {
+                let ja = jac[i * n + a];
                 if ja == 0.0 {
                     continue;
                 }
                 jtr[a] -= ja * r[i];
-                for b in 0..POSE_DIM {
-                    jtj[a * POSE_DIM + b] += ja * jac[i * POSE_DIM + b];
+                for b in 0..n {
+                    jtj[a * n + b] += ja * jac[i * n + b];
                 }
             }
         }
         let mut improved = false;
         for _ in 0..6 {
             let mut a = jtj.clone();
-            for k in 0..POSE_DIM {
-                a[k * POSE_DIM + k] += mu * (1.0 + jtj[k * POSE_DIM + k]);
+            for k in 0..n {
+                a[k * n + k] += mu * (1.0 + jtj[k * n + k]);
             }
             let Some(step) = crate::math::linalg::solve_spd(&a, &jtr) else {
                 mu *= 10.0;
                 continue;
             };
             let mut q = p;
-            for k in 0..POSE_DIM {
-                q[k] += step[k] as f32;
+            for (k, &d) in dofs.iter().enumerate() {
+                q[d] += step[k] as f32;
             }
             crate::body::enforce_limits(&mut q);
             let rq = residuals(&q);

@@ -193,13 +193,14 @@ impl PoseParts {
     pub fn cost(&self, shape: &BodyShape, pose: &Pose) -> f32 {
         let sk = forward_kinematics(shape, pose);
         let stature = shape.stature();
-        (0..NUM_PARTS)
-            .map(|part| {
-                let q = part_features(&sk, stature, part);
-                let d2 = nearest_sq(self.trees.get(part), &self.examples[part], &q);
-                0.5 * d2 / (self.scale[part] * self.scale[part])
-            })
-            .sum()
+        (0..NUM_PARTS).map(|part| self.part_cost(&sk, stature, part)).sum()
+    }
+
+    /// One part's share of [`PoseParts::cost`] (`part` indexes [`PART_NAMES`]) for a skeleton of `stature`.
+    pub fn part_cost(&self, sk: &Skeleton, stature: f32, part: usize) -> f32 {
+        let q = part_features(sk, stature, part);
+        let d2 = nearest_sq(self.trees.get(part), &self.examples[part], &q);
+        0.5 * d2 / (self.scale[part] * self.scale[part])
     }
 }
 
