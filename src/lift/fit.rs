@@ -176,7 +176,26 @@ struct FrameFit<'a> {
     o: &'a FitOptions,
 }
 
-impl FrameFit<'_> {
+impl<'a> FrameFit<'a> {
+    /// Frame `t` of a sequence (its nose, toes and heels where given; the
+    /// last camera for frames past the cameras given).
+    fn at(
+        t: usize,
+        frames: &'a [Frame2d],
+        face_feet: &'a [FaceFeet],
+        shape: &'a BodyShape,
+        cams: &'a [PinholeCamera],
+        o: &'a FitOptions,
+    ) -> FrameFit<'a> {
+        FrameFit {
+            frame: &frames[t],
+            ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
+            shape,
+            cam: &cams[t.min(cams.len() - 1)],
+            o,
+        }
+    }
+
     /// Residuals of a pose against the frame's keypoints: per joint (and per
     /// nose, toe and heel seen) the reprojection error through a Cauchy tail.
     fn residuals(&self, p: &Pose, out: &mut Vec<f64>) -> [Vec3; NUM_JOINTS] {
@@ -266,13 +285,7 @@ pub fn fit_sequence(
 ) -> Fit {
     let n = frames.len();
     let o = &o.in_pixels_of(cams[0].fx);
-    let at = |t: usize| FrameFit {
-        frame: &frames[t],
-        ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
-        shape,
-        cam: &cams[t.min(cams.len() - 1)],
-        o,
-    };
+    let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
     // Every frame's own hypotheses, independently (in parallel).
     let own: Vec<Vec<Candidate>> = (0..n)
         .into_par_iter()
@@ -347,13 +360,7 @@ pub fn smooth_in_camera(
     let o = &o.in_pixels_of(cams[0].fx);
     let n = poses.len().min(frames.len());
     if o.limb_by_limb && o.pose_parts.is_some() && n > 0 {
-        let at = |t: usize| FrameFit {
-            frame: &frames[t],
-            ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
-            shape,
-            cam: &cams[t.min(cams.len() - 1)],
-            o,
-        };
+        let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
         resolve_limbs(&mut poses[..n], others, &at);
     }
     smooth(poses, frames, face_feet, shape, cams, o);
@@ -369,13 +376,7 @@ fn smooth(
     o: &FitOptions,
 ) {
     let n = poses.len().min(frames.len());
-    let at = |t: usize| FrameFit {
-        frame: &frames[t],
-        ff: face_feet.get(t).unwrap_or(&FaceFeet::MISSING),
-        shape,
-        cam: &cams[t.min(cams.len() - 1)],
-        o,
-    };
+    let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
     for _ in 0..o.smooth_rounds {
         if n < 3 {
             break;
