@@ -397,6 +397,26 @@ fn a_fit_without_a_fitting_camera_is_one_line() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// The DeepMimic walk rendered small at `view_deg` (38 frames), its noisy
+/// keypoints (synth's defaults, `seed`), and a fit's root-aligned MPJPE (mm)
+/// against its truth with its true body, for each of `options`.
+fn walk_fit_errors(name: &str, view_deg: f32, seed: u64, options: &[lift::FitOptions]) -> Vec<f32> {
+    use sillywalk::math::root_aligned_mpjpe;
+    let p = sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(38), view_deg, ..Default::default() };
+    let truth = render_walk(&format!("{name}-{seed}"), &p);
+    let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), seed);
+    let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
+    options
+        .iter()
+        .map(|o| {
+            let fit = lift::fit_sequence(&frames, &[], &truth.shape, &cams, o);
+            fit.joints.iter().zip(&truth.frames).map(|(a, t)| root_aligned_mpjpe(a, &t.joints3d_m())).sum::<f32>()
+                * 1000.0
+                / frames.len() as f32
+        })
+        .collect()
+}
+
 #[test]
 fn the_learned_body_parts_bring_the_fit_nearer_the_truth_of_motion_they_never_saw() {
     // The DeepMimic walk (which the bundled parts are not learned from) at
@@ -404,27 +424,15 @@ fn the_learned_body_parts_bring_the_fit_nearer_the_truth_of_motion_they_never_sa
     // the fit's hypotheses weighed by the learned parts as well as by their
     // keypoints and motion choose fewer limbs mirrored through the image
     // plane (root-aligned, where a mirrored limb shows).
-    use sillywalk::math::root_aligned_mpjpe;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let parts = sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap();
     assert!(parts.trained_on.iter().all(|c| !c.ends_with("humanoid3d_walk.txt")), "{:?}", parts.trained_on);
     let parts = std::sync::Arc::new(parts);
     let mut report = Vec::new();
     for (view_deg, seed) in [(30.0, 11), (75.0, 12)] {
-        let p =
-            sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(38), view_deg, ..Default::default() };
-        let truth = render_walk(&format!("parts-{seed}"), &p);
-        let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), seed);
-        let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
-        let shape = truth.shape.clone();
-        let err = |o: &lift::FitOptions| {
-            let fit = lift::fit_sequence(&frames, &[], &shape, &cams, o);
-            fit.joints.iter().zip(&truth.frames).map(|(a, t)| root_aligned_mpjpe(a, &t.joints3d_m())).sum::<f32>()
-                * 1000.0
-                / frames.len() as f32
-        };
-        let without = err(&lift::FitOptions::at_fps(30.0));
-        let with = err(&lift::FitOptions { pose_parts: Some(parts.clone()), ..lift::FitOptions::at_fps(30.0) });
+        let with_parts = lift::FitOptions { pose_parts: Some(parts.clone()), ..lift::FitOptions::at_fps(30.0) };
+        let e = walk_fit_errors("parts", view_deg, seed, &[lift::FitOptions::at_fps(30.0), with_parts]);
+        let (without, with) = (e[0], e[1]);
         report.push(format!("{view_deg}°: {without:.1} mm without the parts, {with:.1} with"));
         assert!(with < 0.9 * without, "{}", report.join("; "));
     }
@@ -437,27 +445,18 @@ fn choosing_each_limb_on_its_own_brings_the_fit_nearer_the_truth() {
     // 45°, noisy keypoints: the fit's whole-body hypotheses cannot hold
     // every limb's two depth signs beside every other's; each limb chain
     // chosen among its own alternatives afterwards comes nearer the truth.
-    use sillywalk::math::root_aligned_mpjpe;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let parts =
         std::sync::Arc::new(sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap());
     let mut report = Vec::new();
     for (view_deg, seed) in [(0.0, 21), (45.0, 22)] {
-        let p =
-            sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(38), view_deg, ..Default::default() };
-        let truth = render_walk(&format!("limbs-{seed}"), &p);
-        let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), seed);
-        let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
-        let shape = truth.shape.clone();
-        let err = |limb_by_limb: bool| {
-            let o =
-                lift::FitOptions { pose_parts: Some(parts.clone()), limb_by_limb, ..lift::FitOptions::at_fps(30.0) };
-            let fit = lift::fit_sequence(&frames, &[], &shape, &cams, &o);
-            fit.joints.iter().zip(&truth.frames).map(|(a, t)| root_aligned_mpjpe(a, &t.joints3d_m())).sum::<f32>()
-                * 1000.0
-                / frames.len() as f32
+        let o = |limb_by_limb| lift::FitOptions {
+            pose_parts: Some(parts.clone()),
+            limb_by_limb,
+            ..lift::FitOptions::at_fps(30.0)
         };
-        let (whole, limbs) = (err(false), err(true));
+        let e = walk_fit_errors("limbs", view_deg, seed, &[o(false), o(true)]);
+        let (whole, limbs) = (e[0], e[1]);
         report.push(format!("{view_deg}°: {whole:.1} mm whole bodies, {limbs:.1} limb by limb"));
         assert!(limbs < 0.95 * whole, "{}", report.join("; "));
     }
