@@ -39,9 +39,10 @@ pub struct FitOptions {
     pub carried: usize,
     /// Levenberg–Marquardt iterations per refinement.
     pub iterations: usize,
-    /// Then each limb chain chosen on its own ([`resolve_limbs`]), where
-    /// there are `pose_parts` to choose by (the alternatives of a limb
-    /// reproject alike: without a prior the choice would follow the noise).
+    /// Then each arm and leg chosen on its own among its depth-sign
+    /// alternatives (after the whole bodies' choice, the rest of the pose
+    /// kept), where there are `pose_parts` to choose by (the alternatives
+    /// of a limb reproject alike: without a prior the choice would follow the noise).
     pub limb_by_limb: bool,
     /// The learned body parts' configurations the hypotheses are weighed by
     /// (their cost a negative log prior beside the reprojection's; `None`: no pose prior).
