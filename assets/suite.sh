@@ -9,10 +9,11 @@
 #   - lifted from its noisy keypoints (synth's keypoints.json: σ = 3 px,
 #     5% of the joints missed, 2% of the left–right pairs swapped),
 #   - tracked from them (2000 particles, every cue, CPU path),
+#   - tracked from them with the keypoints alone in the likelihood (--cues keypoints),
 #   - tracked from the image alone (from the true first pose, image cues),
 #   - and the likelihood probed (how often the truth outscores a perturbed pose).
 # Root-aligned MPJPE and PA-MPJPE (mm) per sequence, then the mean and the
-# worst. About 6 minutes on 2 cores.
+# worst. About 8 minutes on 2 cores.
 #   usage: bash assets/suite.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -46,8 +47,8 @@ sequences=(
   "spin-30 humanoid3d_spin 30 4 grass 211"
   "spin-80 humanoid3d_spin 80 4.5 gravel 212"
 )
-echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins |"
-echo "| --- | ---: | ---: | ---: | ---: | ---: |"
+echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, the keypoints alone (no image cues): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins |"
+echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
 acc=""
 for s in "${sequences[@]}"; do
   read -r name clip view dist bg seed extra <<<"$s"
@@ -61,18 +62,22 @@ for s in "${sequences[@]}"; do
   "$bin" track --quiet --frames "$d/frames" --keypoints "$d/keypoints.json" --camera "$d/truth.json" \
     --pose-parts "$parts" --backend cpu --seed 1 --out "$d/track" >/dev/null
   ek=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/track/poses.json")
+  "$bin" track --quiet --frames "$d/frames" --keypoints "$d/keypoints.json" --camera "$d/truth.json" \
+    --pose-parts "$parts" --cues keypoints --backend cpu --seed 1 --out "$d/track-kp" >/dev/null
+  ep=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/track-kp/poses.json")
   "$bin" track --quiet --frames "$d/frames" --truth "$d/truth.json" --prior smooth --backend cpu --seed 1 \
     --out "$d/image" >/dev/null
   ei=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/image/poses.json")
   pr=$("$bin" probe --quiet --frames "$d/frames" --truth "$d/truth.json" --probe-frames 8 --seed 1)
   n=$(get "$ek" frames)
   row=("$(get "$el" rel_mpjpe_mm)" "$(get "$el" pa_mpjpe_mm)" "$(get "$ek" rel_mpjpe_mm)" "$(get "$ek" pa_mpjpe_mm)"
+    "$(get "$ep" rel_mpjpe_mm)" "$(get "$ep" pa_mpjpe_mm)"
     "$(get "$ei" rel_mpjpe_mm)" "$(get "$ei" pa_mpjpe_mm)" "$(get "$pr" true_wins)")
-  echo "| $name | $n | ${row[0]} / ${row[1]} | ${row[2]} / ${row[3]} | ${row[4]} / ${row[5]} | ${row[6]} |"
+  echo "| $name | $n | ${row[0]} / ${row[1]} | ${row[2]} / ${row[3]} | ${row[4]} / ${row[5]} | ${row[6]} / ${row[7]} | ${row[8]} |"
   acc+="${row[*]}"$'\n'
 done
-awk 'NF==7 { for (i=1;i<=7;i++) { s[i]+=$i; if (n==0 || $i>x[i]) x[i]=$i; if (n==0 || $i<lo[i]) lo[i]=$i } n++ }
+awk 'NF==9 { for (i=1;i<=9;i++) { s[i]+=$i; if (n==0 || $i>x[i]) x[i]=$i; if (n==0 || $i<lo[i]) lo[i]=$i } n++ }
   END {
-    printf "| **mean** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f |\n", s[1]/n, s[2]/n, s[3]/n, s[4]/n, s[5]/n, s[6]/n, s[7]/n
-    printf "| **worst** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f |\n", x[1], x[2], x[3], x[4], x[5], x[6], lo[7]
+    printf "| **mean** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f |\n", s[1]/n, s[2]/n, s[3]/n, s[4]/n, s[5]/n, s[6]/n, s[7]/n, s[8]/n, s[9]/n
+    printf "| **worst** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f |\n", x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], lo[9]
   }' <<<"$acc"
