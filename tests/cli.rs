@@ -29,7 +29,8 @@ fn mocap_info_reports_the_bundled_clips() {
 
 #[test]
 fn mocap_convert_reads_back() {
-    let out_bvh = tmpdir("convert").join("conv.bvh");
+    let dir = tmpdir("convert");
+    let out_bvh = dir.join("conv.bvh");
     let o = sillywalk(&["mocap", "convert", &asset("cmu/01_01.amc"), "--out", out_bvh.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let back = sillywalk(&["mocap", "info", out_bvh.to_str().unwrap()]);

@@ -15,12 +15,38 @@ pub fn asset(p: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap").join(p).to_string_lossy().into_owned()
 }
 
-/// A fresh folder of the test's own (the tests run in parallel).
-pub fn tmpdir(test: &str) -> PathBuf {
+/// A fresh folder of the test's own (the tests run in parallel), removed
+/// again when dropped — unless the test is failing, so that what it wrote
+/// can be looked at.
+pub fn tmpdir(test: &str) -> TmpDir {
     let d = std::env::temp_dir().join(format!("sillywalk-{test}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TmpDir(d)
+}
+
+/// A test's temporary folder ([`tmpdir`]): a path, removed on drop.
+pub struct TmpDir(PathBuf);
+
+impl std::ops::Deref for TmpDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TmpDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TmpDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// A failure: exit status 1, exactly one line on stderr that names `file`
