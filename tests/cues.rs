@@ -1,5 +1,6 @@
 //! The filter bank on images whose responses a reader can work out.
 
+mod common;
 use sillywalk::cues::{self, steer_edge, steer_ridge, Channel, CueParams, FrameCues, GrayImage};
 use std::f32::consts::{FRAC_PI_2, PI};
 use std::path::Path;
@@ -169,9 +170,7 @@ fn contrast_normalisation_divides_strong_edges_by_their_contrast() {
 
 #[test]
 fn bad_frame_folders_name_the_frame() {
-    let d = std::env::temp_dir().join(format!("sillywalk-cues-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::tmpdir("cues");
     let e = cues::read_frame_dir(&d).unwrap_err().to_string();
     assert!(e.contains("no frames") && e.contains(&d.display().to_string()), "{e}");
     GrayImage::filled(16, 12, 0.5).to_luma8().save(d.join("000000.png")).unwrap();

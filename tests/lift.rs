@@ -1,5 +1,6 @@
 //! Lifting 2D joints to 3D, on poses a reader can check by hand.
 
+mod common;
 use glam::{Vec2, Vec3};
 use sillywalk::body::{self, joint as J, BodyShape, Dof, NUM_JOINTS};
 use sillywalk::lift::{self, Frame2d, LiftOptions, ScaleRule};
@@ -79,8 +80,7 @@ fn missing_joints_are_filled_not_fatal() {
 }
 
 fn one_line(file_text: &str, needle: &str) {
-    let d = std::env::temp_dir().join(format!("sillywalk-kp-{}-{}", std::process::id(), needle.len()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::tmpdir(&format!("kp-{}", needle.len()));
     let f = d.join("kp.json");
     std::fs::write(&f, file_text).unwrap();
     let out = d.join("poses.json");
@@ -108,8 +108,7 @@ fn bad_keypoint_files_are_one_line() {
 
 #[test]
 fn coco_and_openpose_map_onto_the_15_joints() {
-    let d = std::env::temp_dir().join(format!("sillywalk-kp-ok-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::tmpdir("kp-ok");
     let coco: Vec<String> =
         (0..17).flat_map(|k| [format!("{}", 100 + k), format!("{}", 200 + 10 * k), "0.9".into()]).collect();
     let f = d.join("coco.json");
@@ -353,8 +352,7 @@ fn a_fit_without_a_fitting_camera_is_one_line() {
     // `--method fit` with no camera; a truth's cameras that lack a frame the keypoints have.
     let p = sillywalk::synth::SynthParams { width: 160, height: 120, frames: Some(3), ..Default::default() };
     let truth = render_walk("fit-cam-render", &p);
-    let d = std::env::temp_dir().join(format!("sillywalk-fit-cam-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::tmpdir("fit-cam");
     let truth_path = d.join("truth.json");
     sillywalk::formats::truth::write(&truth_path, &truth).unwrap();
     let frames: Vec<[Vec2; NUM_JOINTS]> =
@@ -394,7 +392,6 @@ fn a_fit_without_a_fitting_camera_is_one_line() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.lines().count() == 1 && e.contains("parts.json") && e.contains("not a pose-parts file"), "{e}");
     assert!(!out.exists());
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// The DeepMimic walk rendered small at `view_deg` (38 frames), its noisy

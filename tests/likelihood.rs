@@ -1,5 +1,6 @@
 //! The likelihood on images a reader can picture.
 
+mod common;
 use glam::Vec3;
 use sillywalk::body::{self, limb, BodyShape, Dof, Pose, POSE_DIM, POSE_TABLE};
 use sillywalk::camera::PinholeCamera;
@@ -127,8 +128,7 @@ fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
 
 #[test]
 fn a_bad_model_file_is_one_line() {
-    let d = std::env::temp_dir().join(format!("sillywalk-model-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::tmpdir("model");
     let e = LikelihoodModel::read(&d.join("missing.json")).unwrap_err().to_string();
     assert!(e.contains("missing.json") && e.contains("no such file"), "{e}");
     let text =

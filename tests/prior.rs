@@ -2,6 +2,7 @@
 //! data, the walking and textural priors against the smooth one on held-out
 //! capture, the silly-walk generator, limits and seeds.
 
+mod common;
 use rand::{RngExt, SeedableRng};
 use sillywalk::body::{self, Pose};
 use sillywalk::mocap;
@@ -235,8 +236,7 @@ fn the_mean_walker_and_silly_walkers() {
 
 #[test]
 fn the_walk_command_writes_bvh_that_reads_back() {
-    let dir = std::env::temp_dir().join(format!("sillywalk-walk-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmpdir("walk");
     let out = dir.join("silly.bvh");
     let st = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk"))
         .args(["--quiet", "walk", "--epsilon", "3", "--frames", "50", "--seed", "5", "--out"])
@@ -264,18 +264,15 @@ fn the_walk_command_writes_bvh_that_reads_back() {
         .output()
         .unwrap();
     assert!(!bad.status.success() && !dir.join("x.bvh").exists());
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_broken_model_file_is_one_line_naming_it() {
-    let dir = std::env::temp_dir().join(format!("sillywalk-prior-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmpdir("prior");
     let f = dir.join("bad.json");
     std::fs::write(&f, "{\"format_version\": 2}").unwrap();
     let e = MotionModels::read(&f).unwrap_err().to_string();
     assert!(e.contains("bad.json") && !e.contains('\n'), "{e}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
