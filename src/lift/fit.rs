@@ -333,10 +333,8 @@ pub fn fit_sequence(
     }
     let weights = marginals(&candidates, shape, o);
     let mut poses: Vec<Pose> = (0..n).map(|t| mean_pose(&candidates[t], &weights[t])).collect();
-    if o.limb_by_limb && o.pose_parts.is_some() {
-        let others: Vec<Vec<Pose>> = candidates.iter().map(|c| c.iter().map(|h| h.pose).collect()).collect();
-        resolve_limbs(&mut poses, &others, &at);
-    }
+    let others: Vec<Vec<Pose>> = candidates.iter().map(|c| c.iter().map(|h| h.pose).collect()).collect();
+    resolve_limbs(&mut poses, &others, o, &at);
     smooth(&mut poses, frames, face_feet, shape, cams, o);
     let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
     Fit { poses, joints, candidates, weights }
@@ -360,10 +358,8 @@ pub fn smooth_in_camera(
 ) {
     let o = &o.in_pixels_of(cams[0].fx);
     let n = poses.len().min(frames.len());
-    if o.limb_by_limb && o.pose_parts.is_some() && n > 0 {
-        let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
-        resolve_limbs(&mut poses[..n], others, &at);
-    }
+    let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
+    resolve_limbs(&mut poses[..n], others, o, &at);
     smooth(poses, frames, face_feet, shape, cams, o);
 }
 
@@ -463,10 +459,18 @@ fn ray_sphere(origin: Vec3, dir: Vec3, centre: Vec3, r: f32) -> [Vec3; 2] {
 /// middle one), each refined on the keypoints over the chain's angles and
 /// costed by its reprojection and its part's learned configurations; then
 /// the chain's most probable alternative per frame (forward–backward over
-/// the sequence, the motion of its two joints the link).
-fn resolve_limbs<'a>(poses: &mut [Pose], others: &[Vec<Pose>], at: &(dyn Fn(usize) -> FrameFit<'a> + Sync)) {
+/// the sequence, the motion of its two joints the link). Nothing unless
+/// [`FitOptions::limb_by_limb`] and there are `pose_parts` to choose by.
+fn resolve_limbs<'a>(
+    poses: &mut [Pose],
+    others: &[Vec<Pose>],
+    o: &FitOptions,
+    at: &(dyn Fn(usize) -> FrameFit<'a> + Sync),
+) {
     let n = poses.len();
-    let o = at(0).o;
+    if !o.limb_by_limb || o.pose_parts.is_none() || n == 0 {
+        return;
+    }
     let nat = 1.0 / (2.0 * o.robust_px * o.robust_px);
     let w2 = o.motion_px_per_m * o.motion_px_per_m;
     for (c, (mid, end, dofs)) in LIMB_CHAINS.iter().enumerate() {
