@@ -507,3 +507,99 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
         assert!(pa < 0.85 * flat, "{cam}: fitted {pa:.1} mm PA against the flat skeleton's {flat:.1}");
     }
 }
+
+#[test]
+fn the_likelihood_is_learned_from_real_frames_and_their_imported_truth() {
+    let d = tmpdir("real-learn");
+    let calib = real("calibration/Calib.toml");
+    let video = real("videos/cam02.mp4");
+    let truth = d.join("truth.json");
+    let o = sillywalk(&[
+        "import",
+        "pose2sim",
+        "--calib",
+        &s(&calib),
+        "--cam",
+        "cam_02",
+        "--trc",
+        &s(&real("Balancing_for_IK.trc")),
+        "--video",
+        &s(&video),
+        "--scale",
+        "0.25",
+        "--out",
+        &s(&truth),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let model = d.join("lik.json");
+    let learn = |truth: &Path, scale: &str, out: &Path| {
+        sillywalk(&[
+            "learn",
+            "likelihood",
+            "--video",
+            &s(&video),
+            "--truth",
+            &s(truth),
+            "--start",
+            "10",
+            "--count",
+            "12",
+            "--every",
+            "4",
+            "--scale",
+            scale,
+            "--frames-per-seq",
+            "11",
+            "--out",
+            &s(out),
+        ])
+    };
+    let o = learn(&truth, "0.25", &model);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let line = summary_line(&o, "learn");
+    assert_eq!(field(&line, "real_sequences"), 1.0, "{line}");
+    let m = sillywalk::likelihood::LikelihoodModel::read(&model).unwrap();
+    assert_eq!(m.notes["trained_on"][0].as_str().unwrap(), s(&video));
+    // The limbs' edges are told from the rest: the tables of the edge scales
+    // the model uses separate on- and off-limb responses.
+    let b: Vec<f64> =
+        m.notes["bhattacharyya"]["edge"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    for &k in &m.edge_scales {
+        assert!(b[k as usize] > 0.01, "edge scale {k}: Bhattacharyya {} (on and off alike)", b[k as usize]);
+    }
+    // And the model prefers the truth on those frames more often than not.
+    let o = sillywalk(&[
+        "probe",
+        "--video",
+        &s(&video),
+        "--start",
+        "10",
+        "--count",
+        "12",
+        "--every",
+        "4",
+        "--scale",
+        "0.25",
+        "--truth",
+        &s(&truth),
+        "--model",
+        &s(&model),
+        "--probe-frames",
+        "3",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let wins = field(&summary_line(&o, "probe"), "true_wins");
+    assert!(wins > 0.6, "the truth wins {wins} of the probe's pairs");
+
+    // Bad input: a truth of another frame size, one with a frame missing,
+    // a video without its truth.
+    let bad = d.join("bad.json");
+    assert_clean_failure(&learn(&truth, "0.5", &bad), "truth.json", "import it at the same scale", Some(&bad));
+    let mut t: Value = serde_json::from_str(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    t["frames"].as_array_mut().unwrap().retain(|f| f["index"] != 30);
+    let holed = d.join("holed.json");
+    std::fs::write(&holed, t.to_string()).unwrap();
+    assert_clean_failure(&learn(&holed, "0.25", &bad), "holed.json", "no frame 30", Some(&bad));
+    let o = sillywalk(&["learn", "likelihood", "--video", &s(&video), "--out", &s(&bad)]);
+    assert_clean_failure(&o, "", "each --video needs its --truth", Some(&bad));
+}

@@ -25,11 +25,29 @@ pub enum Cmd {
     },
     /// Learn the motion priors (smooth, walking, textural) from motion capture
     Prior(PriorArgs),
-    /// Learn p_on/p_off tables of the filter responses from rendered sequences
+    /// Learn p_on/p_off tables of the filter responses from rendered sequences or real footage with a truth
     Likelihood {
         /// synth output folders to learn from (not those you evaluate on)
-        #[arg(long, num_args = 1.., required = true)]
+        #[arg(long, num_args = 1..)]
         train: Vec<PathBuf>,
+        /// Real videos to learn from, each with its --truth (in the same order)
+        #[arg(long, num_args = 1..)]
+        video: Vec<PathBuf>,
+        /// The truth of each --video (`sillywalk import pose2sim` at the same --scale), matched by video frame index
+        #[arg(long, num_args = 1..)]
+        truth: Vec<PathBuf>,
+        /// Of each --video: the first frame taken
+        #[arg(long, default_value_t = 0)]
+        start: usize,
+        /// Of each --video: how many frames are taken (default: to the end)
+        #[arg(long)]
+        count: Option<usize>,
+        /// Of each --video: every K-th frame (the rate the tracker runs at)
+        #[arg(long, default_value_t = 1)]
+        every: usize,
+        /// Of each --video: the resize factor on decode
+        #[arg(long, default_value_t = 1.0)]
+        scale: f32,
         /// Model file to write
         #[arg(long)]
         out: PathBuf,
@@ -83,19 +101,38 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
             Ok(s.val("examples", parts.examples[0].len() / sillywalk::prior::pose_parts::PART_DIM).path("out", out))
         }
         Cmd::Prior(a) => prior(a, p),
-        Cmd::Likelihood { train, out, frames_per_seq, seed } => {
+        Cmd::Likelihood { train, video, truth, start, count, every, scale, out, frames_per_seq, seed } => {
+            use sillywalk::likelihood::train::TrainSeq;
+            use sillywalk::video::{FrameSelection, FrameSource};
             check_count("frames-per-seq", *frames_per_seq, 1..=10_000)?;
+            check_count("every", *every, 1..=10_000)?;
+            check_range("scale", *scale, 0.01..=4.0)?;
+            if let Some(n) = count {
+                check_count("count", *n, 2..=10_000_000)?;
+            }
+            if video.len() != truth.len() {
+                anyhow::bail!("each --video needs its --truth: {} videos, {} truths", video.len(), truth.len());
+            }
+            if train.is_empty() && video.is_empty() {
+                anyhow::bail!("nothing to learn from: give --train DIR… or --video FILE… --truth FILE…");
+            }
+            let sel = FrameSelection { start: *start, count: *count, every: *every, scale: *scale };
+            let mut seqs = train.iter().map(|d| TrainSeq::open(d)).collect::<Result<Vec<_>, _>>()?;
+            for (v, t) in video.iter().zip(truth) {
+                seqs.push(TrainSeq::real(FrameSource::video(v, &sel)?, t)?);
+            }
             let opts = sillywalk::likelihood::train::TrainOptions {
                 frames_per_seq: *frames_per_seq,
                 seed: *seed,
                 ..Default::default()
             };
             let t = Instant::now();
-            let model = sillywalk::likelihood::train::train(train, &opts, &mut |l| p.note(format!("learn: {l}")))?;
+            let model = sillywalk::likelihood::train::train(&seqs, &opts, &mut |l| p.note(format!("learn: {l}")))?;
             model.write(out)?;
             Ok(Summary::new("learn")
                 .val("model", "likelihood")
-                .val("sequences", train.len())
+                .val("sequences", seqs.len())
+                .val("real_sequences", video.len())
                 .num("seconds", t.elapsed().as_secs_f64(), 1)
                 .path("out", out))
         }

@@ -11,30 +11,106 @@
 use super::{border_fade, limb_views, line_samples, occlusion, ridge_scales, LikelihoodModel, Table, FORMAT_VERSION};
 use crate::body::{BodyShape, Pose, NUM_LIMBS, POSE_TABLE};
 use crate::cues::{
-    self, steer_edge, steer_edge_dir, steer_ridge, steer_ridge_dir, Channel, ContrastNorm, CueParams, FrameCues,
+    steer_edge, steer_edge_dir, steer_ridge, steer_ridge_dir, Channel, ContrastNorm, CueParams, FrameCues,
 };
 use crate::error::{Error, Result};
-use crate::formats::Truth;
+use crate::formats::TruthFrame;
+use crate::video::{FrameSelection, FrameSource, GrayImage};
 use glam::Vec2;
 use rand::{Rng, RngExt, SeedableRng};
 use std::path::{Path, PathBuf};
 
-/// A training sequence: a `synth` output folder.
+/// A training sequence: frames (a `synth` output folder, or a video) and
+/// their truth, one truth frame per frame taken.
 pub struct TrainSeq {
-    pub dir: PathBuf,
-    pub truth: Truth,
-    pub frames: Vec<PathBuf>,
+    /// Where it comes from (for messages and the model's notes).
+    pub name: PathBuf,
+    pub shape: BodyShape,
+    /// The truth of each frame taken, in order.
+    pub truth: Vec<TruthFrame>,
+    frames: Frames,
+}
+
+/// A sequence's frames: a folder's read as they are needed, a video's
+/// decoded once (training reads them several times over, and a video only
+/// decodes in order).
+enum Frames {
+    Folder(FrameSource),
+    Decoded(Vec<GrayImage>),
 }
 
 impl TrainSeq {
-    /// Reads `DIR/truth.json` and `DIR/frames/`.
+    /// How many frames it has.
+    pub fn len(&self) -> usize {
+        self.truth.len()
+    }
+
+    /// Whether it has none (never, once made).
+    pub fn is_empty(&self) -> bool {
+        self.truth.is_empty()
+    }
+
+    /// Calls `f(k, frame)` for the frames in order, up to frame `last`.
+    fn each_frame(&self, last: usize, f: &mut dyn FnMut(usize, &GrayImage) -> Result<()>) -> Result<()> {
+        match &self.frames {
+            Frames::Folder(src) => {
+                for (k, img) in src.frames()?.enumerate().take(last + 1) {
+                    f(k, &img?)?;
+                }
+            }
+            Frames::Decoded(all) => {
+                for (k, img) in all.iter().enumerate().take(last + 1) {
+                    f(k, img)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl TrainSeq {
+    /// Reads `DIR/truth.json` and `DIR/frames/` (a `synth` output).
     pub fn open(dir: &Path) -> Result<TrainSeq> {
         let truth = crate::formats::truth::read(&dir.join("truth.json"))?;
-        let frames = cues::read_frame_dir(&dir.join("frames"))?;
+        let frames = FrameSource::folder(&dir.join("frames"), &FrameSelection::default())?;
         if frames.len() != truth.frames.len() {
             return Err(Error::file(dir, format!("{} frames but truth.json has {}", frames.len(), truth.frames.len())));
         }
-        Ok(TrainSeq { dir: dir.to_path_buf(), truth, frames })
+        Ok(TrainSeq { name: dir.to_path_buf(), shape: truth.shape, truth: truth.frames, frames: Frames::Folder(frames) })
+    }
+
+    /// Real footage: the frames of a video (or folder) taken by `frames`,
+    /// and a truth of them (`sillywalk import pose2sim` at the same scale),
+    /// matched by the video frame index.
+    pub fn real(frames: FrameSource, truth_path: &Path) -> Result<TrainSeq> {
+        let truth = crate::formats::truth::read(truth_path)?;
+        if (truth.width, truth.height) != frames.size() {
+            let (w, h) = frames.size();
+            return Err(Error::file(
+                truth_path,
+                format!(
+                    "the truth is of {}×{} frames but the frames taken are {w}×{h} (import it at the same scale)",
+                    truth.width, truth.height
+                ),
+            ));
+        }
+        let matched = frames
+            .indices()
+            .iter()
+            .map(|&i| {
+                truth.frames.iter().find(|f| f.index == i).cloned().ok_or_else(|| {
+                    Error::file(
+                        truth_path,
+                        format!("has no frame {i} of the frames taken (matched by video frame index)"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        if frames.len() < 2 {
+            return Err(Error::file(frames.origin(0), "a training sequence needs at least two frames"));
+        }
+        let decoded = frames.frames()?.collect::<Result<Vec<_>>>()?;
+        Ok(TrainSeq { name: frames.origin(0), shape: truth.shape, truth: matched, frames: Frames::Decoded(decoded) })
     }
 }
 
@@ -78,12 +154,12 @@ fn wrong_pose(p: &Pose, rng: &mut impl Rng) -> Pose {
 struct FrameData<'a> {
     cues: FrameCues,
     prev: Option<FrameCues>,
-    truth: &'a crate::formats::TruthFrame,
-    prev_truth: Option<&'a crate::formats::TruthFrame>,
+    truth: &'a TruthFrame,
+    prev_truth: Option<&'a TruthFrame>,
     shape: &'a BodyShape,
 }
 
-fn pose_of(f: &crate::formats::TruthFrame) -> Pose {
+fn pose_of(f: &TruthFrame) -> Pose {
     f.pose()
 }
 
@@ -309,41 +385,46 @@ fn collect(
     let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
     let mut s = Samples::new(params.scales.len());
     for seq in seqs {
-        let n = seq.frames.len();
+        let n = seq.len();
         let step = ((n - 1) / opts.frames_per_seq.max(1)).max(1);
-        let mut k = 1.min(n - 1);
-        while k < n {
-            let img = cues::load_gray(&seq.frames[k])?;
-            let cues_now = FrameCues::compute(&img, params);
-            let prev = if with_motion && k > 0 {
-                Some(FrameCues::compute(&cues::load_gray(&seq.frames[k - 1])?, params))
-            } else {
-                None
-            };
-            let fd = FrameData {
-                cues: cues_now,
-                prev,
-                truth: &seq.truth.frames[k],
-                prev_truth: if k > 0 { Some(&seq.truth.frames[k - 1]) } else { None },
-                shape: &seq.truth.shape,
-            };
-            let truth = pose_of(fd.truth);
-            limb_samples(&fd, &truth, true, edge_scales, &mut s);
-            for _ in 0..WRONG_POSES_PER_FRAME {
-                let wrong = wrong_pose(&truth, &mut rng);
-                limb_samples(&fd, &wrong, false, edge_scales, &mut s);
-            }
-            background_samples(&fd, BACKGROUND_SAMPLES_PER_FRAME, edge_scales, motion_scale, &mut rng, &mut s);
-            if let Some(pt) = fd.prev_truth {
-                let then = pose_of(pt);
-                motion_samples(&fd, &truth, &then, motion_scale, true, &mut s);
+        let first = 1.min(n - 1);
+        let last = first + (n - 1 - first) / step * step;
+        // The frames are read in order (a video decodes no other way); the
+        // previous one's cues are computed where the motion cue needs them.
+        let mut prev_img: Option<GrayImage> = None;
+        seq.each_frame(last, &mut |k, img| {
+            if k >= first && (k - first) % step == 0 {
+                let prev = match (&prev_img, with_motion) {
+                    (Some(p), true) => Some(FrameCues::compute(p, params)),
+                    _ => None,
+                };
+                let fd = FrameData {
+                    cues: FrameCues::compute(img, params),
+                    prev,
+                    truth: &seq.truth[k],
+                    prev_truth: if k > 0 { Some(&seq.truth[k - 1]) } else { None },
+                    shape: &seq.shape,
+                };
+                let truth = pose_of(fd.truth);
+                limb_samples(&fd, &truth, true, edge_scales, &mut s);
                 for _ in 0..WRONG_POSES_PER_FRAME {
-                    let (a, b) = (wrong_pose(&truth, &mut rng), wrong_pose(&then, &mut rng));
-                    motion_samples(&fd, &a, &b, motion_scale, false, &mut s);
+                    let wrong = wrong_pose(&truth, &mut rng);
+                    limb_samples(&fd, &wrong, false, edge_scales, &mut s);
+                }
+                background_samples(&fd, BACKGROUND_SAMPLES_PER_FRAME, edge_scales, motion_scale, &mut rng, &mut s);
+                if let Some(pt) = fd.prev_truth {
+                    let then = pose_of(pt);
+                    motion_samples(&fd, &truth, &then, motion_scale, true, &mut s);
+                    for _ in 0..WRONG_POSES_PER_FRAME {
+                        let (a, b) = (wrong_pose(&truth, &mut rng), wrong_pose(&then, &mut rng));
+                        motion_samples(&fd, &a, &b, motion_scale, false, &mut s);
+                    }
                 }
             }
-            k += step;
-        }
+            // Kept only where the next frame is taken and needs it.
+            prev_img = (with_motion && k + 1 >= first && (k + 1 - first) % step == 0).then(|| img.clone());
+            Ok(())
+        })?;
     }
     Ok(s)
 }
@@ -357,12 +438,12 @@ fn tables(s: &Samples, bins: usize) -> (Vec<Table>, Vec<Table>, Table, Vec<f32>,
     (edge, ridge, motion, eb, rb, mb)
 }
 
-/// Trains a model on rendered sequences. `log` receives progress lines.
-pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String)) -> Result<LikelihoodModel> {
-    if dirs.is_empty() {
-        return Err(Error::Invalid("learn likelihood needs at least one --train folder".into()));
+/// Trains a model on sequences whose truth is known (rendered, or real
+/// footage with an imported truth). `log` receives progress lines.
+pub fn train(seqs: &[TrainSeq], opts: &TrainOptions, log: &mut dyn FnMut(String)) -> Result<LikelihoodModel> {
+    if seqs.is_empty() {
+        return Err(Error::Invalid("learn likelihood needs at least one training sequence".into()));
     }
-    let seqs = dirs.iter().map(|d| TrainSeq::open(d)).collect::<Result<Vec<_>>>()?;
     let base = CueParams::default();
     let edge_scales: Vec<u32> = EDGE_SCALES.to_vec();
     let motion_scale = MOTION_SCALE;
@@ -374,7 +455,7 @@ pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String))
     for &(slope, offset) in &opts.norm_grid {
         let params =
             CueParams { norm: Some(ContrastNorm { slope, offset, ..ContrastNorm::default() }), ..base.clone() };
-        let s = collect(&seqs, &params, &fit_opts, false, &edge_scales, motion_scale)?;
+        let s = collect(seqs, &params, &fit_opts, false, &edge_scales, motion_scale)?;
         let (_, _, _, eb, rb, _) = tables(&s, bins);
         let score = edge_scales.iter().map(|&k| eb[k as usize]).sum::<f32>() / edge_scales.len() as f32
             + rb.iter().sum::<f32>() / rb.len() as f32;
@@ -385,7 +466,7 @@ pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String))
     }
     let params = CueParams { norm: Some(best.1), ..base };
     log(format!("chose slope={} offset={}", best.1.slope, best.1.offset));
-    let s = collect(&seqs, &params, opts, true, &edge_scales, motion_scale)?;
+    let s = collect(seqs, &params, opts, true, &edge_scales, motion_scale)?;
     let (edge, ridge, motion, eb, rb, mb) = tables(&s, bins);
     let counts = serde_json::json!({
         "edge_on": s.edge_on.iter().map(|v| v.len()).collect::<Vec<_>>(),
@@ -396,7 +477,7 @@ pub fn train(dirs: &[PathBuf], opts: &TrainOptions, log: &mut dyn FnMut(String))
     });
     log(format!("bhattacharyya edge {eb:?} ridge {rb:?} motion {mb:.4}"));
     let notes = serde_json::json!({
-        "trained_on": dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+        "trained_on": seqs.iter().map(|q| q.name.display().to_string()).collect::<Vec<_>>(),
         "samples": counts,
         "bhattacharyya": {"edge": eb, "ridge": rb, "motion": mb},
         "seed": opts.seed,
