@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Tracking the bundled real footage from its keypoints (Pose2Sim cameras 1
 # and 2, every second frame at half size, 2000 particles, CPU path), what
-# each source adds: every cue (the default with keypoints), the keypoints
-# alone, no likelihood (the keypoint proposals and the prior), the filter
+# each source adds: every cue, the default (the keypoints alone where a
+# frame has them, as every frame here does), no likelihood (the keypoint proposals and the prior), the filter
 # without the keypoint proposals, and the generic body instead of the
 # subject's own; then the lifting alone. PA-MPJPE and root-aligned MPJPE
 # against the imported triangulation (mean of seeds 1–3 and the worst
@@ -23,10 +23,10 @@ for cam in 01 02; do
   calib=(--calib "$r/calibration/Calib.toml" --cam "cam_$cam")
   "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
     --scale 0.5 --out "$c/truth$cam.json" >/dev/null
-  for setting in "every-cue" "keypoints-alone" "no-likelihood" "no-proposals" "generic-body"; do
+  for setting in "every-cue" "default" "no-likelihood" "no-proposals" "generic-body"; do
     case $setting in
-      every-cue) opts=(); label="every cue (image and keypoints; the default)" ;;
-      keypoints-alone) opts=(--cues keypoints); label="the keypoints alone" ;;
+      every-cue) opts=(--cues all); label="every cue on every frame (image and keypoints, --cues all)" ;;
+      default) opts=(); label="the default (--cues auto: the keypoints, the image only where a frame has too few; here the keypoints alone)" ;;
       no-likelihood) opts=(--no-likelihood); label="no likelihood (the keypoint proposals and the prior)" ;;
       no-proposals) opts=(--cues keypoints --proposals 0); label="the keypoints alone, no proposals (the filter alone)" ;;
       generic-body) opts=(--cues keypoints --generic-body); label="the keypoints alone, the generic 1.75 m body" ;;

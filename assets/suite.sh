@@ -8,8 +8,9 @@
 # camera, 30 fps, 640×480. Each is measured
 #   - lifted from its noisy keypoints (synth's keypoints.json: σ = 3 px,
 #     5% of the joints missed, 2% of the left–right pairs swapped),
-#   - tracked from them (2000 particles, every cue, CPU path),
-#   - tracked from them with the keypoints alone in the likelihood (--cues keypoints),
+#   - tracked from them (2000 particles, the default cues: the keypoints
+#     where a frame has them, the image where it has too few; CPU path),
+#   - tracked from them with every cue on every frame (--cues all),
 #   - tracked from the image alone (from the true first pose, image cues),
 #   - and the likelihood probed (how often the truth outscores a perturbed pose).
 # Root-aligned MPJPE and PA-MPJPE (mm) per sequence, then the mean and the
@@ -47,7 +48,7 @@ sequences=(
   "spin-30 humanoid3d_spin 30 4 grass 211"
   "spin-80 humanoid3d_spin 80 4.5 gravel 212"
 )
-echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, the keypoints alone (no image cues): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins |"
+echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, every cue on every frame (--cues all): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins |"
 echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
 acc=""
 for s in "${sequences[@]}"; do
@@ -63,8 +64,8 @@ for s in "${sequences[@]}"; do
     --pose-parts "$parts" --backend cpu --seed 1 --out "$d/track" >/dev/null
   ek=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/track/poses.json")
   "$bin" track --quiet --frames "$d/frames" --keypoints "$d/keypoints.json" --camera "$d/truth.json" \
-    --pose-parts "$parts" --cues keypoints --backend cpu --seed 1 --out "$d/track-kp" >/dev/null
-  ep=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/track-kp/poses.json")
+    --pose-parts "$parts" --cues all --backend cpu --seed 1 --out "$d/track-all" >/dev/null
+  ep=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/track-all/poses.json")
   "$bin" track --quiet --frames "$d/frames" --truth "$d/truth.json" --prior smooth --backend cpu --seed 1 \
     --out "$d/image" >/dev/null
   ei=$("$bin" eval --quiet --truth "$d/truth.json" --poses "$d/image/poses.json")

@@ -26,6 +26,7 @@ fn bench(c: &mut Criterion) {
         prev: Some(&prev),
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[0].camera,
+        image_cues: true,
     };
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
     let mut around = |p: &[f32]| -> Pose { sillywalk::random::pose_around(p, 0.05, 0.15, &mut rng) };

@@ -84,7 +84,7 @@ fn an_impossible_frame_is_reported_not_nan() {
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
     let cam =
         sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
-    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam };
+    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam, image_cues: true };
     let mut lk = Impossible;
     let e = f.step(&prior, Some(&mut lk), &obs, &BodyShape::default()).unwrap();
     assert!(e.lost && e.ess == 0.0);
@@ -115,6 +115,7 @@ fn short_sequence(
         init: vec![init],
         cue_params: model.cues.clone(),
         fps: truth.fps,
+        image_cues: track::ImageCues::Every,
     };
     (out, truth, setup, model)
 }
@@ -242,7 +243,7 @@ fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
     let cam =
         sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
-    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam };
+    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam, image_cues: true };
     let poses = vec![body::rest_pose(Vec3::ZERO); 4000];
     let mut out = vec![0.0f32; poses.len()];
     let mut c = Constant(-200.0);
@@ -288,7 +289,12 @@ fn gpu_and_cpu_weigh_the_same_cloud_alike_along_a_track() {
     // The first frame's cloud is the same on both paths (same seed, same draws), so its estimate is too.
     let c = track::track_sequence(&setup, &opts, &prior, Some(&mut cpu), &mut |_, _| {}).unwrap();
     let write = |name: &str, r: &track::TrackResult, frames: usize| {
-        let part = track::TrackResult { estimates: r.estimates[..frames].to_vec(), clouds: vec![], seconds: r.seconds };
+        let part = track::TrackResult {
+            estimates: r.estimates[..frames].to_vec(),
+            clouds: vec![],
+            seconds: r.seconds,
+            image_frames: r.image_frames,
+        };
         track::poses_file(&setup, &part, name, opts.particles)
     };
     let first = compare(&write("gpu-first", &g, 1), &write("cpu-first", &c, 1)).unwrap();
@@ -359,5 +365,31 @@ fn a_track_off_the_person_is_counted_lost_and_restarted_from_the_keypoints() {
     let mut image = CpuLikelihood { model, cues: CueSet::parse("edge,ridge,motion").unwrap() };
     let r = track::track_sequence(&setup, &opts, &prior, Some(&mut image), &mut |_, _| {}).unwrap();
     assert!(r.estimates.iter().all(|e| !e.judged && !e.lost));
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn the_image_cues_carry_only_the_frames_the_keypoints_leave() {
+    use sillywalk::likelihood::CpuLikelihood;
+    let (out, truth, mut setup, model) = short_sequence("image-frames", 8);
+    let noise = synth::KeypointNoise { sigma_px: 1.0, drop: 0.0, swap: 0.0, gap: None };
+    let mut kp = synth::noisy_keypoints(&truth, &noise, 8);
+    // Frame 1: the detector found nobody; frame 3: too few joints to fit.
+    kp[1].confidence = [0.0; 15];
+    kp[3].confidence = std::array::from_fn(|j| if j < sillywalk::lift::MIN_FIT_KEYPOINTS - 1 { 1.0 } else { 0.0 });
+    setup.keypoints = Some(kp);
+    let opts = FilterOptions { particles: 100, ..Default::default() };
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
+    let mut lk = CpuLikelihood { model, cues: CueSet::ALL };
+    let mut run = |image_cues| {
+        setup.image_cues = image_cues;
+        track::track_sequence(&setup, &opts, &prior, Some(&mut lk), &mut |_, _| {}).unwrap()
+    };
+    let every = run(track::ImageCues::Every);
+    let left = run(track::ImageCues::WithoutKeypoints);
+    assert_eq!((every.image_frames, left.image_frames), (4, 2));
+    // Frame 0 is scored by its keypoints alone in the one and by both in the other.
+    let (a, b) = (every.estimates[0].log_likelihood, left.estimates[0].log_likelihood);
+    assert!((a - b).abs() > 1e-3, "frame 0 scored {a} with every cue and {b} with the keypoints alone");
     std::fs::remove_dir_all(&out).ok();
 }

@@ -66,21 +66,25 @@ fn gpu_and_cpu_likelihoods_agree() {
             prev: Some(&prev),
             camera: truth.frames[k].camera,
             prev_camera: truth.frames[k - 1].camera,
+            image_cues: true,
         };
         let poses: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k].pose, &mut rng)).collect();
         let before: Vec<Pose> = (0..4096).map(|_| around(&truth.frames[k - 1].pose, &mut rng)).collect();
         let mut both: Vec<f32> = bytemuck::cast_slice(&poses).to_vec();
         both.extend_from_slice(bytemuck::cast_slice(&before));
-        for (name, cueset) in [
-            ("edge", CueSet::EDGE),
-            ("ridge", CueSet::RIDGE),
-            ("motion", CueSet::MOTION),
-            ("keypoints", CueSet::KEYPOINTS),
-            ("all", CueSet::ALL),
+        // (The last: every cue on a frame left to its keypoints, `track --cues auto`.)
+        let left = FrameObs { image_cues: false, ..obs };
+        for (name, cueset, obs) in [
+            ("edge", CueSet::EDGE, &obs),
+            ("ridge", CueSet::RIDGE, &obs),
+            ("motion", CueSet::MOTION, &obs),
+            ("keypoints", CueSet::KEYPOINTS, &obs),
+            ("all", CueSet::ALL, &obs),
+            ("all, the image left out", CueSet::ALL, &left),
         ] {
             lk.cues = cueset;
-            let (g_total, g_limb) = lk.run(&obs, shape, &poses, &before, true).unwrap();
-            let p = params_for(&model, cueset, &obs, poses.len(), true).unwrap();
+            let (g_total, g_limb) = lk.run(obs, shape, &poses, &before, true).unwrap();
+            let p = params_for(&model, cueset, obs, poses.len(), true).unwrap();
             let (c_total, c_limb) = mirror::likelihood::likelihood(&p, &body, &tables, &now.data, &prev.data, &both);
             for i in 0..poses.len() {
                 let tol = std::env::var("LK_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-3f32)
@@ -133,6 +137,7 @@ fn the_per_limb_decomposition_gives_the_same_numbers() {
         prev: Some(&prev),
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[0].camera,
+        image_cues: true,
     };
     let mut rng = rand::rngs::StdRng::seed_from_u64(6);
     let poses: Vec<Pose> = (0..1000).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();

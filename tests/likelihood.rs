@@ -56,7 +56,7 @@ fn drawn_thigh() -> (LikelihoodModel, BodyShape, PinholeCamera, Pose, FrameCues)
 #[test]
 fn a_drawn_limb_scores_best_in_its_place() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam };
+    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam, image_cues: true };
     // (cues, the margin by which the true place must win)
     for (cueset, margin) in [
         (CueSet::EDGE, 1.0),
@@ -78,7 +78,8 @@ fn a_drawn_limb_scores_best_in_its_place() {
 #[test]
 fn finite_for_any_valid_pose() {
     let (m, shape, cam, _, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam };
+    let obs =
+        FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam, image_cues: true };
     let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
     use rand::RngExt;
     for i in 0..400 {
@@ -101,7 +102,8 @@ fn finite_for_any_valid_pose() {
 #[test]
 fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam };
+    let obs =
+        FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam, image_cues: true };
     let poses: Vec<Pose> = (0..64)
         .map(|i| {
             let mut q = p;
@@ -172,4 +174,39 @@ fn the_keypoint_term_is_a_students_t_a_reader_can_work_out() {
     // A missing keypoint is neutral.
     kp.confidence[3] = 0.0;
     assert!(keypoint_term(&t, &kp, &shape, &pose, &cam).abs() < 1e-4);
+}
+
+#[test]
+fn a_frame_left_to_its_keypoints_weighs_them_alone() {
+    let (m, shape, cam, p, cues) = drawn_thigh();
+    let joints = body::forward_kinematics(&shape, &p).joints;
+    let mut kp = sillywalk::formats::Frame2d { joints: joints.map(|j| cam.project(j).unwrap()), confidence: [1.0; 15] };
+    kp.joints[body::joint::L_KNEE].x += 12.0;
+    let mut moved = p;
+    moved[Dof::LHipSwingZ as usize] = 0.45;
+    let obs = |image_cues| FrameObs {
+        cues: &cues,
+        keypoints: Some(&kp),
+        prev: Some(&cues),
+        camera: cam,
+        prev_camera: cam,
+        image_cues,
+    };
+    for q in [&p, &moved] {
+        let left = evaluate(&m, &obs(false), &shape, q, q, CueSet::ALL);
+        let kp_only = evaluate(&m, &obs(true), &shape, q, q, CueSet::KEYPOINTS);
+        let every = evaluate(&m, &obs(true), &shape, q, q, CueSet::ALL);
+        assert_eq!(
+            left.total(),
+            kp_only.total(),
+            "every cue on a frame left to its keypoints: the keypoint term alone"
+        );
+        assert!(left.keypoints < 0.0, "the keypoint 12 px off costs something");
+        assert!(
+            (every.total() - left.total()).abs() > 0.1,
+            "the drawn thigh's image cues weigh where the frame has them: {} vs {}",
+            every.total(),
+            left.total()
+        );
+    }
 }

@@ -350,6 +350,9 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     ]);
     let l = summary_line(&o, "track");
     assert_eq!(field(&l, "frames"), 10.0);
+    // From keypoints the default leaves every frame with keypoints enough to them.
+    assert!(l.contains(" cues=auto "), "{l}");
+    assert_eq!(field(&l, "image_frames"), 0.0, "{l}");
     assert!((field(&l, "fps") - 6.0).abs() < 1e-6, "{l}");
     let poses: Value = serde_json::from_str(&std::fs::read_to_string(out.join("poses.json")).unwrap()).unwrap();
     assert!((poses["fps"].as_f64().unwrap() - 6.0).abs() < 1e-6);

@@ -144,11 +144,13 @@ pub enum CueArg {
     /// The frame's 2D keypoints, where given
     Keypoints,
     All,
+    /// The keypoints, and the image cues on frames without keypoints enough
+    Auto,
 }
 
 /// The cue set named by a list of `--cues` values.
 pub fn cue_set(cues: &[CueArg]) -> sillywalk::likelihood::CueSet {
-    let has = |c: CueArg| cues.contains(&c) || cues.contains(&CueArg::All);
+    let has = |c: CueArg| cues.contains(&c) || cues.contains(&CueArg::All) || cues.contains(&CueArg::Auto);
     // (`all` is every cue; where there are no keypoints their term is neutral.)
     sillywalk::likelihood::CueSet {
         edge: has(CueArg::Edge),

@@ -27,8 +27,8 @@ pub struct Args {
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_count("probe-frames", a.probe_frames, 1..=10_000)?;
-    if a.cues.contains(&CueArg::Keypoints) {
-        anyhow::bail!("--cues keypoints: the probe scores the image cues (edge, ridge, motion, all)");
+    if a.cues.contains(&CueArg::Keypoints) || a.cues.contains(&CueArg::Auto) {
+        anyhow::bail!("--cues keypoints or auto: the probe scores the image cues (edge, ridge, motion, all)");
     }
     let model = match &a.model {
         Some(m) => sillywalk::likelihood::LikelihoodModel::read(m)?,

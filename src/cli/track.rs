@@ -51,7 +51,7 @@ pub struct Args {
     /// Track with the prior alone (the control: how much does the image matter?)
     #[arg(long)]
     pub no_likelihood: bool,
-    /// The likelihood's cues: edge, ridge, motion, keypoints (the --keypoints of every frame), or all (default: all with --keypoints, else edge,ridge,motion)
+    /// The likelihood's cues: edge, ridge, motion, keypoints (the --keypoints of every frame), all, or auto (the keypoints, and the image cues on frames without keypoints enough; the default with --keypoints, else edge,ridge,motion)
     #[arg(long, value_enum, value_delimiter = ',')]
     pub cues: Option<Vec<CueArg>>,
     /// The keypoint term's error scale at the frames' resolution, pixels (default: the model's)
@@ -166,7 +166,7 @@ impl Args {
         a.camera_args =
             CameraArgs { calib: Some(r("calibration/Calib.toml")), cam: Some("cam_01".into()), fov_deg: None };
         a.camera = None;
-        a.cues = None; // every cue: the image's and the keypoints'
+        a.cues = None; // the default: the keypoints, the image where they fail
         a
     }
 
@@ -258,12 +258,15 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
     let opts = a.filter_options();
     let cue_args = a.cues.clone().unwrap_or_else(|| {
         if a.keypoints.keypoints.is_some() {
-            vec![CueArg::All]
+            vec![CueArg::Auto]
         } else {
             vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion]
         }
     });
     let cues = cue_set(&cue_args);
+    if cue_args.contains(&CueArg::Auto) {
+        prepared.setup.image_cues = sillywalk::filter::sequence::ImageCues::WithoutKeypoints;
+    }
     if cues.keypoints && a.truth.is_some() {
         p.warn("track: --cues keypoints with --truth: there are no keypoints to compare with");
     }
@@ -326,6 +329,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("recoveries", recovered)
         .val("unjudged_frames", unjudged)
         .val("sign_flips", depth_sign_flips(setup, &r))
+        .val("image_frames", if cues.edge || cues.ridge || cues.motion { r.image_frames } else { 0 })
         .path("out", &a.out);
     Ok(Tracked { frames: r.estimates.len(), backend, frames_per_s, mean_ess, mean_temperature, summary })
 }

@@ -36,6 +36,20 @@ pub struct TrackSetup {
     /// The learned body parts the keypoint fit weighs its hypotheses by, and
     /// the final smoother its limbs' alternatives (`None`: no pose prior).
     pub pose_parts: Option<std::sync::Arc<crate::prior::PoseParts>>,
+    /// Which frames the image cues are weighed on.
+    pub image_cues: ImageCues,
+}
+
+/// Which frames of a track the likelihood's image cues (edge, ridge,
+/// motion) are weighed on, where its cue set has them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageCues {
+    /// Every frame.
+    Every,
+    /// Only frames without keypoints enough to fit
+    /// ([`MIN_FIT_KEYPOINTS`](crate::lift::MIN_FIT_KEYPOINTS)): elsewhere the
+    /// keypoint term alone (`track --cues auto`, the default from keypoints).
+    WithoutKeypoints,
 }
 
 /// The track.
@@ -44,6 +58,8 @@ pub struct TrackResult {
     /// A sample of each frame's cloud (after resampling), for overlays.
     pub clouds: Vec<Vec<Pose>>,
     pub seconds: f64,
+    /// The frames on which the image cues were weighed (of a track with a likelihood).
+    pub image_frames: usize,
 }
 
 /// Runs the filter over every frame. The first frame is weighed too: the
@@ -63,6 +79,7 @@ pub fn track_sequence<'l>(
     let mut prev_cues: Option<FrameCues> = None;
     let mut estimates = Vec::with_capacity(setup.frames.len());
     let mut clouds = Vec::new();
+    let mut image_frames = 0;
     let (w, h) = (setup.cameras[0].width, setup.cameras[0].height);
     for (k, img) in setup.frames.frames()?.enumerate() {
         let img = img?;
@@ -76,7 +93,19 @@ pub fn track_sequence<'l>(
         let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
         let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];
         let keypoints = setup.keypoints.as_ref().and_then(|kp| kp.get(k));
-        let obs = FrameObs { cues: &now, keypoints, prev: prev_cues.as_ref(), camera: cam, prev_camera: prev_cam };
+        let image_cues = match setup.image_cues {
+            ImageCues::Every => true,
+            ImageCues::WithoutKeypoints => !keypoints.is_some_and(crate::lift::enough_keypoints),
+        };
+        image_frames += (image_cues && likelihood.is_some()) as usize;
+        let obs = FrameObs {
+            cues: &now,
+            keypoints,
+            prev: prev_cues.as_ref(),
+            camera: cam,
+            prev_camera: prev_cam,
+            image_cues,
+        };
         let props = setup.proposals.as_ref().and_then(|p| p.get(k)).map_or(&[][..], |p| p.as_slice());
         let mut est = filter.step_with(prior, likelihood.as_deref_mut(), &obs, &setup.shape, props)?;
         // Loss, judged from the frame's keypoints (see `loss`); from
@@ -124,7 +153,7 @@ pub fn track_sequence<'l>(
             e.mean = m;
         }
     }
-    Ok(TrackResult { estimates, clouds, seconds: t0.elapsed().as_secs_f64() })
+    Ok(TrackResult { estimates, clouds, seconds: t0.elapsed().as_secs_f64(), image_frames })
 }
 
 /// A segment's depth (child less parent, along the camera's axis) must
@@ -449,6 +478,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         proposals,
         face_feet,
         pose_parts,
+        image_cues: ImageCues::Every,
     };
     Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured })
 }

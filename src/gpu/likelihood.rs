@@ -98,6 +98,7 @@ pub fn params_for(
     if scales != &model.cues.scales {
         return Err(Error::Invalid("the frame's cues were computed at other scales than the model's".into()));
     }
+    let cues = cues.on(frame);
     let mut p = LkParams::zeroed();
     p.count = count as u32;
     p.flags = ((cues.edge as u32) * FLAG_EDGE)

@@ -105,6 +105,7 @@ pub fn bench_likelihood(
         prev: Some(&prev),
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[0].camera,
+        image_cues: true,
     };
     let shape = truth.shape.clone();
     let mut rng = rand::rngs::StdRng::seed_from_u64(1);
@@ -151,6 +152,7 @@ pub fn bench_likelihood(
                 prev: Some(&fresh_prev),
                 camera: obs.camera,
                 prev_camera: obs.prev_camera,
+                image_cues: true,
             };
             let t = Instant::now();
             g.run(&o, &shape, &poses[..1], &before[..1], false)?;

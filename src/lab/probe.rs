@@ -91,8 +91,14 @@ pub fn probe(
         previous = Some(img);
         let tf = at(frames.indices()[k])?;
         let tp = if k > 0 { at(frames.indices()[k - 1])? } else { tf };
-        let obs =
-            FrameObs { cues: &now, keypoints: None, prev: prev.as_ref(), camera: tf.camera, prev_camera: tp.camera };
+        let obs = FrameObs {
+            cues: &now,
+            keypoints: None,
+            prev: prev.as_ref(),
+            camera: tf.camera,
+            prev_camera: tp.camera,
+            image_cues: true,
+        };
         let pose = tf.pose();
         let before = tp.pose();
         let score = |p: &Pose| evaluate(model, &obs, shape, p, &before, cueset).total();

@@ -67,6 +67,7 @@ pub fn evaluate(
     prev: &Pose,
     cues: CueSet,
 ) -> Breakdown {
+    let cues = cues.on(frame);
     let cam = &frame.camera;
     let views = limb_views(shape, pose, cam);
     let (w, h) = (frame.cues.width, frame.cues.height);

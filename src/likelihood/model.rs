@@ -49,6 +49,13 @@ impl CueSet {
     pub const MOTION: CueSet = CueSet { edge: false, ridge: false, motion: true, keypoints: false };
     pub const KEYPOINTS: CueSet = CueSet { edge: false, ridge: false, motion: false, keypoints: true };
 
+    /// The cues weighed on a frame: these, less the image's where the
+    /// frame leaves it to its keypoints ([`FrameObs::image_cues`](super::FrameObs::image_cues)).
+    pub fn on(self, frame: &super::FrameObs) -> CueSet {
+        let img = frame.image_cues;
+        CueSet { edge: self.edge && img, ridge: self.ridge && img, motion: self.motion && img, ..self }
+    }
+
     /// Parses `edge,ridge,motion,keypoints` (any subset) or `all`.
     pub fn parse(s: &str) -> Result<CueSet> {
         if s == "all" {

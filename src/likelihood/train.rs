@@ -76,7 +76,12 @@ impl TrainSeq {
         if frames.len() != truth.frames.len() {
             return Err(Error::file(dir, format!("{} frames but truth.json has {}", frames.len(), truth.frames.len())));
         }
-        Ok(TrainSeq { name: dir.to_path_buf(), shape: truth.shape, truth: truth.frames, frames: Frames::Folder(frames) })
+        Ok(TrainSeq {
+            name: dir.to_path_buf(),
+            shape: truth.shape,
+            truth: truth.frames,
+            frames: Frames::Folder(frames),
+        })
     }
 
     /// Real footage: the frames of a video (or folder) taken by `frames`,

@@ -14,6 +14,9 @@ pub struct FrameObs<'a> {
     pub prev: Option<&'a FrameCues>,
     pub camera: PinholeCamera,
     pub prev_camera: PinholeCamera,
+    /// Whether the image cues (edge, ridge, motion) are weighed on this
+    /// frame; `false` leaves it to its keypoints (`track --cues auto`).
+    pub image_cues: bool,
 }
 
 /// Near plane: limbs with an end closer to the camera than this are left out.

@@ -78,6 +78,7 @@ pub fn likelihood(
         prev: prev.as_ref(),
         camera: camera(p.cam_k, p.cam_r, p.cam_c, p.width, p.height),
         prev_camera: camera(p.prev_k, p.prev_r, p.prev_c, p.width, p.height),
+        image_cues: true,
     };
     let cues = CueSet {
         edge: p.flags & FLAG_EDGE != 0,
