@@ -12,7 +12,8 @@
 #     where a frame has them, the image where it has too few; CPU path),
 #   - tracked from them with every cue on every frame (--cues all),
 #   - tracked from the image alone (from the true first pose, image cues),
-#   - and the likelihood probed (how often the truth outscores a perturbed pose).
+#   - and the likelihood probed (how often the truth outscores a perturbed
+#     pose, and its limbs' depth mirrors, which reproject alike).
 # Root-aligned MPJPE and PA-MPJPE (mm) per sequence, then the mean and the
 # worst. About 8 minutes on 2 cores.
 #   usage: bash assets/suite.sh [path/to/sillywalk]
@@ -48,8 +49,8 @@ sequences=(
   "spin-30 humanoid3d_spin 30 4 grass 211"
   "spin-80 humanoid3d_spin 80 4.5 gravel 212"
 )
-echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, every cue on every frame (--cues all): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins |"
-echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
+echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, every cue on every frame (--cues all): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins | probe: truth beats its limbs' depth mirrors |"
+echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
 acc=""
 for s in "${sequences[@]}"; do
   read -r name clip view dist bg seed extra <<<"$s"
@@ -73,12 +74,12 @@ for s in "${sequences[@]}"; do
   n=$(get "$ek" frames)
   row=("$(get "$el" rel_mpjpe_mm)" "$(get "$el" pa_mpjpe_mm)" "$(get "$ek" rel_mpjpe_mm)" "$(get "$ek" pa_mpjpe_mm)"
     "$(get "$ep" rel_mpjpe_mm)" "$(get "$ep" pa_mpjpe_mm)"
-    "$(get "$ei" rel_mpjpe_mm)" "$(get "$ei" pa_mpjpe_mm)" "$(get "$pr" true_wins)")
-  echo "| $name | $n | ${row[0]} / ${row[1]} | ${row[2]} / ${row[3]} | ${row[4]} / ${row[5]} | ${row[6]} / ${row[7]} | ${row[8]} |"
+    "$(get "$ei" rel_mpjpe_mm)" "$(get "$ei" pa_mpjpe_mm)" "$(get "$pr" true_wins)" "$(get "$pr" true_wins_mirrors)")
+  echo "| $name | $n | ${row[0]} / ${row[1]} | ${row[2]} / ${row[3]} | ${row[4]} / ${row[5]} | ${row[6]} / ${row[7]} | ${row[8]} | ${row[9]} |"
   acc+="${row[*]}"$'\n'
 done
-awk 'NF==9 { for (i=1;i<=9;i++) { s[i]+=$i; if (n==0 || $i>x[i]) x[i]=$i; if (n==0 || $i<lo[i]) lo[i]=$i } n++ }
+awk 'NF==10 { for (i=1;i<=10;i++) { s[i]+=$i; if (n==0 || $i>x[i]) x[i]=$i; if (n==0 || $i<lo[i]) lo[i]=$i } n++ }
   END {
-    printf "| **mean** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f |\n", s[1]/n, s[2]/n, s[3]/n, s[4]/n, s[5]/n, s[6]/n, s[7]/n, s[8]/n, s[9]/n
-    printf "| **worst** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f |\n", x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], lo[9]
+    printf "| **mean** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f | %.3f |\n", s[1]/n, s[2]/n, s[3]/n, s[4]/n, s[5]/n, s[6]/n, s[7]/n, s[8]/n, s[9]/n, s[10]/n
+    printf "| **worst** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f | %.3f |\n", x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], lo[9], lo[10]
   }' <<<"$acc"

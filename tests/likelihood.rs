@@ -210,3 +210,29 @@ fn a_frame_left_to_its_keypoints_weighs_them_alone() {
         );
     }
 }
+
+#[test]
+fn a_limbs_depth_mirrors_project_where_it_does() {
+    use sillywalk::lab::probe::depth_mirrors;
+    let shape = BodyShape::default();
+    let mut p = body::rest_pose(Vec3::new(0.2, 1.0, 0.0));
+    p[Dof::RootYaw as usize] = 0.5;
+    p[Dof::LElbowFlex as usize] = 1.0;
+    p[Dof::RElbowFlex as usize] = 0.6;
+    p[Dof::LKneeFlex as usize] = 0.4;
+    p[Dof::LShoulderSwingX as usize] = -0.7;
+    p[Dof::RHipSwingX as usize] = -0.5;
+    let cam = camera();
+    let joints = body::forward_kinematics(&shape, &p).joints;
+    let mirrors = depth_mirrors(&shape, &p, &cam);
+    assert!(mirrors.len() >= 4, "only {} mirrors of four bent limbs", mirrors.len());
+    for q in &mirrors {
+        let mj = body::forward_kinematics(&shape, q).joints;
+        let moved: f32 = (0..15).map(|j| mj[j].distance(joints[j])).sum();
+        assert!(moved >= 0.05, "a mirror {moved} m from the pose");
+        for j in 0..15 {
+            let (a, b) = (cam.project(joints[j]).unwrap(), cam.project(mj[j]).unwrap());
+            assert!(a.distance(b) < 0.5, "joint {j} of a mirror lands {} px off", a.distance(b));
+        }
+    }
+}

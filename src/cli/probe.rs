@@ -47,5 +47,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .num("true_wins_all_at_once", r.true_wins_all_at_once, 3)
         .num("true_wins_per_joint", r.true_wins_per_joint, 3)
         .num("peak_offset_deg_median", r.peak_offset_deg_median, 1)
+        .val("mirror_pairs", r.mirror_pairs)
+        .num("true_wins_mirrors", r.true_wins_mirrors, 3)
         .num("evals_per_s", r.evals_per_s, 0))
 }

@@ -3,7 +3,9 @@
 //! Around the true pose of each probed frame: pairs of (truth, perturbed)
 //! poses — every joint at once (root moved 5 cm, every angle 10°) and one
 //! joint at a time (its angles 10°) — and, per angle of the pose, a scan
-//! of offsets ±30° to find where the likelihood peaks.
+//! of offsets ±30° to find where the likelihood peaks. Apart from those,
+//! the truth against its limbs' depth mirrors ([`depth_mirrors`]): poses
+//! with the same joints in the image, which keypoints cannot tell apart.
 
 use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
@@ -41,8 +43,52 @@ pub struct ProbeReport {
     pub peak_offset_deg_median: f32,
     /// Median |peak offset| per angle name.
     pub per_dof: Vec<(String, f32)>,
+    /// The truth against each of its limbs' depth mirrors (not in `pairs`).
+    pub mirror_pairs: usize,
+    /// Fraction of those where the truth scored higher (0.5: the image cannot tell).
+    pub true_wins_mirrors: f32,
     pub evals: usize,
     pub evals_per_s: f64,
+}
+
+/// The poses that differ from `pose` in one limb chain's depth signs (an
+/// arm or a leg): its elbow or knee moved along its camera ray to the other
+/// point at the upper segment's length from the shoulder or hip, and its
+/// wrist or ankle along its ray to either point at the lower segment's
+/// length from there — the same joints in the image. Those within 5 cm
+/// (elbow and wrist summed) of the pose's own are left out, and those past
+/// the joint limits (poses the tracker never holds).
+pub fn depth_mirrors(shape: &BodyShape, pose: &Pose, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
+    use crate::lift::{ray_sphere, LIMB_CHAINS};
+    let sk = crate::body::forward_kinematics(shape, pose);
+    let eye = cam.center();
+    let mut out = Vec::new();
+    for (mid, end, dofs) in LIMB_CHAINS {
+        let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
+        let ray = |q: usize| (sk.joints[q] - eye).normalize();
+        let upper = sk.joints[base].distance(sk.joints[mid]);
+        let lower = sk.joints[mid].distance(sk.joints[end]);
+        for m in ray_sphere(eye, ray(mid), sk.joints[base], upper) {
+            for e in ray_sphere(eye, ray(end), m, lower) {
+                if m.distance(sk.joints[mid]) + e.distance(sk.joints[end]) < 0.05 {
+                    continue;
+                }
+                let mut world = sk.joints;
+                world[mid] = m;
+                world[end] = e;
+                let solved = crate::mocap::retarget::Retargeter::default().solve(&world);
+                let mut q = *pose;
+                for d in dofs {
+                    q[d] = solved[d];
+                }
+                let inside = dofs.iter().all(|&d| (POSE_TABLE[d].lower..=POSE_TABLE[d].upper).contains(&q[d]));
+                if inside {
+                    out.push(q);
+                }
+            }
+        }
+    }
+    out
 }
 
 fn clamp_pose(p: &mut Pose) {
@@ -74,6 +120,7 @@ pub fn probe(
     let step = ((n.max(2) - 1) / n_frames.max(1)).max(1);
     let shape: &BodyShape = &truth.shape;
     let (mut wins_all, mut pairs_all, mut wins_one, mut pairs_one) = (0usize, 0usize, 0usize, 0usize);
+    let (mut wins_mirror, mut pairs_mirror) = (0usize, 0usize);
     let mut offsets: Vec<Vec<f32>> = vec![Vec::new(); POSE_DIM];
     let mut evals = 0usize;
     let t0 = std::time::Instant::now();
@@ -104,6 +151,11 @@ pub fn probe(
         let score = |p: &Pose| evaluate(model, &obs, shape, p, &before, cueset).total();
         let truth_score = score(&pose);
         evals += 1;
+        for q in depth_mirrors(shape, &pose, &tf.camera) {
+            wins_mirror += (truth_score > score(&q)) as usize;
+            pairs_mirror += 1;
+            evals += 1;
+        }
         let ten = 10f32.to_radians();
         for _ in 0..20 {
             // Every joint at once: the root 5 cm in a random horizontal direction, every angle ±10°.
@@ -189,6 +241,8 @@ pub fn probe(
         true_wins_per_joint: wins_one as f32 / pairs_one.max(1) as f32,
         peak_offset_deg_median: median(&mut medians),
         per_dof,
+        mirror_pairs: pairs_mirror,
+        true_wins_mirrors: wins_mirror as f32 / pairs_mirror.max(1) as f32,
         evals,
         evals_per_s: evals as f64 / secs,
     })

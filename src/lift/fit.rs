@@ -440,7 +440,7 @@ fn forward_backward(un: &[Vec<f32>], pair: impl Fn(usize, usize, usize) -> f32) 
 /// Where a ray from `origin` along the unit `dir` meets the sphere of
 /// radius `r` about `centre`: its two points (twice the ray's nearest to
 /// the centre where it passes outside).
-fn ray_sphere(origin: Vec3, dir: Vec3, centre: Vec3, r: f32) -> [Vec3; 2] {
+pub(crate) fn ray_sphere(origin: Vec3, dir: Vec3, centre: Vec3, r: f32) -> [Vec3; 2] {
     let oc = centre - origin;
     let b = dir.dot(oc);
     let disc = (b * b - (oc.length_squared() - r * r)).max(0.0).sqrt();

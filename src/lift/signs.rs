@@ -104,7 +104,7 @@ fn sign_cost(j: &[Vec3; NUM_JOINTS], chain: Option<usize>, prior: Option<&crate:
 }
 
 /// Limb chains (upper, lower segment by child joint) and the pose entries they move.
-pub(super) const LIMB_CHAINS: [(usize, usize, [usize; 4]); 4] = [
+pub(crate) const LIMB_CHAINS: [(usize, usize, [usize; 4]); 4] = [
     (J::L_ELBOW, J::L_WRIST, [12, 13, 14, 15]),
     (J::R_ELBOW, J::R_WRIST, [16, 17, 18, 19]),
     (J::L_KNEE, J::L_ANKLE, [20, 21, 22, 23]),
