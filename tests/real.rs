@@ -535,27 +535,13 @@ fn the_likelihood_is_learned_from_real_frames_and_their_imported_truth() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let model = d.join("lik.json");
+    // The frames taken: 12 of camera 2 from frame 10, every 4th.
+    let video_arg = s(&video);
+    let take = ["--video", video_arg.as_str(), "--start", "10", "--count", "12", "--every", "4"];
     let learn = |truth: &Path, scale: &str, out: &Path| {
-        sillywalk(&[
-            "learn",
-            "likelihood",
-            "--video",
-            &s(&video),
-            "--truth",
-            &s(truth),
-            "--start",
-            "10",
-            "--count",
-            "12",
-            "--every",
-            "4",
-            "--scale",
-            scale,
-            "--frames-per-seq",
-            "11",
-            "--out",
-            &s(out),
-        ])
+        let (t, o) = (s(truth), s(out));
+        let rest = ["--truth", t.as_str(), "--scale", scale, "--frames-per-seq", "11", "--out", o.as_str()];
+        sillywalk(&[&["learn", "likelihood"][..], &take, &rest].concat())
     };
     let o = learn(&truth, "0.25", &model);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -571,25 +557,9 @@ fn the_likelihood_is_learned_from_real_frames_and_their_imported_truth() {
         assert!(b[k as usize] > 0.01, "edge scale {k}: Bhattacharyya {} (on and off alike)", b[k as usize]);
     }
     // And the model prefers the truth on those frames more often than not.
-    let o = sillywalk(&[
-        "probe",
-        "--video",
-        &s(&video),
-        "--start",
-        "10",
-        "--count",
-        "12",
-        "--every",
-        "4",
-        "--scale",
-        "0.25",
-        "--truth",
-        &s(&truth),
-        "--model",
-        &s(&model),
-        "--probe-frames",
-        "3",
-    ]);
+    let (t, m) = (s(&truth), s(&model));
+    let rest = ["--scale", "0.25", "--truth", t.as_str(), "--model", m.as_str(), "--probe-frames", "3"];
+    let o = sillywalk(&[&["probe"][..], &take, &rest].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let wins = field(&summary_line(&o, "probe"), "true_wins");
     assert!(wins > 0.6, "the truth wins {wins} of the probe's pairs");
@@ -603,6 +573,10 @@ fn the_likelihood_is_learned_from_real_frames_and_their_imported_truth() {
     let holed = d.join("holed.json");
     std::fs::write(&holed, t.to_string()).unwrap();
     assert_clean_failure(&learn(&holed, "0.25", &bad), "holed.json", "no frame 30", Some(&bad));
+    // More frames than training can hold (100 at twice the size: 3.2 GB), refused before decoding.
+    let (t, b) = (s(&truth), s(&bad));
+    let o = sillywalk(&["learn", "likelihood", "--video", &video_arg, "--truth", &t, "--scale", "2", "--out", &b]);
+    assert_clean_failure(&o, "cam02.mp4", "too many to hold", Some(&bad));
     let o = sillywalk(&["learn", "likelihood", "--video", &s(&video), "--out", &s(&bad)]);
     assert_clean_failure(&o, "", "each --video needs its --truth", Some(&bad));
 }

@@ -55,9 +55,9 @@ pub struct ProbeReport {
 /// arm or a leg): its elbow or knee moved along its camera ray to the other
 /// point at the upper segment's length from the shoulder or hip, and its
 /// wrist or ankle along its ray to either point at the lower segment's
-/// length from there — the same joints in the image. Those within 5 cm
-/// (elbow and wrist summed) of the pose's own are left out, and those past
-/// the joint limits (poses the tracker never holds).
+/// length from there — the same joints in the image. Those whose two
+/// joints move less than 5 cm (summed) are left out, and those past the
+/// joint limits (poses the tracker never holds).
 pub fn depth_mirrors(shape: &BodyShape, pose: &Pose, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
     use crate::lift::{ray_sphere, LIMB_CHAINS};
     let sk = crate::body::forward_kinematics(shape, pose);

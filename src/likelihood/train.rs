@@ -1,4 +1,5 @@
-//! Learning the likelihood from rendered sequences whose truth is known.
+//! Learning the likelihood from sequences whose truth is known: rendered
+//! ones, or real footage with an imported truth.
 //!
 //! p_on: steered edge responses on the true limb boundaries, ridge
 //! responses on the true axes at the scale matched to the limb's width, and
@@ -30,6 +31,9 @@ pub struct TrainSeq {
     pub truth: Vec<TruthFrame>,
     frames: Frames,
 }
+
+/// The most a real sequence's decoded frames may take (they are held for training).
+pub const MAX_DECODED_BYTES: u64 = 2 << 30;
 
 /// A sequence's frames: a folder's read as they are needed, a video's
 /// decoded once (training reads them several times over, and a video only
@@ -88,6 +92,19 @@ impl TrainSeq {
     /// and a truth of them (`sillywalk import pose2sim` at the same scale),
     /// matched by the video frame index.
     pub fn real(frames: FrameSource, truth_path: &Path) -> Result<TrainSeq> {
+        let (w, h) = frames.size();
+        let bytes = frames.len() as u64 * w as u64 * h as u64 * std::mem::size_of::<f32>() as u64;
+        if bytes > MAX_DECODED_BYTES {
+            return Err(Error::file(
+                frames.origin(0),
+                format!(
+                    "{} frames of {w}×{h} are too many to hold for training ({} MB, at most {} MB): take fewer with --every, --count or --scale",
+                    frames.len(),
+                    bytes >> 20,
+                    MAX_DECODED_BYTES >> 20
+                ),
+            ));
+        }
         let truth = crate::formats::truth::read(truth_path)?;
         if (truth.width, truth.height) != frames.size() {
             let (w, h) = frames.size();
