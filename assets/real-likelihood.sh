@@ -29,27 +29,22 @@ for cam in 01 02; do
   bash "$root/assets/train-likelihood.sh" "$bin" "$c/mixed$cam.json" --video "$r/videos/cam$cam.mp4" \
     --truth "$c/truth$cam.json" "${real[@]:0:4}" >/dev/null 2>&1
 done
-model_of() { # camera, kind → the model file (empty: the bundled one)
+# The model of each row (empty: the bundled one) and its label, for a camera.
+choose() {
+  local o
+  o=$(other "$1")
   case $2 in
-    bundled) echo "" ;;
-    other) echo "$c/real$(other "$1").json" ;;
-    mixed) echo "$c/mixed$(other "$1").json" ;;
-    own) echo "$c/real$1.json" ;;
-  esac
-}
-label_of() {
-  case $2 in
-    bundled) echo "the bundled model (learned from renders)" ;;
-    other) echo "learned from camera $(other "$1")'s real frames" ;;
-    mixed) echo "learned from the renders and camera $(other "$1")'s real frames" ;;
-    own) echo "learned on these very frames (not held out)" ;;
+    bundled) m=""; label="the bundled model (learned from renders)" ;;
+    other) m="$c/real$o.json"; label="learned from camera $o's real frames" ;;
+    mixed) m="$c/mixed$o.json"; label="learned from the renders and camera $o's real frames" ;;
+    own) m="$c/real$1.json"; label="learned on these very frames (not held out)" ;;
   esac
 }
 echo "| camera | likelihood model | probe: truth wins | one joint moved | median peak offset ° | track, every cue: PA-MPJPE mm (mean, seeds 1–3) | worst seed | root-aligned mm |"
 echo "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"
 for cam in 01 02; do
   for kind in bundled other mixed own; do
-    m=$(model_of "$cam" "$kind")
+    choose "$cam" "$kind"
     mm=()
     [ -n "$m" ] && mm=(--model "$m")
     pr=$("$bin" probe --quiet --video "$r/videos/cam$cam.mp4" --every 2 --scale 0.5 --truth "$c/truth$cam.json" \
@@ -66,6 +61,6 @@ for cam in 01 02; do
       done
       tr_cols=$(awk 'NF==2 { p+=$1; r+=$2; n++; if ($1>w) w=$1 } END { printf "%.1f | %.1f | %.1f", p/n, w, r/n }' <<<"$acc")
     fi
-    echo "| cam $cam | $(label_of "$cam" "$kind") | $(get "$pr" true_wins) | $(get "$pr" true_wins_per_joint) | $(get "$pr" peak_offset_deg_median) | $tr_cols |"
+    echo "| cam $cam | $label | $(get "$pr" true_wins) | $(get "$pr" true_wins_per_joint) | $(get "$pr" peak_offset_deg_median) | $tr_cols |"
   done
 done

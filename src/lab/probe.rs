@@ -59,32 +59,17 @@ pub struct ProbeReport {
 /// joints move less than 5 cm (summed) are left out, and those past the
 /// joint limits (poses the tracker never holds).
 pub fn depth_mirrors(shape: &BodyShape, pose: &Pose, cam: &crate::camera::PinholeCamera) -> Vec<Pose> {
-    use crate::lift::{ray_sphere, LIMB_CHAINS};
-    let sk = crate::body::forward_kinematics(shape, pose);
+    use crate::lift::{depth_sign_alternatives, LIMB_CHAINS};
+    let joints = crate::body::forward_kinematics(shape, pose).joints;
     let eye = cam.center();
+    let ray = |q: usize| (joints[q] - eye).normalize();
     let mut out = Vec::new();
-    for (mid, end, dofs) in LIMB_CHAINS {
-        let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
-        let ray = |q: usize| (sk.joints[q] - eye).normalize();
-        let upper = sk.joints[base].distance(sk.joints[mid]);
-        let lower = sk.joints[mid].distance(sk.joints[end]);
-        for m in ray_sphere(eye, ray(mid), sk.joints[base], upper) {
-            for e in ray_sphere(eye, ray(end), m, lower) {
-                if m.distance(sk.joints[mid]) + e.distance(sk.joints[end]) < 0.05 {
-                    continue;
-                }
-                let mut world = sk.joints;
-                world[mid] = m;
-                world[end] = e;
-                let solved = crate::mocap::retarget::Retargeter::default().solve(&world);
-                let mut q = *pose;
-                for d in dofs {
-                    q[d] = solved[d];
-                }
-                let inside = dofs.iter().all(|&d| (POSE_TABLE[d].lower..=POSE_TABLE[d].upper).contains(&q[d]));
-                if inside {
-                    out.push(q);
-                }
+    for (c, (mid, end, dofs)) in LIMB_CHAINS.iter().enumerate() {
+        for (m, e, q) in depth_sign_alternatives(pose, &joints, c, eye, [ray(*mid), ray(*end)]) {
+            let moved = m.distance(joints[*mid]) + e.distance(joints[*end]) >= 0.05;
+            let inside = dofs.iter().all(|&d| (POSE_TABLE[d].lower..=POSE_TABLE[d].upper).contains(&q[d]));
+            if moved && inside {
+                out.push(q);
             }
         }
     }

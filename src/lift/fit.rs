@@ -440,11 +440,46 @@ fn forward_backward(un: &[Vec<f32>], pair: impl Fn(usize, usize, usize) -> f32) 
 /// Where a ray from `origin` along the unit `dir` meets the sphere of
 /// radius `r` about `centre`: its two points (twice the ray's nearest to
 /// the centre where it passes outside).
-pub(crate) fn ray_sphere(origin: Vec3, dir: Vec3, centre: Vec3, r: f32) -> [Vec3; 2] {
+fn ray_sphere(origin: Vec3, dir: Vec3, centre: Vec3, r: f32) -> [Vec3; 2] {
     let oc = centre - origin;
     let b = dir.dot(oc);
     let disc = (b * b - (oc.length_squared() - r * r)).max(0.0).sqrt();
     [origin + dir * (b - disc).max(0.0), origin + dir * (b + disc)]
+}
+
+/// A limb chain's four depth-sign alternatives (`chain` of
+/// [`LIMB_CHAINS`]): its middle joint where the ray from `eye` along
+/// `rays[0]` meets the sphere of its upper segment about its base joint,
+/// its end joint where `rays[1]` meets the lower segment's sphere about
+/// that — the segments' lengths and the other joints those of `joints`, the
+/// joints of `pose` — each as (middle, end, `pose` with the chain's angles
+/// solved to them, the rest kept).
+pub(crate) fn depth_sign_alternatives(
+    pose: &Pose,
+    joints: &[Vec3; NUM_JOINTS],
+    chain: usize,
+    eye: Vec3,
+    rays: [Vec3; 2],
+) -> Vec<(Vec3, Vec3, Pose)> {
+    let (mid, end, dofs) = LIMB_CHAINS[chain];
+    let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
+    let upper = joints[base].distance(joints[mid]);
+    let lower = joints[mid].distance(joints[end]);
+    let mut out = Vec::with_capacity(4);
+    for m in ray_sphere(eye, rays[0], joints[base], upper) {
+        for e in ray_sphere(eye, rays[1], m, lower) {
+            let mut world = *joints;
+            world[mid] = m;
+            world[end] = e;
+            let solved = Retargeter::default().solve(&world);
+            let mut p = *pose;
+            for d in dofs {
+                p[d] = solved[d];
+            }
+            out.push((m, e, p));
+        }
+    }
+    out
 }
 
 /// Each limb chosen on its own. The fit's hypotheses are whole bodies, and
@@ -475,7 +510,6 @@ fn resolve_limbs<'a>(
     let w2 = o.motion_px_per_m * o.motion_px_per_m;
     for (c, (mid, end, dofs)) in LIMB_CHAINS.iter().enumerate() {
         let (mid, end) = (*mid, *end);
-        let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
         let part = c + 1; // LIMB_CHAINS and the parts after the torso: left arm, right arm, left leg, right leg.
         let alternatives: Vec<Vec<Candidate>> = (0..n)
             .into_par_iter()
@@ -493,23 +527,14 @@ fn resolve_limbs<'a>(
                 let k = f.frame;
                 if enough_keypoints(k) && k.confidence[mid] > 0.0 && k.confidence[end] > 0.0 {
                     let sk = forward_kinematics(f.shape, &poses[t]);
-                    let upper = sk.joints[base].distance(sk.joints[mid]);
-                    let lower = sk.joints[mid].distance(sk.joints[end]);
                     let to_world = f.cam.rotation_matrix().transpose();
                     let ray = |q: usize| {
                         let uv = k.joints[q];
                         (to_world * Vec3::new((uv.x - f.cam.cx) / f.cam.fx, (uv.y - f.cam.cy) / f.cam.fy, 1.0))
                             .normalize()
                     };
-                    let eye = f.cam.center();
-                    for m in ray_sphere(eye, ray(mid), sk.joints[base], upper) {
-                        for e in ray_sphere(eye, ray(end), m, lower) {
-                            let mut world = sk.joints;
-                            world[mid] = m;
-                            world[end] = e;
-                            starts.push(with(&Retargeter::default().solve(&world)));
-                        }
-                    }
+                    let alts = depth_sign_alternatives(&poses[t], &sk.joints, c, f.cam.center(), [ray(mid), ray(end)]);
+                    starts.extend(alts.into_iter().map(|(_, _, p)| p));
                 }
                 let stature = f.shape.stature();
                 let hs: Vec<Candidate> = starts
