@@ -2,9 +2,10 @@
 # Tracking the bundled real footage from its keypoints (Pose2Sim cameras 1
 # and 2, every second frame at half size, 2000 particles, CPU path), what
 # each source adds: every cue, the default (the keypoints alone where a
-# frame has them, as every frame here does), no likelihood (the keypoint proposals and the prior), the filter
+# frame has them, as every frame here does), the default without the
+# ground, no likelihood (the keypoint proposals and the prior), the filter
 # without the keypoint proposals, and the generic body instead of the
-# subject's own; then the lifting alone. PA-MPJPE and root-aligned MPJPE
+# subject's own; then the lifting alone (with and without the ground). PA-MPJPE and root-aligned MPJPE
 # against the imported triangulation (mean of seeds 1–3 and the worst
 # seed), the depth-sign flips, the jitter (root-relative joint
 # acceleration, mm/frame², the truth's on the same frames beside it) and
@@ -23,10 +24,11 @@ for cam in 01 02; do
   calib=(--calib "$r/calibration/Calib.toml" --cam "cam_$cam")
   "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
     --scale 0.5 --out "$c/truth$cam.json" >/dev/null
-  for setting in "every-cue" "default" "no-likelihood" "no-proposals" "generic-body"; do
+  for setting in "every-cue" "default" "no-ground" "no-likelihood" "no-proposals" "generic-body"; do
     case $setting in
       every-cue) opts=(--cues all); label="every cue on every frame (image and keypoints, --cues all)" ;;
       default) opts=(); label="the default (--cues auto: the keypoints, the image only where a frame has too few; here the keypoints alone)" ;;
+      no-ground) opts=(--no-ground); label="the default without the ground (--no-ground: the feet not stood on the floor)" ;;
       no-likelihood) opts=(--no-likelihood); label="no likelihood (the keypoint proposals and the prior)" ;;
       no-proposals) opts=(--cues keypoints --proposals 0); label="the keypoints alone, no proposals (the filter alone)" ;;
       generic-body) opts=(--cues keypoints --generic-body); label="the keypoints alone, the generic 1.75 m body" ;;
@@ -41,11 +43,12 @@ for cam in 01 02; do
     awk -v cam="$cam" -v label="$label" 'NF==6 { p+=$1; r+=$2; f+=$3; a+=$4; ta=$5; s+=$6; n++; if ($1>x) x=$1 }
       END { printf "| cam %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f (%.1f) | %.1f |\n", cam, label, p/n, x, r/n, f/n, a/n, ta, s/n }' <<<"$acc"
   done
-  for body in own generic; do
-    g=()
+  for body in own own-flat generic; do
+    g=() what="$body body"
     [ "$body" = generic ] && g=(--generic-body)
+    [ "$body" = own-flat ] && g=(--no-ground) what="own body, no ground"
     "$bin" lift --quiet --keypoints "$r/pose/cam$cam" "${calib[@]}" --fps 60 "${g[@]}" --out "$c/lift.json" >/dev/null
     e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/lift.json")
-    echo "| cam $cam | lift alone (the sequence fitted in the camera, $body body; all 100 frames, so the jitter is per 60 fps frame) | $(get "$e" pa_mpjpe_mm) | – | $(get "$e" rel_mpjpe_mm) | – | $(get "$e" accel_mm) ($(get "$e" truth_accel_mm)) | – |"
+    echo "| cam $cam | lift alone (the sequence fitted in the camera, $what; all 100 frames, so the jitter is per 60 fps frame) | $(get "$e" pa_mpjpe_mm) | – | $(get "$e" rel_mpjpe_mm) | – | $(get "$e" accel_mm) ($(get "$e" truth_accel_mm)) | – |"
   done
 done

@@ -116,6 +116,7 @@ fn short_sequence(
         cue_params: model.cues.clone(),
         fps: truth.fps,
         image_cues: track::ImageCues::Every,
+        ground: None,
     };
     (out, truth, setup, model)
 }

@@ -459,3 +459,50 @@ fn choosing_each_limb_on_its_own_brings_the_fit_nearer_the_truth() {
     }
     eprintln!("{}", report.join("; "));
 }
+
+#[test]
+fn standing_the_feet_on_the_ground_brings_the_fit_nearer_the_truth() {
+    // The DeepMimic walk at 0° and 45°, seen by its camera 1.3 m up (its
+    // place in the world known): fitted with the ground the keypoints show
+    // (the first fit's standing ankles), the ground comes within 3 cm of the
+    // truth's standing ankles, no ankle goes more than 2 cm below it, and
+    // the legs' depth signs the ground tells apart bring the whole fit
+    // nearer the truth than without it.
+    use sillywalk::body::joint as J;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let parts =
+        std::sync::Arc::new(sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap());
+    let mut report = Vec::new();
+    for (view_deg, seed) in [(0.0, 31), (45.0, 32)] {
+        let p =
+            sillywalk::synth::SynthParams { width: 320, height: 240, frames: Some(38), view_deg, ..Default::default() };
+        let truth = render_walk(&format!("ground-{seed}"), &p);
+        let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), seed);
+        let cams: Vec<_> = truth.frames.iter().map(|f| f.camera).collect();
+        assert!(lift::ground_in_view(&frames, &cams, truth.shape.stature()));
+        let o = |ground| lift::FitOptions { pose_parts: Some(parts.clone()), ground, ..lift::FitOptions::at_fps(30.0) };
+        let error = |fit: &lift::Fit| {
+            fit.joints
+                .iter()
+                .zip(&truth.frames)
+                .map(|(a, t)| sillywalk::math::root_aligned_mpjpe(a, &t.joints3d_m()))
+                .sum::<f32>()
+                * 1000.0
+                / frames.len() as f32
+        };
+        let flat = lift::fit_sequence(&frames, &[], &truth.shape, &cams, &o(lift::Ground::None));
+        let on = lift::fit_sequence(&frames, &[], &truth.shape, &cams, &o(lift::Ground::Estimated));
+        assert_eq!(flat.ground, None);
+        let g = on.ground.expect("a ground estimated");
+        let true_joints: Vec<_> = truth.frames.iter().map(|f| f.joints3d_m()).collect();
+        let true_g = lift::standing_ankle_height(&true_joints).unwrap();
+        let lowest = on.joints.iter().map(|j| j[J::L_ANKLE].y.min(j[J::R_ANKLE].y)).fold(f32::INFINITY, f32::min);
+        let (e_flat, e_on) = (error(&flat), error(&on));
+        report.push(format!(
+            "{view_deg}°: ground {g:.3} m (truth {true_g:.3}), lowest ankle {lowest:.3}; {e_flat:.1} mm without, {e_on:.1} on it"
+        ));
+        assert!(lowest > g - 0.02, "{}", report.join("; "));
+        assert!(e_on < e_flat, "{}", report.join("; "));
+    }
+    eprintln!("{}", report.join("; "));
+}

@@ -475,8 +475,9 @@ fn bad_real_inputs_fail_in_one_line() {
 fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
     // The OpenPose keypoints of cameras 1 and 2, every frame, fitted in the
     // calibrated camera with the subject's own body (measured from the
-    // keypoints and the ground): nearer the 4-camera triangulation than the
-    // keypoints laid flat, on both cameras; the nose and toes the fit uses are read.
+    // keypoints and the ground), the feet on the ground the calibration
+    // shows: nearer the 4-camera triangulation than the keypoints laid
+    // flat, on both cameras; the nose and toes the fit uses are read.
     let trc = sillywalk::mocap::trc::read(&real("Balancing_for_IK.trc")).unwrap();
     for cam in ["cam_01", "cam_02"] {
         let cal = Calibration::read(&real("calibration/Calib.toml"), Some(cam)).unwrap();
@@ -492,13 +493,33 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
         let generic = sillywalk::body::BodyShape::from_stature(1.75);
         let shape = sillywalk::lift::own_body(&kp.frames, &[cam_], &generic).unwrap();
         assert!((1.6..1.9).contains(&shape.stature()), "{cam}: own stature {}", shape.stature());
+        // The calibration places the camera in the world: the feet stand on its ground.
+        assert!(sillywalk::lift::ground_in_view(&kp.frames, &[cam_], shape.stature()), "{cam}: no ground in view");
+        // A camera of unknown place (as `track` assumes without a calibration: at the origin).
+        let unplaced = sillywalk::camera::PinholeCamera {
+            cx: cam_.cx,
+            cy: cam_.cy,
+            ..sillywalk::camera::PinholeCamera::look_at(
+                glam::Vec3::ZERO,
+                glam::Vec3::Z,
+                cam_.fx,
+                cam_.width,
+                cam_.height,
+            )
+        };
+        assert!(
+            !sillywalk::lift::ground_in_view(&kp.frames, &[unplaced], shape.stature()),
+            "{cam}: a ground at the origin"
+        );
         let fit = sillywalk::lift::fit_sequence(
             &kp.frames,
             &kp.face_feet,
             &shape,
             &[cam_],
-            &sillywalk::lift::FitOptions::default(),
+            &sillywalk::lift::FitOptions { ground: sillywalk::lift::Ground::Estimated, ..Default::default() },
         );
+        let g = fit.ground.expect("a ground estimated");
+        assert!((0.0..0.25).contains(&g), "{cam}: the standing ankles {g} m above the calibration's floor");
         let pa = fit
             .joints
             .iter()

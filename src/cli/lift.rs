@@ -40,6 +40,9 @@ pub struct Args {
     /// With a camera (`fit`): weigh the hypotheses by their keypoints and motion alone
     #[arg(long)]
     no_pose_parts: bool,
+    /// With a camera (`fit`): no ground under the feet (else, where the camera's place in the world shows one, the lower ankle stands on the ground the sequence's feet give)
+    #[arg(long)]
+    no_ground: bool,
     /// Pose distribution to choose depth signs by (default: assets/models/pose_prior.json)
     #[arg(long)]
     pose_prior: Option<PathBuf>,
@@ -126,6 +129,11 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             cams,
             &sillywalk::lift::FitOptions {
                 pose_parts: parts.map(std::sync::Arc::new),
+                ground: if !a.no_ground && sillywalk::lift::ground_in_view(frames, cams, opts.shape.stature()) {
+                    sillywalk::lift::Ground::Estimated
+                } else {
+                    sillywalk::lift::Ground::None
+                },
                 ..sillywalk::lift::FitOptions::at_fps(a.fps)
             },
         );
@@ -153,6 +161,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .val("method", "fit")
             .val("body", body)
             .val("stature_m", format!("{:.2}", opts.shape.stature()))
+            .val("ground_m", fit.ground.map_or("none".to_string(), |g| format!("{g:.3}")))
             .val(
                 "sign_flips",
                 sillywalk::filter::sequence::sign_flips(

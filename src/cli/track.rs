@@ -39,6 +39,9 @@ pub struct Args {
     /// With --keypoints: weigh the fit's hypotheses by their keypoints and motion alone
     #[arg(long)]
     pub no_pose_parts: bool,
+    /// With --keypoints: no ground under the feet (else, where the camera's place in the world shows one, the fit stands the lower ankle on the ground the sequence's feet give)
+    #[arg(long)]
+    pub no_ground: bool,
     /// Annealing layers per frame
     #[arg(long, default_value_t = 1)]
     pub layers: usize,
@@ -146,6 +149,7 @@ impl Args {
             model: None,
             stature: 1.75,
             generic_body: false,
+            no_ground: false,
             fps: None,
             prior_spread: 1.0,
             start_boost: 0.0,
@@ -209,6 +213,7 @@ impl Args {
                     stature: self.stature,
                     own_body: !self.generic_body,
                     pose_parts: super::inputs::pose_parts_path(&self.pose_parts, self.no_pose_parts),
+                    ground: !self.no_ground,
                 }
             }
         };
@@ -321,6 +326,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&cue_args) })
         .val("adapter", &adapter)
         .val("body", if prepared.own_body { "own" } else { "generic" })
+        .val("ground_m", prepared.setup.ground.map_or("none".to_string(), |g| format!("{g:.3}")))
         .num("fps", setup.fps, 2)
         .num("frames_per_s", frames_per_s, 2)
         .num("mean_ess", mean_ess, 1)

@@ -38,6 +38,9 @@ pub struct TrackSetup {
     pub pose_parts: Option<std::sync::Arc<crate::prior::PoseParts>>,
     /// Which frames the image cues are weighed on.
     pub image_cues: ImageCues,
+    /// The standing ankles' height the keypoint fit stood the feet on
+    /// ([`crate::lift::Ground`]), which the final smoother keeps (`None`: no ground).
+    pub ground: Option<f32>,
 }
 
 /// Which frames of a track the likelihood's image cues (edge, ridge,
@@ -146,6 +149,7 @@ pub fn track_sequence<'l>(
             &setup.cameras,
             &crate::lift::FitOptions {
                 pose_parts: setup.pose_parts.clone(),
+                ground: setup.ground.map_or(crate::lift::Ground::None, crate::lift::Ground::At),
                 ..crate::lift::FitOptions::at_fps(setup.fps)
             },
         );
@@ -326,8 +330,17 @@ pub enum Start {
     /// where `own_body` and the camera's place in the world allow it, else
     /// the generic body of `stature`; the fit's hypotheses weighed by the
     /// learned body parts of `pose_parts` where given
-    /// ([`crate::prior::PoseParts`]).
-    Keypoints { keypoints: Keypoints, camera: CameraSource, stature: f32, own_body: bool, pose_parts: Option<PathBuf> },
+    /// ([`crate::prior::PoseParts`]); on the ground the keypoints show
+    /// ([`crate::lift::Ground::Estimated`]) where `ground` and the camera's
+    /// place in the world allow it.
+    Keypoints {
+        keypoints: Keypoints,
+        camera: CameraSource,
+        stature: f32,
+        own_body: bool,
+        pose_parts: Option<PathBuf>,
+        ground: bool,
+    },
 }
 
 /// Where the camera of a track from keypoints comes from.
@@ -409,7 +422,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let f0 = f0.ok_or_else(|| Error::file(&t, format!("has no frame {first} to start from")))?;
             (cams, truth.shape.clone(), vec![f0], Some(truth.fps / every), None)
         }
-        Start::Keypoints { keypoints, camera, stature, own_body, pose_parts } => {
+        Start::Keypoints { keypoints, camera, stature, own_body, pose_parts, ground } => {
             measured = false;
             let mut shape = BodyShape::from_stature(stature);
             let (cams, fps) = match camera {
@@ -435,7 +448,12 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
             let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
             let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?.map(std::sync::Arc::new);
-            let fit_opts = crate::lift::FitOptions { pose_parts: parts.clone(), ..Default::default() };
+            let ground = if ground && crate::lift::ground_in_view(&per_frame, &cams, shape.stature()) {
+                crate::lift::Ground::Estimated
+            } else {
+                crate::lift::Ground::None
+            };
+            let fit_opts = crate::lift::FitOptions { pose_parts: parts.clone(), ground, ..Default::default() };
             let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &fit_opts);
             // Proposals only where the frame's own keypoints were fitted (a
             // frame with too few carries the previous frame's hypotheses).
@@ -455,7 +473,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             // The start: the fitted first frame, then its other hypotheses.
             let mut hyps = vec![fit.poses[0]];
             hyps.extend(fit.candidates[0].iter().map(|c| c.pose));
-            (cams, shape, hyps, fps, Some((per_frame, proposals, face_feet, parts)))
+            (cams, shape, hyps, fps, Some((per_frame, proposals, face_feet, parts, fit.ground)))
         }
     };
     if (cameras[0].width, cameras[0].height) != (w, h) {
@@ -465,8 +483,8 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         ));
     }
     let fps = spec.fps.or(frames.fps()).or(truth_fps).unwrap_or(DEFAULT_FPS);
-    let (keypoints, proposals, face_feet, pose_parts) =
-        keypoints.map_or((None, None, Vec::new(), None), |(k, p, f, parts)| (Some(k), Some(p), f, parts));
+    let (keypoints, proposals, face_feet, pose_parts, ground) =
+        keypoints.map_or((None, None, Vec::new(), None, None), |(k, p, f, parts, g)| (Some(k), Some(p), f, parts, g));
     let setup = TrackSetup {
         frames,
         keypoints,
@@ -479,6 +497,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         face_feet,
         pose_parts,
         image_cues: ImageCues::Every,
+        ground,
     };
     Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured })
 }

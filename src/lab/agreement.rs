@@ -190,6 +190,7 @@ pub fn agreement(opts: &AgreementOptions, progress: &mut dyn FnMut(usize, usize)
             stature: 1.75,
             own_body: false,
             pose_parts: None,
+            ground: true,
         },
         model: None,
         prior_model: None,

@@ -47,6 +47,64 @@ pub struct FitOptions {
     /// The learned body parts' configurations the hypotheses are weighed by
     /// (their cost a negative log prior beside the reprojection's; `None`: no pose prior).
     pub pose_parts: Option<std::sync::Arc<crate::prior::PoseParts>>,
+    /// The ground the feet stand on ([`Ground`]).
+    pub ground: Ground,
+}
+
+/// The ground in a fit: a flat floor in a y-up world, where the camera's
+/// place in the world is known. No ankle goes below it, and the lower
+/// ankle stands on it unless the person is in the air ([`contact_nats`]).
+/// A wrong depth sign of a leg puts its ankle elsewhere on the ankle's
+/// ray, higher or lower, wherever the camera looks down or up at the feet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ground {
+    /// No ground (the camera's place in the world unknown).
+    None,
+    /// A standing ankle's height, world y, metres.
+    At(f32),
+    /// Estimated from the sequence: fitted once without the ground, the
+    /// standing ankles' height taken as the median of every frame's lower
+    /// ankle ([`standing_ankle_height`]), then fitted on it. Without
+    /// [`MIN_GROUND_FRAMES`] frames fitted from their keypoints, no ground.
+    Estimated,
+}
+
+/// The fewest frames fitted from their keypoints that [`Ground::Estimated`] estimates the ground from.
+pub const MIN_GROUND_FRAMES: usize = 5;
+
+/// How far a standing ankle's height spreads about the ground's, metres:
+/// the contact's σ (a heel rising, the ground not quite flat).
+pub const CONTACT_SIGMA_M: f32 = 0.03;
+/// The prior probability that neither foot is on the ground (a jump, a run's flight).
+pub const AIRBORNE_PROBABILITY: f32 = 0.05;
+/// How high an airborne lower ankle may be, metres (uniform up to it).
+pub const AIRBORNE_RANGE_M: f32 = 1.0;
+/// The cost of an ankle below the ground, pixels per metre.
+pub const BELOW_GROUND_PX_PER_M: f32 = 1000.0;
+
+/// The negative log-likelihood (nats, 0 on the ground) of the lower ankle
+/// `h` metres above the ground: a mixture of standing (a Gaussian of
+/// [`CONTACT_SIGMA_M`]) and airborne (uniform over [`AIRBORNE_RANGE_M`],
+/// probability [`AIRBORNE_PROBABILITY`]), so that a jump costs a few nats
+/// at most, not its height's square.
+pub fn contact_nats(h: f32) -> f32 {
+    let h = h.max(0.0) as f64;
+    let (c, pa) = (CONTACT_SIGMA_M as f64, AIRBORNE_PROBABILITY as f64);
+    let stand = (1.0 - pa) / ((2.0 * std::f64::consts::PI).sqrt() * c);
+    let air = pa / AIRBORNE_RANGE_M as f64;
+    let p = stand * (-0.5 * (h / c).powi(2)).exp() + air;
+    (-(p / (stand + air)).ln()).max(0.0) as f32
+}
+
+/// The standing ankles' height of fitted joints: the median over the frames of the lower ankle's world y.
+pub fn standing_ankle_height(joints: &[[Vec3; NUM_JOINTS]]) -> Option<f32> {
+    use crate::body::joint as J;
+    let mut low: Vec<f32> = joints.iter().map(|j| j[J::L_ANKLE].y.min(j[J::R_ANKLE].y)).collect();
+    if low.is_empty() {
+        return None;
+    }
+    low.sort_by(f32::total_cmp);
+    Some(low[low.len() / 2])
 }
 
 /// The σ of the Gaussian in time the fit's poses are smoothed with, seconds
@@ -92,6 +150,7 @@ impl Default for FitOptions {
             iterations: 15,
             limb_by_limb: true,
             pose_parts: None,
+            ground: Ground::None,
         }
     }
 }
@@ -115,6 +174,8 @@ pub struct Fit {
     pub candidates: Vec<Vec<Candidate>>,
     /// Their posterior weights (forward–backward), summing to 1 in each frame.
     pub weights: Vec<Vec<f32>>,
+    /// The standing ankles' height the fit stood the feet on ([`Ground`]), if any.
+    pub ground: Option<f32>,
 }
 
 /// Where a pose puts the nose, the toes and the heels ([`FaceFeet::NAMES`]'s
@@ -209,6 +270,15 @@ impl<'a> FrameFit<'a> {
             let points = face_feet_points(&sk, self.shape);
             push_robust(&points, &ff.points, &ff.confidence, self.o.face_feet_weight, self.cam, s, out);
         }
+        if let Ground::At(g) = self.o.ground {
+            // In the reprojection's units: a cost × 1 / (2·robust_px²) is in nats.
+            use crate::body::joint as J;
+            let h = [j[J::L_ANKLE].y - g, j[J::R_ANKLE].y - g];
+            let below = BELOW_GROUND_PX_PER_M * self.cam.fx / REFERENCE_FOCAL_PX;
+            out.extend(h.map(|v| (below * v.min(0.0)) as f64));
+            let nats = contact_nats(h[0].min(h[1])) as f64;
+            out.push((2.0 * nats).sqrt() * self.o.robust_px as f64);
+        }
         j
     }
 
@@ -276,7 +346,9 @@ fn distinct_by<const K: usize>(
 
 /// Fits `frames` seen through `cams` (one camera, or one per frame) with
 /// the body `shape`. Frames with fewer than 6 keypoints seen take the
-/// previous frame's hypotheses as they are.
+/// previous frame's hypotheses as they are. With [`Ground::Estimated`],
+/// fitted twice: without the ground, then on the ground the first fit's
+/// feet stand on ([`Fit::ground`] says which was used).
 pub fn fit_sequence(
     frames: &[Frame2d],
     face_feet: &[FaceFeet],
@@ -284,6 +356,33 @@ pub fn fit_sequence(
     cams: &[PinholeCamera],
     o: &FitOptions,
 ) -> Fit {
+    if o.ground != Ground::Estimated {
+        return fit_once(frames, face_feet, shape, cams, o);
+    }
+    let flat = FitOptions { ground: Ground::None, ..o.clone() };
+    let first = fit_once(frames, face_feet, shape, cams, &flat);
+    let fitted: Vec<[Vec3; NUM_JOINTS]> =
+        first.joints.iter().zip(frames).filter(|(_, f)| enough_keypoints(f)).map(|(j, _)| *j).collect();
+    match standing_ankle_height(&fitted) {
+        Some(g) if fitted.len() >= MIN_GROUND_FRAMES => {
+            fit_once(frames, face_feet, shape, cams, &FitOptions { ground: Ground::At(g), ..o.clone() })
+        }
+        _ => first,
+    }
+}
+
+/// [`fit_sequence`] with the ground as it is (one fit; [`Ground::Estimated`] read as none).
+fn fit_once(
+    frames: &[Frame2d],
+    face_feet: &[FaceFeet],
+    shape: &BodyShape,
+    cams: &[PinholeCamera],
+    o: &FitOptions,
+) -> Fit {
+    let ground = match o.ground {
+        Ground::At(g) => Some(g),
+        _ => None,
+    };
     let n = frames.len();
     let o = &o.in_pixels_of(cams[0].fx);
     let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
@@ -329,6 +428,7 @@ pub fn fit_sequence(
             joints: vec![joints; n],
             candidates: vec![Vec::new(); n],
             weights: vec![Vec::new(); n],
+            ground,
         };
     }
     let weights = marginals(&candidates, shape, o);
@@ -337,7 +437,7 @@ pub fn fit_sequence(
     resolve_limbs(&mut poses, &others, o, &at);
     smooth(&mut poses, frames, face_feet, shape, cams, o);
     let joints: Vec<[Vec3; NUM_JOINTS]> = poses.iter().map(|p| forward_kinematics(shape, p).joints).collect();
-    Fit { poses, joints, candidates, weights }
+    Fit { poses, joints, candidates, weights, ground }
 }
 
 /// Smooths a sequence of poses against its keypoints (the fit's last
@@ -630,6 +730,38 @@ pub fn gaussian_smooth_poses(poses: &mut [Pose], sigma_frames: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn standing_costs_nothing_a_jump_a_few_nats_at_most() {
+        // On the ground (or a heel's rise under σ) next to nothing; 10 cm up
+        // (a leg's wrong depth sign, seen from 1.3 m up) several nats; the
+        // height of a jump no more than the airborne mixture's bound.
+        let bound = ((1.0 - AIRBORNE_PROBABILITY) / ((2.0 * std::f32::consts::PI).sqrt() * CONTACT_SIGMA_M)
+            * AIRBORNE_RANGE_M
+            / AIRBORNE_PROBABILITY
+            + 1.0)
+            .ln();
+        assert!(contact_nats(0.0).abs() < 1e-6 && contact_nats(-0.2).abs() < 1e-6);
+        assert!(contact_nats(0.5 * CONTACT_SIGMA_M) < 0.2);
+        let (a, b, c) = (contact_nats(0.05), contact_nats(0.1), contact_nats(0.6));
+        assert!(a < b && b <= c + 1e-6 && b > 3.0, "{a} {b} {c}");
+        assert!(c <= bound + 1e-4 && c > bound - 0.05, "{c} against {bound}");
+    }
+
+    #[test]
+    fn the_standing_ankles_are_the_lower_ankles_median() {
+        use crate::body::joint as J;
+        let frame = |l: f32, r: f32| {
+            let mut j = [Vec3::ZERO; NUM_JOINTS];
+            j[J::L_ANKLE].y = l;
+            j[J::R_ANKLE].y = r;
+            j
+        };
+        // A walk's lower ankle near 0.08; one frame in the air does not move it.
+        let joints = [frame(0.08, 0.3), frame(0.25, 0.09), frame(0.07, 0.2), frame(0.6, 0.7), frame(0.08, 0.1)];
+        assert_eq!(standing_ankle_height(&joints), Some(0.08));
+        assert_eq!(standing_ankle_height(&[]), None);
+    }
 
     #[test]
     fn a_ray_meets_a_sphere_at_its_two_depths_or_passes_at_its_nearest() {

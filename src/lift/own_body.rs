@@ -46,6 +46,18 @@ pub fn ground_ankle(f: &Frame2d, cam: &PinholeCamera, ankle_height: f32) -> Opti
     (t > 0.1).then(|| c + t * dir)
 }
 
+/// Whether the camera's place in the world shows a ground under the
+/// person: the lower ankle's ray comes down to the ground plane in front
+/// of the camera ([`ground_ankle`], a body of `stature`) in at least five
+/// frames. A camera of unknown place (at the origin, the world's y up)
+/// sees none.
+pub fn ground_in_view(frames: &[Frame2d], cams: &[PinholeCamera], stature: f32) -> bool {
+    let ankle = ANKLE_HEIGHT_PER_STATURE * stature;
+    let cam_at = |t: usize| cams.get(t.min(cams.len().saturating_sub(1)));
+    frames.iter().enumerate().filter(|(t, f)| cam_at(*t).is_some_and(|c| ground_ankle(f, c, ankle).is_some())).count()
+        >= MIN_FRAMES
+}
+
 /// The person's depth along the camera's axis in a frame: the standing ankle's ([`ground_ankle`]).
 pub fn ground_depth(f: &Frame2d, cam: &PinholeCamera, ankle_height: f32) -> Option<f32> {
     ground_ankle(f, cam, ankle_height).map(|a| cam.to_camera(a).z)
