@@ -394,6 +394,12 @@ fn a_fit_without_a_fitting_camera_is_one_line() {
     assert!(!out.exists());
 }
 
+/// The bundled body parts (learned from all the capture at hand but the DeepMimic walk).
+fn bundled_parts() -> std::sync::Arc<sillywalk::prior::PoseParts> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::sync::Arc::new(sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap())
+}
+
 /// The DeepMimic walk rendered small at `view_deg` (38 frames), its noisy
 /// keypoints (synth's defaults, `seed`), and a fit's root-aligned MPJPE (mm)
 /// against its truth with its true body, for each of `options`.
@@ -442,9 +448,7 @@ fn choosing_each_limb_on_its_own_brings_the_fit_nearer_the_truth() {
     // 45°, noisy keypoints: the fit's whole-body hypotheses cannot hold
     // every limb's two depth signs beside every other's; each limb chain
     // chosen among its own alternatives afterwards comes nearer the truth.
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let parts =
-        std::sync::Arc::new(sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap());
+    let parts = bundled_parts();
     let mut report = Vec::new();
     for (view_deg, seed) in [(0.0, 21), (45.0, 22)] {
         let o = |limb_by_limb| lift::FitOptions {
@@ -464,14 +468,13 @@ fn choosing_each_limb_on_its_own_brings_the_fit_nearer_the_truth() {
 fn standing_the_feet_on_the_ground_brings_the_fit_nearer_the_truth() {
     // The DeepMimic walk at 0° and 45°, seen by its camera 1.3 m up (its
     // place in the world known): fitted with the ground the keypoints show
-    // (the first fit's standing ankles), the ground comes within 3 cm of the
-    // truth's standing ankles, no ankle goes more than 2 cm below it, and
-    // the legs' depth signs the ground tells apart bring the whole fit
-    // nearer the truth than without it.
+    // (the first fit's standing ankles), no ankle goes more than 2 cm below
+    // it, and the legs' depth signs the ground tells apart bring the whole
+    // fit nearer the truth than without it. (The ground it finds is printed
+    // beside the truth's standing ankles: the first fit's feet float a few
+    // centimetres where a leg's sign is wrong.)
     use sillywalk::body::joint as J;
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let parts =
-        std::sync::Arc::new(sillywalk::prior::PoseParts::read(&root.join("assets/models/pose_parts.json")).unwrap());
+    let parts = bundled_parts();
     let mut report = Vec::new();
     for (view_deg, seed) in [(0.0, 31), (45.0, 32)] {
         let p =

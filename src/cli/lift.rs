@@ -129,11 +129,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             cams,
             &sillywalk::lift::FitOptions {
                 pose_parts: parts.map(std::sync::Arc::new),
-                ground: if !a.no_ground && sillywalk::lift::ground_in_view(frames, cams, opts.shape.stature()) {
-                    sillywalk::lift::Ground::Estimated
-                } else {
-                    sillywalk::lift::Ground::None
-                },
+                ground: sillywalk::lift::Ground::where_seen(!a.no_ground, frames, cams, opts.shape.stature()),
                 ..sillywalk::lift::FitOptions::at_fps(a.fps)
             },
         );
@@ -161,7 +157,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .val("method", "fit")
             .val("body", body)
             .val("stature_m", format!("{:.2}", opts.shape.stature()))
-            .val("ground_m", fit.ground.map_or("none".to_string(), |g| format!("{g:.3}")))
+            .val("ground_m", sillywalk::lift::Ground::describe(fit.ground))
             .val(
                 "sign_flips",
                 sillywalk::filter::sequence::sign_flips(

@@ -326,7 +326,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&cue_args) })
         .val("adapter", &adapter)
         .val("body", if prepared.own_body { "own" } else { "generic" })
-        .val("ground_m", prepared.setup.ground.map_or("none".to_string(), |g| format!("{g:.3}")))
+        .val("ground_m", sillywalk::lift::Ground::describe(prepared.setup.ground))
         .num("fps", setup.fps, 2)
         .num("frames_per_s", frames_per_s, 2)
         .num("mean_ess", mean_ess, 1)

@@ -448,11 +448,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
             let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
             let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?.map(std::sync::Arc::new);
-            let ground = if ground && crate::lift::ground_in_view(&per_frame, &cams, shape.stature()) {
-                crate::lift::Ground::Estimated
-            } else {
-                crate::lift::Ground::None
-            };
+            let ground = crate::lift::Ground::where_seen(ground, &per_frame, &cams, shape.stature());
             let fit_opts = crate::lift::FitOptions { pose_parts: parts.clone(), ground, ..Default::default() };
             let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &fit_opts);
             // Proposals only where the frame's own keypoints were fitted (a

@@ -69,6 +69,23 @@ pub enum Ground {
     Estimated,
 }
 
+impl Ground {
+    /// [`Ground::Estimated`] where `wanted` and the cameras show a ground
+    /// under the person ([`super::ground_in_view`], a body of `stature`), else [`Ground::None`].
+    pub fn where_seen(wanted: bool, frames: &[Frame2d], cams: &[PinholeCamera], stature: f32) -> Ground {
+        if wanted && super::ground_in_view(frames, cams, stature) {
+            Ground::Estimated
+        } else {
+            Ground::None
+        }
+    }
+
+    /// A fit's ground as a summary line says it: metres, or `none`.
+    pub fn describe(ground: Option<f32>) -> String {
+        ground.map_or("none".to_string(), |g| format!("{g:.3}"))
+    }
+}
+
 /// The fewest frames fitted from their keypoints that [`Ground::Estimated`] estimates the ground from.
 pub const MIN_GROUND_FRAMES: usize = 5;
 
