@@ -353,6 +353,11 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     // From keypoints the default leaves every frame with keypoints enough to them.
     assert!(l.contains(" cues=auto "), "{l}");
     assert_eq!(field(&l, "image_frames"), 0.0, "{l}");
+    // The calibration places the camera in the world: the feet are stood on
+    // a ground, reported (at a quarter of the size and ten frames the first
+    // fit's feet float: measured 0.26 m, the triangulation's standing
+    // ankles 0.14; the full-size lifting test holds it closer).
+    assert!((-0.5..0.5).contains(&field(&l, "ground_m")), "{l}");
     assert!((field(&l, "fps") - 6.0).abs() < 1e-6, "{l}");
     let poses: Value = serde_json::from_str(&std::fs::read_to_string(out.join("poses.json")).unwrap()).unwrap();
     assert!((poses["fps"].as_f64().unwrap() - 6.0).abs() < 1e-6);
