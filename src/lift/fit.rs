@@ -373,29 +373,17 @@ pub fn fit_sequence(
     cams: &[PinholeCamera],
     o: &FitOptions,
 ) -> Fit {
-    if o.ground != Ground::Estimated {
-        return fit_once(frames, face_feet, shape, cams, o);
+    if o.ground == Ground::Estimated {
+        let first = fit_sequence(frames, face_feet, shape, cams, &FitOptions { ground: Ground::None, ..o.clone() });
+        let fitted: Vec<[Vec3; NUM_JOINTS]> =
+            first.joints.iter().zip(frames).filter(|(_, f)| enough_keypoints(f)).map(|(j, _)| *j).collect();
+        return match standing_ankle_height(&fitted) {
+            Some(g) if fitted.len() >= MIN_GROUND_FRAMES => {
+                fit_sequence(frames, face_feet, shape, cams, &FitOptions { ground: Ground::At(g), ..o.clone() })
+            }
+            _ => first,
+        };
     }
-    let flat = FitOptions { ground: Ground::None, ..o.clone() };
-    let first = fit_once(frames, face_feet, shape, cams, &flat);
-    let fitted: Vec<[Vec3; NUM_JOINTS]> =
-        first.joints.iter().zip(frames).filter(|(_, f)| enough_keypoints(f)).map(|(j, _)| *j).collect();
-    match standing_ankle_height(&fitted) {
-        Some(g) if fitted.len() >= MIN_GROUND_FRAMES => {
-            fit_once(frames, face_feet, shape, cams, &FitOptions { ground: Ground::At(g), ..o.clone() })
-        }
-        _ => first,
-    }
-}
-
-/// [`fit_sequence`] with the ground as it is (one fit; [`Ground::Estimated`] read as none).
-fn fit_once(
-    frames: &[Frame2d],
-    face_feet: &[FaceFeet],
-    shape: &BodyShape,
-    cams: &[PinholeCamera],
-    o: &FitOptions,
-) -> Fit {
     let ground = match o.ground {
         Ground::At(g) => Some(g),
         _ => None,
