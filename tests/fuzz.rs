@@ -83,6 +83,14 @@ fn the_file_format_readers_never_panic() {
     assert!(n > 3 * PER_KIND, "poses.json: only {n} rejected");
     let n = fuzz_reader(&m, "joints2d.json", &read(&j2d), &|p| err_string(sillywalk::formats::joints2d::read(p)));
     assert!(n > 2 * PER_KIND, "joints2d.json: only {n} rejected");
+    // The same with each frame's nose, toes and heels (synth's keypoints.json), read as lift and track read it.
+    let t = sillywalk::formats::truth::read(&truth).unwrap();
+    let (kp, ff) = sillywalk::synth::noisy_detections(&t, &sillywalk::synth::KeypointNoise::default(), 1);
+    let indexed: Vec<_> = t.frames.iter().map(|f| f.index).zip(kp).collect();
+    let text = sillywalk::formats::joints2d::to_json_with_confidence(&indexed, &ff);
+    use sillywalk::formats::keypoints::{self, PersonChoice};
+    let n = fuzz_reader(&m, "keypoints.json", &text, &|p| err_string(keypoints::read(p, None, PersonChoice::Auto)));
+    assert!(n > 2 * PER_KIND, "keypoints.json with the nose, toes and heels: only {n} rejected");
 }
 
 #[test]

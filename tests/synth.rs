@@ -226,6 +226,63 @@ fn detector_keypoints_have_the_errors_asked_for() {
 }
 
 #[test]
+fn detector_keypoints_have_a_nose_toes_and_heels_where_the_truth_puts_them() {
+    // As a BODY_25 detector reports them: without noise exactly where the
+    // truth's pose puts them (the fit's own face_feet_points), with the same
+    // 15 joints as noisy_keypoints for the seed; the feet traded where the
+    // ankles are swapped; written to and read back from joints2d.json.
+    use sillywalk::formats::keypoints::{self, FaceFeet, PersonChoice};
+    let (out, t) = render(&small(30.0, 3), "face-feet");
+    let none = synth::KeypointNoise { sigma_px: 0.0, drop: 0.0, swap: 0.0, gap: None };
+    let (joints, ff) = synth::noisy_detections(&t, &none, 1);
+    let mut seen = 0;
+    for ((f, tf), j) in ff.iter().zip(&t.frames).zip(&joints) {
+        assert_eq!(j.joints.map(|p| p.to_array()).to_vec(), tf.joints2d_px);
+        let sk = sillywalk::body::forward_kinematics(&t.shape, &tf.pose());
+        let truth = sillywalk::lift::face_feet_points(&sk, &t.shape);
+        for q in 0..5 {
+            let uv = tf.camera.project(truth[q]).unwrap();
+            let inside = (0.0..320.0).contains(&uv.x) && (0.0..240.0).contains(&uv.y);
+            assert_eq!(f.confidence[q] > 0.0, inside, "{} seen where it is in the image", FaceFeet::NAMES[q]);
+            if inside {
+                assert!(f.points[q].distance(uv) < 1e-4, "{}", FaceFeet::NAMES[q]);
+                seen += 1;
+            }
+        }
+        // The toe lies more than 10 cm from the heel: a foot, not a point.
+        assert!(truth[1].distance(truth[2]) > 0.1 && truth[3].distance(truth[4]) > 0.1);
+    }
+    assert!(seen > 5 * 20 / 2, "most of them in view: {seen}");
+    let noise = synth::KeypointNoise::default();
+    assert!(
+        synth::noisy_detections(&t, &noise, 5)
+            .0
+            .iter()
+            .zip(&synth::noisy_keypoints(&t, &noise, 5))
+            .all(|(a, b)| a.joints == b.joints && a.confidence == b.confidence),
+        "the 15 joints drawn as without the nose, toes and heels"
+    );
+    let (_, swapped) = synth::noisy_detections(&t, &synth::KeypointNoise { swap: 1.0, ..none }, 5);
+    for (s, f) in swapped.iter().zip(&ff) {
+        assert_eq!(s.points[0], f.points[0], "the nose stays");
+        for (a, b) in [(1, 3), (2, 4), (3, 1), (4, 2)] {
+            assert_eq!(s.points[a], f.points[b], "the feet traded with the ankles");
+        }
+    }
+    let (kp, ff) = synth::noisy_detections(&t, &noise, 5);
+    let indexed: Vec<_> = t.frames.iter().map(|f| f.index).zip(kp).collect();
+    let path = out.join("keypoints-ff.json");
+    std::fs::write(&path, sillywalk::formats::joints2d::to_json_with_confidence(&indexed, &ff)).unwrap();
+    let back = keypoints::read(&path, None, PersonChoice::Auto).unwrap();
+    assert_eq!(back.face_feet, ff, "read back as written");
+    assert!(ff.iter().any(|f| f.confidence.contains(&0.0)) && ff.iter().any(|f| f.confidence[1] > 0.0));
+    std::fs::write(&path, sillywalk::formats::joints2d::to_json_with_confidence(&indexed, &[])).unwrap();
+    let back = keypoints::read(&path, None, PersonChoice::Auto).unwrap();
+    assert!(back.face_feet.iter().all(|f| *f == FaceFeet::MISSING), "none written, none read");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
 fn a_moving_camera_keeps_a_long_walk_in_view() {
     // Ten seconds of the looped walk (about 13 m of travel), panning: the
     // camera aims at the pelvis's 2 s average, so the person stays in the

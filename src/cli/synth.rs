@@ -130,12 +130,12 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         swap: a.keypoint_swap,
         gap: a.keypoint_gap,
     };
-    let kp = sillywalk::synth::noisy_keypoints(&truth, &noise, a.seed);
+    let (kp, face_feet) = sillywalk::synth::noisy_detections(&truth, &noise, a.seed);
     let indexed: Vec<_> = truth.frames.iter().map(|f| f.index).zip(kp).collect();
     let kp_path = a.out.join("keypoints.json");
     sillywalk::error::write_atomic(
         &kp_path,
-        sillywalk::formats::joints2d::to_json_with_confidence(&indexed).as_bytes(),
+        sillywalk::formats::joints2d::to_json_with_confidence(&indexed, &face_feet).as_bytes(),
     )?;
     Ok(Summary::new("synth")
         .val("frames", truth.frames.len())

@@ -1,7 +1,8 @@
 //! 2D keypoint files: sillywalk's `joints2d.json`, COCO-17 and OpenPose
 //! BODY_25, mapped onto the 15 joints.
 //!
-//! - `joints2d.json`: `{joint_names, frames: [{index, joints2d_px: [[u, v]; 15], confidence?: [c; 15]}]}`.
+//! - `joints2d.json`: `{joint_names, face_feet_names?, frames: [{index, joints2d_px: [[u, v]; 15], confidence?: [c; 15],
+//!   face_feet_px?: [[u, v]; 5], face_feet_confidence?: [c; 5]}]}` (the nose, toes and heels beside the joints).
 //! - COCO-17: a JSON array of `{"keypoints": [x, y, v] × 17, "image_id"|"frame"?}`, one per frame.
 //! - OpenPose BODY_25: `{"people": [{"pose_keypoints_2d": [x, y, c] × 25}]}`, or an array of them, one per frame.
 //!
@@ -10,7 +11,7 @@
 //! above the ears (the ears' midpoint moved away from the thorax by half
 //! its distance to it); a joint with confidence below 0.05 is missing.
 
-use super::keypoints::KeypointFormat;
+use super::keypoints::{FaceFeet, KeypointFormat, NUM_FACE_FEET};
 use crate::body::{JOINT_NAMES, NUM_JOINTS};
 use crate::error::{read_text, Error, Result};
 use glam::Vec2;
@@ -184,17 +185,81 @@ pub fn to_json(frames: &[[Vec2; NUM_JOINTS]]) -> String {
     v.to_string()
 }
 
-/// `joints2d.json` of `frames` (each with its video frame index), missing joints at confidence 0.
-pub fn to_json_with_confidence(frames: &[(usize, Frame2d)]) -> String {
+/// `joints2d.json` of `frames` (each with its video frame index), missing
+/// joints at confidence 0; with `face_feet` (one per frame, or none) each
+/// frame's nose, toes and heels beside them.
+pub fn to_json_with_confidence(frames: &[(usize, Frame2d)], face_feet: &[FaceFeet]) -> String {
     let frames: Vec<Value> = frames
         .iter()
-        .map(|(i, f)| {
-            serde_json::json!({
+        .enumerate()
+        .map(|(k, (i, f))| {
+            let mut v = serde_json::json!({
                 "index": i,
                 "joints2d_px": f.joints.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
                 "confidence": f.confidence.to_vec(),
-            })
+            });
+            if let Some(ff) = face_feet.get(k) {
+                v["face_feet_px"] = serde_json::json!(ff.points.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
+                v["face_feet_confidence"] = serde_json::json!(ff.confidence.to_vec());
+            }
+            v
         })
         .collect();
-    serde_json::json!({ "joint_names": JOINT_NAMES, "frames": frames }).to_string()
+    let mut v = serde_json::json!({ "joint_names": JOINT_NAMES, "frames": frames });
+    if !face_feet.is_empty() {
+        v["face_feet_names"] = serde_json::json!(FaceFeet::NAMES);
+    }
+    v.to_string()
+}
+
+/// The nose, toes and heels of a `joints2d.json` (`face_feet_names`, then
+/// each frame's `face_feet_px` and `face_feet_confidence`), one per frame,
+/// [`FaceFeet::MISSING`] where a frame has none; a point below
+/// [`MIN_CONFIDENCE`] missing.
+pub fn read_face_feet(path: &Path, v: &Value) -> Result<Vec<FaceFeet>> {
+    if let Some(names) = v.get("face_feet_names") {
+        let names: Vec<&str> = names.as_array().into_iter().flatten().filter_map(|n| n.as_str()).collect();
+        if names != FaceFeet::NAMES {
+            return Err(Error::file(path, format!("face_feet_names must be {} in order", FaceFeet::NAMES.join(", "))));
+        }
+    }
+    let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "\"frames\" is not an array"))?;
+    frames
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let Some(pts) = f.get("face_feet_px") else {
+                return Ok(FaceFeet::MISSING);
+            };
+            let bad = || {
+                Error::file(
+                    path,
+                    format!(
+                        "frame {i}: face_feet_px and face_feet_confidence must be {NUM_FACE_FEET} points of two finite numbers within ±{MAX_COORD_PX} px and {NUM_FACE_FEET} finite confidences"
+                    ),
+                )
+            };
+            let pts = pts.as_array().filter(|p| p.len() == NUM_FACE_FEET).ok_or_else(bad)?;
+            let conf = f
+                .get("face_feet_confidence")
+                .and_then(|c| c.as_array())
+                .filter(|c| c.len() == NUM_FACE_FEET)
+                .ok_or_else(bad)?;
+            let mut out = FaceFeet::MISSING;
+            for q in 0..NUM_FACE_FEET {
+                let xy =
+                    pts[q].as_array().filter(|a| a.len() == 2).and_then(|a| Some(Vec2::new(num(&a[0])?, num(&a[1])?)));
+                match (xy, num(&conf[q])) {
+                    (Some(p), Some(c)) if in_range(p.x) && in_range(p.y) && c.is_finite() => {
+                        if c >= MIN_CONFIDENCE {
+                            out.points[q] = p;
+                            out.confidence[q] = c.min(1.0);
+                        }
+                    }
+                    _ => return Err(bad()),
+                }
+            }
+            Ok(out)
+        })
+        .collect()
 }

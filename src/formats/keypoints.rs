@@ -590,6 +590,11 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
         } else {
             let frames = joints2d::read(path)?;
             let n = frames.len();
+            let face_feet = if v.get("frames").is_some() {
+                joints2d::read_face_feet(path, &v)?
+            } else {
+                vec![FaceFeet::MISSING; n]
+            };
             return Ok(Keypoints {
                 format: if v.get("frames").is_some() {
                     KeypointFormat::Joints2d
@@ -599,7 +604,7 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
                     KeypointFormat::Body25
                 },
                 first_index: 0,
-                face_feet: vec![FaceFeet::MISSING; frames.len()],
+                face_feet,
                 frames,
                 max_people: usize::from(n > 0),
                 missing_frames: 0,

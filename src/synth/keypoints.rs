@@ -3,8 +3,14 @@
 //! left and right swapped — so that a rendered sequence can be tracked "from
 //! keypoints" the way real footage is.
 
+use crate::body::forward_kinematics;
 use crate::body::{joint as J, NUM_JOINTS};
-use crate::formats::{joints2d::Frame2d, Truth};
+use crate::formats::{
+    joints2d::Frame2d,
+    keypoints::{FaceFeet, NUM_FACE_FEET},
+    Truth,
+};
+use crate::lift::face_feet_points;
 use crate::random::normal;
 use glam::Vec2;
 use rand::{RngExt, SeedableRng};
@@ -45,8 +51,20 @@ pub const LEFT_RIGHT: [(usize, usize); 6] = [
 /// Every truth frame's joints as a detector with `noise` would report them
 /// (joints outside the image, or hidden per the truth, missed), seeded.
 pub fn noisy_keypoints(truth: &Truth, noise: &KeypointNoise, seed: u64) -> Vec<Frame2d> {
+    noisy_detections(truth, noise, seed).0
+}
+
+/// [`noisy_keypoints`] (the same joints for the same seed) and beside them
+/// the nose, toes and heels a BODY_25 detector reports
+/// ([`FaceFeet::NAMES`]): where the truth's pose puts them
+/// ([`crate::lift::face_feet_points`]), with the same jitter and misses
+/// (drawn from a stream of their own), outside the image missed, and each
+/// foot's toe and heel swapped with the other foot's where the ankles are.
+pub fn noisy_detections(truth: &Truth, noise: &KeypointNoise, seed: u64) -> (Vec<Frame2d>, Vec<FaceFeet>) {
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x6b65_7970_6f69_6e74);
+    let mut feet_rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x6e6f_7365_666f_6f74);
     let (w, h) = (truth.width as f32, truth.height as f32);
+    let inside = |p: Vec2| p.x >= 0.0 && p.y >= 0.0 && p.x < w && p.y < h;
     truth
         .frames
         .iter()
@@ -54,19 +72,34 @@ pub fn noisy_keypoints(truth: &Truth, noise: &KeypointNoise, seed: u64) -> Vec<F
         .map(|(k, f)| {
             let blind = noise.gap.is_some_and(|(from, count)| k >= from && k - from < count);
             let mut joints: [Vec2; NUM_JOINTS] = std::array::from_fn(|j| Vec2::from(f.joints2d_px[j]));
+            let mut ankles_swapped = false;
             for (a, b) in LEFT_RIGHT {
                 if rng.random::<f32>() < noise.swap {
                     joints.swap(a, b);
+                    ankles_swapped |= a == J::L_ANKLE;
                 }
             }
             let mut confidence = [0.0f32; NUM_JOINTS];
             for j in 0..NUM_JOINTS {
                 joints[j] += noise.sigma_px * Vec2::new(normal(&mut rng), normal(&mut rng));
-                let inside = joints[j].x >= 0.0 && joints[j].y >= 0.0 && joints[j].x < w && joints[j].y < h;
                 let missed = rng.random::<f32>() < noise.drop;
-                confidence[j] = if inside && !missed && !blind { 0.9 } else { 0.0 };
+                confidence[j] = if inside(joints[j]) && !missed && !blind { 0.9 } else { 0.0 };
             }
-            Frame2d { joints, confidence }
+            let points = face_feet_points(&forward_kinematics(&truth.shape, &f.pose()), &truth.shape);
+            let mut ff = FaceFeet::MISSING;
+            for q in 0..NUM_FACE_FEET {
+                // 1..=4: l_toe, l_heel, r_toe, r_heel; a swap trades the feet.
+                let from = if ankles_swapped && q > 0 { 1 + (q + 1) % 4 } else { q };
+                let jitter = noise.sigma_px * Vec2::new(normal(&mut feet_rng), normal(&mut feet_rng));
+                let missed = feet_rng.random::<f32>() < noise.drop;
+                if let Some(uv) = f.camera.project(points[from]).map(|uv| uv + jitter) {
+                    if inside(uv) && !missed && !blind {
+                        ff.points[q] = uv;
+                        ff.confidence[q] = 0.9;
+                    }
+                }
+            }
+            (Frame2d { joints, confidence }, ff)
         })
-        .collect()
+        .unzip()
 }
