@@ -394,3 +394,63 @@ fn the_image_cues_carry_only_the_frames_the_keypoints_leave() {
     assert!((a - b).abs() > 1e-3, "frame 0 scored {a} with every cue and {b} with the keypoints alone");
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// A likelihood that records, for each frame it weighs, whether the frame
+/// weighed its image cues and whether its filter bank and its previous
+/// frame's were computed (an unread bank holds one number), then weighs it
+/// as `inner` does.
+struct BankWitness<'a> {
+    inner: &'a mut dyn Likelihood,
+    seen: Vec<(bool, bool, Option<bool>)>,
+}
+
+impl Likelihood for BankWitness<'_> {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> sillywalk::Result<()> {
+        let computed = |c: &sillywalk::cues::FrameCues| c.data.len() > 1;
+        self.seen.push((frame.image_cues, computed(frame.cues), frame.prev.map(computed)));
+        self.inner.log_likelihood(frame, shape, poses, prev, out)
+    }
+    fn backend(&self) -> String {
+        self.inner.backend()
+    }
+    fn cues(&self) -> CueSet {
+        self.inner.cues()
+    }
+}
+
+#[test]
+fn a_frame_bank_is_computed_only_where_a_cue_reads_it() {
+    // Four frames, the last with too few keypoints: with --cues auto only it
+    // weighs the image, so only it and the frame before it (its motion
+    // cue's) have their banks computed; a keypoints-only likelihood, none.
+    use sillywalk::likelihood::CpuLikelihood;
+    let (out, truth, mut setup, model) = short_sequence("bank-read", 9);
+    let noise = synth::KeypointNoise { sigma_px: 1.0, drop: 0.0, swap: 0.0, gap: None };
+    let mut kp = synth::noisy_keypoints(&truth, &noise, 9);
+    kp[3].confidence = std::array::from_fn(|j| if j < sillywalk::lift::MIN_FIT_KEYPOINTS - 1 { 1.0 } else { 0.0 });
+    setup.keypoints = Some(kp);
+    setup.image_cues = track::ImageCues::WithoutKeypoints;
+    let opts = FilterOptions { particles: 100, ..Default::default() };
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
+    let mut lk = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
+    let mut w = BankWitness { inner: &mut lk, seen: Vec::new() };
+    track::track_sequence(&setup, &opts, &prior, Some(&mut w), &mut |_, _| {}).unwrap();
+    let image: Vec<bool> = w.seen.iter().map(|s| s.0).collect();
+    let banks: Vec<bool> = w.seen.iter().map(|s| s.1).collect();
+    assert_eq!(image, [false, false, false, true]);
+    assert_eq!(banks, [false, false, true, true], "only the frames a cue reads");
+    assert_eq!(w.seen[3].2, Some(true), "the motion cue compares with a computed frame");
+    let mut kp_only = CpuLikelihood { model, cues: CueSet::KEYPOINTS };
+    let mut w = BankWitness { inner: &mut kp_only, seen: Vec::new() };
+    setup.image_cues = track::ImageCues::Every;
+    track::track_sequence(&setup, &opts, &prior, Some(&mut w), &mut |_, _| {}).unwrap();
+    assert!(w.seen.iter().all(|s| !s.1), "no bank for the keypoints alone: {:?}", w.seen);
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -74,6 +74,12 @@ fn gpu_and_cpu_likelihoods_agree() {
         both.extend_from_slice(bytemuck::cast_slice(&before));
         // (The last: every cue on a frame left to its keypoints, `track --cues auto`.)
         let left = FrameObs { image_cues: false, ..obs };
+        // (And the same where the tracker did not compute the banks no cue reads.)
+        let (unread_now, unread_prev) = (
+            FrameCues::unread(now.width, now.height, &model.cues),
+            FrameCues::unread(now.width, now.height, &model.cues),
+        );
+        let unread = FrameObs { cues: &unread_now, prev: Some(&unread_prev), ..left };
         for (name, cueset, obs) in [
             ("edge", CueSet::EDGE, &obs),
             ("ridge", CueSet::RIDGE, &obs),
@@ -81,6 +87,7 @@ fn gpu_and_cpu_likelihoods_agree() {
             ("keypoints", CueSet::KEYPOINTS, &obs),
             ("all", CueSet::ALL, &obs),
             ("all, the image left out", CueSet::ALL, &left),
+            ("all, the image left out, its banks not computed", CueSet::ALL, &unread),
         ] {
             lk.cues = cueset;
             let (g_total, g_limb) = lk.run(obs, shape, &poses, &before, true).unwrap();

@@ -45,6 +45,17 @@ impl FrameCues {
         FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
     }
 
+    /// A frame whose responses no cue reads: the layout of [`Self::compute`]'s
+    /// (its scales and index, so that it stands beside computed frames)
+    /// without the responses (`data` one zero), at no cost.
+    pub fn unread(width: u32, height: u32, params: &CueParams) -> FrameCues {
+        let plane = (width * height) as usize;
+        let index = (0..params.scales.len() * NUM_CHANNELS)
+            .map(|i| PlaneIndex { offset: (i * plane) as u32, width, height })
+            .collect();
+        FrameCues { id: next_id(), width, height, scales: params.scales.clone(), index, data: vec![0.0] }
+    }
+
     /// The image of one channel at one scale (by scale index).
     pub fn plane(&self, channel: Channel, scale: usize) -> (&[f32], PlaneIndex) {
         let ix = self.index[scale * NUM_CHANNELS + channel as usize];

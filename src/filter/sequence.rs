@@ -84,6 +84,21 @@ pub fn track_sequence<'l>(
     let mut clouds = Vec::new();
     let mut image_frames = 0;
     let (w, h) = (setup.cameras[0].width, setup.cameras[0].height);
+    let kp_at = |k: usize| setup.keypoints.as_ref().and_then(|kp| kp.get(k));
+    let weighs_image = |k: usize| match setup.image_cues {
+        ImageCues::Every => true,
+        ImageCues::WithoutKeypoints => !kp_at(k).is_some_and(crate::lift::enough_keypoints),
+    };
+    // A frame's filter bank is read where its image cues are weighed, and
+    // by the next frame's motion cue where that one's are: elsewhere it is
+    // not computed (the keypoints carry those frames).
+    let set = likelihood.as_ref().map(|l| l.cues());
+    let reads_bank = |k: usize| {
+        set.is_some_and(|c| {
+            (weighs_image(k) && (c.edge || c.ridge || c.motion))
+                || (k + 1 < setup.frames.len() && weighs_image(k + 1) && c.motion)
+        })
+    };
     for (k, img) in setup.frames.frames()?.enumerate() {
         let img = img?;
         if (img.width, img.height) != (w, h) {
@@ -92,14 +107,17 @@ pub fn track_sequence<'l>(
                 format!("frame is {}×{} but the camera's image is {w}×{h}", img.width, img.height),
             ));
         }
-        let now = if likelihood.is_some() { FrameCues::compute(&img, &setup.cue_params) } else { empty_cues(&img) };
+        let now = if likelihood.is_none() {
+            empty_cues(&img)
+        } else if reads_bank(k) {
+            FrameCues::compute(&img, &setup.cue_params)
+        } else {
+            FrameCues::unread(img.width, img.height, &setup.cue_params)
+        };
         let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
         let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];
-        let keypoints = setup.keypoints.as_ref().and_then(|kp| kp.get(k));
-        let image_cues = match setup.image_cues {
-            ImageCues::Every => true,
-            ImageCues::WithoutKeypoints => !keypoints.is_some_and(crate::lift::enough_keypoints),
-        };
+        let keypoints = kp_at(k);
+        let image_cues = weighs_image(k);
         image_frames += (image_cues && likelihood.is_some()) as usize;
         let obs = FrameObs {
             cues: &now,

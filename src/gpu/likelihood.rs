@@ -394,4 +394,8 @@ impl Likelihood for GpuLikelihood {
     fn backend(&self) -> String {
         self.ctx.adapter_name().to_string()
     }
+
+    fn cues(&self) -> CueSet {
+        self.cues
+    }
 }

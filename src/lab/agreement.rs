@@ -17,7 +17,7 @@
 use crate::body::{forward_kinematics, BodyShape, Pose};
 use crate::error::Result;
 use crate::filter::{anneal_beta, normalise, weighted_mean, Particle};
-use crate::likelihood::{FrameObs, Likelihood};
+use crate::likelihood::{CueSet, FrameObs, Likelihood};
 use crate::math::mpjpe;
 use rand::SeedableRng;
 
@@ -85,6 +85,16 @@ impl Likelihood for Paired<'_> {
     fn backend(&self) -> String {
         format!("{} (checked against {})", self.primary.backend(), self.other.backend())
     }
+
+    fn cues(&self) -> CueSet {
+        let (a, b) = (self.primary.cues(), self.other.cues());
+        CueSet {
+            edge: a.edge || b.edge,
+            ridge: a.ridge || b.ridge,
+            motion: a.motion || b.motion,
+            keypoints: a.keypoints || b.keypoints,
+        }
+    }
 }
 
 /// A likelihood whose every finite value is multiplied by `1 + rel·z`,
@@ -123,6 +133,10 @@ impl Likelihood for Perturbed<'_> {
 
     fn backend(&self) -> String {
         format!("{} ×(1 + {:e}·z)", self.inner.backend(), self.rel)
+    }
+
+    fn cues(&self) -> CueSet {
+        self.inner.cues()
     }
 }
 

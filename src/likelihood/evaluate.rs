@@ -205,6 +205,12 @@ pub trait Likelihood {
     ) -> Result<()>;
     /// What runs it (`cpu`, or the adapter's name).
     fn backend(&self) -> String;
+    /// The cues it weighs where a frame lets it ([`CueSet::on`]): a frame's
+    /// filter bank need not be computed where none of them reads it. By
+    /// default every cue.
+    fn cues(&self) -> CueSet {
+        CueSet::ALL
+    }
 }
 
 /// The CPU path: the reference, one particle per task on all cores.
@@ -234,5 +240,9 @@ impl Likelihood for CpuLikelihood {
 
     fn backend(&self) -> String {
         "cpu".into()
+    }
+
+    fn cues(&self) -> CueSet {
+        self.cues
     }
 }
