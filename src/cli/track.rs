@@ -335,7 +335,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("recoveries", recovered)
         .val("unjudged_frames", unjudged)
         .val("sign_flips", depth_sign_flips(setup, &r))
-        .val("image_frames", if cues.edge || cues.ridge || cues.motion { r.image_frames } else { 0 })
+        .val("image_frames", if cues.any_image() { r.image_frames } else { 0 })
         .path("out", &a.out);
     Ok(Tracked { frames: r.estimates.len(), backend, frames_per_s, mean_ess, mean_temperature, summary })
 }

@@ -95,8 +95,7 @@ pub fn track_sequence<'l>(
     let set = likelihood.as_ref().map(|l| l.cues());
     let reads_bank = |k: usize| {
         set.is_some_and(|c| {
-            (weighs_image(k) && (c.edge || c.ridge || c.motion))
-                || (k + 1 < setup.frames.len() && weighs_image(k + 1) && c.motion)
+            (weighs_image(k) && c.any_image()) || (k + 1 < setup.frames.len() && weighs_image(k + 1) && c.motion)
         })
     };
     for (k, img) in setup.frames.frames()?.enumerate() {

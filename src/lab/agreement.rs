@@ -87,13 +87,7 @@ impl Likelihood for Paired<'_> {
     }
 
     fn cues(&self) -> CueSet {
-        let (a, b) = (self.primary.cues(), self.other.cues());
-        CueSet {
-            edge: a.edge || b.edge,
-            ridge: a.ridge || b.ridge,
-            motion: a.motion || b.motion,
-            keypoints: a.keypoints || b.keypoints,
-        }
+        self.primary.cues().union(self.other.cues())
     }
 }
 

@@ -56,6 +56,21 @@ impl CueSet {
         CueSet { edge: self.edge && img, ridge: self.ridge && img, motion: self.motion && img, ..self }
     }
 
+    /// Whether any image cue (edge, ridge, motion) takes part.
+    pub fn any_image(self) -> bool {
+        self.edge || self.ridge || self.motion
+    }
+
+    /// The cues of either.
+    pub fn union(self, other: CueSet) -> CueSet {
+        CueSet {
+            edge: self.edge || other.edge,
+            ridge: self.ridge || other.ridge,
+            motion: self.motion || other.motion,
+            keypoints: self.keypoints || other.keypoints,
+        }
+    }
+
     /// Parses `edge,ridge,motion,keypoints` (any subset) or `all`.
     pub fn parse(s: &str) -> Result<CueSet> {
         if s == "all" {

@@ -3,8 +3,7 @@
 //! left and right swapped — so that a rendered sequence can be tracked "from
 //! keypoints" the way real footage is.
 
-use crate::body::forward_kinematics;
-use crate::body::{joint as J, NUM_JOINTS};
+use crate::body::{forward_kinematics, joint as J, NUM_JOINTS};
 use crate::formats::{
     joints2d::Frame2d,
     keypoints::{FaceFeet, NUM_FACE_FEET},
