@@ -62,7 +62,8 @@ struct LkParams {
     // (lo, hi) and (bins, offset into `tables`).
     table_range: array<vec4<f32>, 17>,
     table_at: array<vec4<u32>, 17>,
-    // Planes of the cue buffers: (offset, width, height, 0) per scale × channel.
+    // Planes of the cue buffers: (offset, width, height, stride) per scale ×
+    // channel; pixel i of a plane at offset + i·stride.
     planes: array<vec4<u32>, 48>,
     // The frame's keypoints (u, v, confidence, 0) and the term's (σ px, ν, weight, 0).
     kp: array<vec4<f32>, 15>,
@@ -142,11 +143,13 @@ fn read_plane(which: u32, scale: u32, channel: u32, b: Bilerp) -> f32 {
     if (!b.inside) {
         return 0.0;
     }
-    let o = params.planes[scale * NUM_CHANNELS + channel].x;
-    let a = cue_at(which, o + b.i00);
-    let c = cue_at(which, o + b.i01);
-    let d = cue_at(which, o + b.i10);
-    let e = cue_at(which, o + b.i11);
+    let pl = params.planes[scale * NUM_CHANNELS + channel];
+    let o = pl.x;
+    let s = pl.w;
+    let a = cue_at(which, o + b.i00 * s);
+    let c = cue_at(which, o + b.i01 * s);
+    let d = cue_at(which, o + b.i10 * s);
+    let e = cue_at(which, o + b.i11 * s);
     let top = a + b.fx * (c - a);
     let bot = d + b.fx * (e - d);
     return top + b.fy * (bot - top);

@@ -133,9 +133,11 @@ fn planes_index_and_bilinear_borders() {
     }
     let cues = FrameCues::compute(&img, &CueParams::unnormalised(vec![1.0, 2.0]));
     assert_eq!(cues.index.len(), 2 * cues::NUM_CHANNELS);
+    let nc = cues::NUM_CHANNELS;
     for (i, ix) in cues.index.iter().enumerate() {
-        assert_eq!(ix.offset as usize, i * 48, "planes are contiguous in index order");
-        assert_eq!((ix.width, ix.height), (8, 6));
+        let (s, c) = (i / nc, i % nc);
+        assert_eq!(ix.offset as usize, s * nc * 48 + c, "a scale's channels interleaved pixel by pixel");
+        assert_eq!((ix.width, ix.height, ix.stride as usize), (8, 6, nc));
     }
     assert_eq!(cues.data.len(), 2 * cues::NUM_CHANNELS * 48);
     let (p, _) = cues.plane(Channel::Smooth, 1);

@@ -236,3 +236,85 @@ fn a_limbs_depth_mirrors_project_where_it_does() {
         }
     }
 }
+
+/// Random poses of the whole range, in front of the camera: limbs crossing
+/// in front of each other, some partly out of view.
+fn random_poses(n: usize, seed: u64) -> Vec<Pose> {
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(seed);
+    use rand::RngExt;
+    (0..n)
+        .map(|_| {
+            let mut p = [0.0f32; POSE_DIM];
+            for (k, d) in POSE_TABLE.iter().enumerate() {
+                p[k] = (d.lower + rng.random::<f32>() * (d.upper - d.lower)).clamp(d.lower, d.upper);
+            }
+            p[Dof::RootTx as usize] = rng.random::<f32>() * 2.0 - 1.0;
+            p[Dof::RootTy as usize] = 0.6 + rng.random::<f32>() * 0.8;
+            p[Dof::RootTz as usize] = rng.random::<f32>() * 2.0 - 1.0;
+            p
+        })
+        .collect()
+}
+
+#[test]
+fn the_occluders_a_limb_keeps_give_its_occlusion_to_the_bit() {
+    use sillywalk::likelihood::{line_samples, occluders, occlusion, occlusion_among};
+    let cam = camera();
+    let shape = BodyShape::default();
+    let (mut hidden, mut dropped, mut points) = (0, 0, 0);
+    for p in random_poses(300, 11) {
+        let views = limb_views(&shape, &p, &cam);
+        for l in 0..body::NUM_LIMBS {
+            let v = views[l];
+            if !v.valid {
+                continue;
+            }
+            let mask = occluders(&views, l);
+            dropped += 9 - mask.count_ones() as usize;
+            let mut pts = Vec::new();
+            for (p0, p1) in [v.lines[0], v.lines[1], (v.pa, v.pb)] {
+                line_samples((p1 - p0).length(), 2.0, 64, &mut pts);
+                for &(t, _) in &pts {
+                    let q = p0 + (p1 - p0) * t;
+                    let z = v.a.z + t * (v.b.z - v.a.z);
+                    let all = occlusion(&views, l, q, z, &cam);
+                    let some = occlusion_among(&views, mask, q, z, &cam);
+                    assert_eq!(all.to_bits(), some.to_bits(), "limb {l} at {q}: {all} against {some}");
+                    hidden += (all > 0.0) as usize;
+                    points += 1;
+                }
+            }
+        }
+    }
+    // Not vacuous: points were hidden, and limbs were left out.
+    assert!(hidden > points / 50, "{hidden} of {points} points hidden");
+    assert!(dropped > 0);
+}
+
+#[test]
+fn the_cpu_path_in_batches_is_the_reference_to_the_bit() {
+    let m = model();
+    let shape = BodyShape::default();
+    let cam = camera();
+    // A textured frame and a different previous one, so that every cue reads something.
+    let noise = |seed: u64| {
+        let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(seed);
+        use rand::RngExt;
+        let mut img = GrayImage::filled(cam.width, cam.height, 0.0);
+        img.data.iter_mut().for_each(|v| *v = rng.random::<f32>());
+        FrameCues::compute(&img, &m.cues)
+    };
+    let (now, before) = (noise(1), noise(2));
+    let obs =
+        FrameObs { cues: &now, keypoints: None, prev: Some(&before), camera: cam, prev_camera: cam, image_cues: true };
+    let poses = random_poses(333, 5);
+    let prev: Vec<Pose> = poses.iter().rev().copied().collect();
+    for cues in [CueSet::ALL, CueSet::EDGE, CueSet::RIDGE, CueSet::MOTION] {
+        let mut out = vec![0.0; poses.len()];
+        CpuLikelihood { model: m.clone(), cues }.log_likelihood(&obs, &shape, &poses, &prev, &mut out).unwrap();
+        for (i, (p, q)) in poses.iter().zip(&prev).enumerate() {
+            let one = evaluate(&m, &obs, &shape, p, q, cues).total();
+            assert_eq!(out[i].to_bits(), one.to_bits(), "{cues:?} particle {i}: {} against {one}", out[i]);
+        }
+    }
+}

@@ -1,21 +1,26 @@
 //! One frame's filter bank: every channel at every scale in one buffer, computed row-parallel.
 
-use super::{bilinear, bilinear_weights, gauss, Channel, CueParams, GrayImage, CHANNELS, NUM_CHANNELS};
+use super::{bilinear_weights, gauss, Channel, CueParams, GrayImage, CHANNELS, NUM_CHANNELS};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Where one channel × scale image lies in [`FrameCues::data`].
+/// Where one channel × scale image lies in [`FrameCues::data`]: pixel
+/// (x, y) at `offset + (y·width + x)·stride`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PlaneIndex {
     /// Offset in f32 elements.
     pub offset: u32,
     pub width: u32,
     pub height: u32,
+    /// f32 elements from one pixel to the next.
+    pub stride: u32,
 }
 
-/// One frame's responses: planar f32 images in one contiguous buffer, with
-/// an index of (channel, scale) → offset, width, height. These bytes are
-/// what the GPU samples.
+/// One frame's responses in one contiguous f32 buffer, with an index of
+/// (channel, scale) → offset, width, height, stride. A scale's channels are
+/// interleaved pixel by pixel (its `NUM_CHANNELS` values of a pixel side by
+/// side), so that a read of several channels at a point touches the same
+/// few cache lines. These bytes are what the GPU samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameCues {
     /// Unique per computed frame (so a GPU upload can be reused while the frame stays).
@@ -35,13 +40,19 @@ impl FrameCues {
         let plane = w * h;
         let n = params.scales.len() * NUM_CHANNELS;
         let mut data = vec![0.0f32; n * plane];
-        let mut index = Vec::with_capacity(n);
-        for i in 0..n {
-            index.push(PlaneIndex { offset: (i * plane) as u32, width: w as u32, height: h as u32 });
-        }
         data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
-            scale_planes(img, sigma, params, out);
+            let mut planes = vec![0.0f32; NUM_CHANNELS * plane];
+            scale_planes(img, sigma, params, &mut planes);
+            // Planar → interleaved, row by row on all cores.
+            out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each(|(y, row)| {
+                for (c, src) in planes.chunks_exact(plane).enumerate() {
+                    for (x, &v) in src[y * w..(y + 1) * w].iter().enumerate() {
+                        row[x * NUM_CHANNELS + c] = v;
+                    }
+                }
+            });
         });
+        let index = layout(img.width, img.height, params.scales.len());
         FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
     }
 
@@ -49,30 +60,28 @@ impl FrameCues {
     /// (its scales and index, so that it stands beside computed frames)
     /// without the responses (`data` one zero), at no cost.
     pub fn unread(width: u32, height: u32, params: &CueParams) -> FrameCues {
-        let plane = (width * height) as usize;
-        let index = (0..params.scales.len() * NUM_CHANNELS)
-            .map(|i| PlaneIndex { offset: (i * plane) as u32, width, height })
-            .collect();
+        let index = layout(width, height, params.scales.len());
         FrameCues { id: next_id(), width, height, scales: params.scales.clone(), index, data: vec![0.0] }
     }
 
-    /// The image of one channel at one scale (by scale index).
-    pub fn plane(&self, channel: Channel, scale: usize) -> (&[f32], PlaneIndex) {
+    /// The image of one channel at one scale (by scale index), row by row.
+    pub fn plane(&self, channel: Channel, scale: usize) -> (Vec<f32>, PlaneIndex) {
         let ix = self.index[scale * NUM_CHANNELS + channel as usize];
-        let start = ix.offset as usize;
-        (&self.data[start..start + (ix.width * ix.height) as usize], ix)
+        let (o, s) = (ix.offset as usize, ix.stride as usize);
+        ((0..(ix.width * ix.height) as usize).map(|i| self.data[o + i * s]).collect(), ix)
     }
 
     /// Bilinear sample of a channel at image point (u, v) (pixel centres at
     /// +0.5). `None` outside the image: beyond the outermost pixel centres
     /// no sample is made up.
+    #[inline(always)]
     pub fn sample(&self, channel: Channel, scale: usize, u: f32, v: f32) -> Option<f32> {
-        let (p, ix) = self.plane(channel, scale);
-        bilinear(p, ix.width, ix.height, u, v)
+        self.sample_channels([channel], scale, u, v).map(|[s]| s)
     }
 
     /// Several channels of one scale at one point, sharing the bilinear
     /// weights (all planes of a frame have one size). `None` outside.
+    #[inline(always)]
     pub fn sample_channels<const N: usize>(
         &self,
         channels: [Channel; N],
@@ -82,20 +91,26 @@ impl FrameCues {
     ) -> Option<[f32; N]> {
         let first = self.index[scale * NUM_CHANNELS];
         let (i00, i01, i10, i11, fx, fy) = bilinear_weights(first.width, first.height, u, v)?;
-        Some(channels.map(|c| {
+        let s = first.stride as usize;
+        let (i00, i01, i10, i11) = (i00 * s, i01 * s, i10 * s, i11 * s);
+        let mut out = [0.0f32; N];
+        for (o, c) in out.iter_mut().zip(channels) {
             let p = &self.data[self.index[scale * NUM_CHANNELS + c as usize].offset as usize..];
             let top = p[i00] + fx * (p[i01] - p[i00]);
             let bot = p[i10] + fx * (p[i11] - p[i10]);
-            top + fy * (bot - top)
-        }))
+            *o = top + fy * (bot - top);
+        }
+        Some(out)
     }
 
     /// `[fx, fy]` at a point (the edge cue's basis).
+    #[inline(always)]
     pub fn edge_basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 2]> {
         self.sample_channels([Channel::Fx, Channel::Fy], scale, u, v)
     }
 
     /// `[fxx, fxy, fyy]` at a point (the ridge cue's basis).
+    #[inline(always)]
     pub fn ridge_basis(&self, scale: usize, u: f32, v: f32) -> Option<[f32; 3]> {
         self.sample_channels([Channel::Fxx, Channel::Fxy, Channel::Fyy], scale, u, v)
     }
@@ -108,6 +123,18 @@ impl FrameCues {
         }
         Some(b)
     }
+}
+
+/// The index of a frame's planes: scale after scale, each scale's channels
+/// interleaved pixel by pixel.
+fn layout(width: u32, height: u32, scales: usize) -> Vec<PlaneIndex> {
+    let scale_len = width * height * NUM_CHANNELS as u32;
+    (0..scales * NUM_CHANNELS)
+        .map(|i| {
+            let (s, c) = ((i / NUM_CHANNELS) as u32, (i % NUM_CHANNELS) as u32);
+            PlaneIndex { offset: s * scale_len + c, width, height, stride: NUM_CHANNELS as u32 }
+        })
+        .collect()
 }
 
 /// A fresh frame id (never 0).

@@ -3,6 +3,7 @@
 /// The four pixel indices and two weights of a bilinear read at (u, v):
 /// inside the square of the outermost pixel centres `[0.5, w − 0.5] ×
 /// [0.5, h − 0.5]` only, else `None`.
+#[inline(always)]
 pub(crate) fn bilinear_weights(w: u32, h: u32, u: f32, v: f32) -> Option<(usize, usize, usize, usize, f32, f32)> {
     let x = u - 0.5;
     let y = v - 0.5;
@@ -11,8 +12,9 @@ pub(crate) fn bilinear_weights(w: u32, h: u32, u: f32, v: f32) -> Option<(usize,
         return None;
     }
     // The last row/column: step back one so that x1 stays inside, with fx = 1.
-    let x0 = (x.floor() as u32).min(w.saturating_sub(2));
-    let y0 = (y.floor() as u32).min(h.saturating_sub(2));
+    // x, y ≥ 0 here, so the casts are their floors (without calls to floorf).
+    let x0 = (x as u32).min(w.saturating_sub(2));
+    let y0 = (y as u32).min(h.saturating_sub(2));
     let fx = x - x0 as f32;
     let fy = y - y0 as f32;
     let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));

@@ -128,7 +128,7 @@ pub fn params_for(
     p.table_range = range;
     p.table_at = at;
     for (i, ix) in frame.cues.index.iter().enumerate() {
-        p.planes[i] = [ix.offset, ix.width, ix.height, 0];
+        p.planes[i] = [ix.offset, ix.width, ix.height, ix.stride];
     }
     if let Some(kp) = frame.keypoints {
         for j in 0..NUM_JOINTS {

@@ -1,8 +1,8 @@
 //! The per-particle log-likelihood (the CPU reference of `shaders/likelihood.wgsl`): the occlusion mix, the ridge scale blend, the breakdown by limb and cue, and the CPU backend.
 
 use super::{
-    border_fade, limb_views, line_samples, occlusion, CueSet, FrameObs, KeypointTerm, LikelihoodModel, KEYPOINT_FAR_PX,
-    NEAR_M,
+    border_fade, limb_views, line_samples, occluders, occlusion_among, CueSet, FrameObs, KeypointTerm, LikelihoodModel,
+    LimbView, KEYPOINT_FAR_PX, NEAR_M,
 };
 use crate::body::{self, BodyShape, Pose, NUM_JOINTS, NUM_LIMBS};
 use crate::camera::PinholeCamera;
@@ -68,100 +68,140 @@ pub fn evaluate(
     cues: CueSet,
 ) -> Breakdown {
     let cues = cues.on(frame);
-    let cam = &frame.camera;
-    let views = limb_views(shape, pose, cam);
-    let (w, h) = (frame.cues.width, frame.cues.height);
+    let seen = Seen::of(frame, shape, pose, prev, cues);
     let mut out = Breakdown::default();
     let mut pts = Vec::with_capacity(64);
-    let prev_views =
-        if cues.motion && frame.prev.is_some() { Some(limb_views(shape, prev, &frame.prev_camera)) } else { None };
     for l in 0..NUM_LIMBS {
-        let v = &views[l];
-        if !v.valid {
-            continue;
-        }
-        if cues.edge && v.side > 0.0 {
-            let mut acc = 0.0f32;
-            for (p0, p1) in v.lines {
-                let d = p1 - p0;
-                let len = d.length();
-                line_samples(len, model.spacing_px, model.max_points, &mut pts);
-                if pts.is_empty() {
-                    continue;
-                }
-                let (dc, ds) = (d.x / len, d.y / len);
-                for &(t, wgt) in &pts {
-                    let p = p0 + d * t;
-                    let fade = border_fade(p.x, p.y, w, h);
-                    if fade <= 0.0 {
-                        continue;
-                    }
-                    let z = v.a.z + t * (v.b.z - v.a.z);
-                    // End-on limbs and hidden points both lean on the occlusion term.
-                    let hidden = 1.0 - (1.0 - occlusion(&views, l, p, z, cam)) * v.side;
-                    for &s in &model.edge_scales {
-                        let b = frame.cues.edge_basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
-                        let lr = model.edge[s as usize].lookup(steer_edge_dir(&b, dc, ds).abs());
-                        acc += wgt * fade * mix_term(lr, hidden, model);
-                    }
-                }
-            }
-            out.edge[l] = acc;
-        }
-        if cues.ridge || (cues.motion && prev_views.is_some()) {
-            let d = v.pb - v.pa;
+        (out.edge[l], out.ridge[l], out.motion[l]) = limb_terms(model, frame, &seen, l, cues, &mut pts);
+    }
+    out.keypoints = keypoints_of(model, frame, shape, pose, cues);
+    out
+}
+
+/// One particle's limbs as this frame and the previous one see them (the
+/// previous only where the motion cue reads it).
+pub(crate) struct Seen {
+    views: [LimbView; NUM_LIMBS],
+    prev: Option<[LimbView; NUM_LIMBS]>,
+}
+
+impl Seen {
+    /// `cues` as [`CueSet::on`] gives them for the frame.
+    pub(crate) fn of(frame: &FrameObs, shape: &BodyShape, pose: &Pose, prev: &Pose, cues: CueSet) -> Seen {
+        let views = limb_views(shape, pose, &frame.camera);
+        let prev =
+            if cues.motion && frame.prev.is_some() { Some(limb_views(shape, prev, &frame.prev_camera)) } else { None };
+        Seen { views, prev }
+    }
+}
+
+/// The keypoint term of a particle where `cues` (as [`CueSet::on`] gives
+/// them) and the frame have it, else 0.
+fn keypoints_of(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, pose: &Pose, cues: CueSet) -> f32 {
+    match (cues.keypoints, frame.keypoints) {
+        (true, Some(kp)) => keypoint_term(&model.keypoints, kp, shape, pose, &frame.camera),
+        _ => 0.0,
+    }
+}
+
+/// Limb `l`'s edge, ridge and motion terms (`cues` as [`CueSet::on`] gives
+/// them for the frame; `pts` scratch).
+pub(crate) fn limb_terms(
+    model: &LikelihoodModel,
+    frame: &FrameObs,
+    seen: &Seen,
+    l: usize,
+    cues: CueSet,
+    pts: &mut Vec<(f32, f32)>,
+) -> (f32, f32, f32) {
+    let cam = &frame.camera;
+    let views = &seen.views;
+    let prev_views = seen.prev.as_ref();
+    let (w, h) = (frame.cues.width, frame.cues.height);
+    let v = &views[l];
+    let (mut edge, mut ridge, mut motion) = (0.0f32, 0.0f32, 0.0f32);
+    if !v.valid {
+        return (edge, ridge, motion);
+    }
+    let occ = occluders(views, l);
+    if cues.edge && v.side > 0.0 {
+        let mut acc = 0.0f32;
+        for (p0, p1) in v.lines {
+            let d = p1 - p0;
             let len = d.length();
-            line_samples(len, model.spacing_px, model.max_points, &mut pts);
-            let (dc, ds) = if len > 1e-6 { (d.x / len, d.y / len) } else { (1.0, 0.0) };
-            let zmid = 0.5 * (v.a.z + v.b.z);
-            let w_px = (v.ra + v.rb) * cam.fx / zmid;
-            let (s0, s1, bw) = ridge_scales(&frame.cues.scales, w_px);
-            let (mut racc, mut macc) = (0.0f32, 0.0f32);
-            for &(t, wgt) in &pts {
-                let p = v.pa + d * t;
+            line_samples(len, model.spacing_px, model.max_points, pts);
+            if pts.is_empty() {
+                continue;
+            }
+            let (dc, ds) = (d.x / len, d.y / len);
+            for &(t, wgt) in pts.iter() {
+                let p = p0 + d * t;
                 let fade = border_fade(p.x, p.y, w, h);
                 if fade <= 0.0 {
                     continue;
                 }
                 let z = v.a.z + t * (v.b.z - v.a.z);
-                let hidden = occlusion(&views, l, p, z, cam);
-                if cues.ridge {
-                    let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
-                    let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
-                    let lr0 = model.ridge[s0].lookup(steer_ridge_dir(&b0, dc, ds));
-                    let lr1 = model.ridge[s1].lookup(steer_ridge_dir(&b1, dc, ds));
-                    racc += wgt * fade * mix_term(lr0 + bw * (lr1 - lr0), hidden, model);
-                }
-                if let (true, Some(pv), Some(prev_cues)) = (cues.motion, prev_views.as_ref(), frame.prev) {
-                    // The same 3D point of the limb, a fraction t along its
-                    // axis, at t (this pose) and at t − 1 (the previous pose).
-                    let pvl = &pv[l];
-                    if !pvl.valid {
-                        continue;
-                    }
-                    let xc = v.a.lerp(v.b, t);
-                    let xp = pvl.a.lerp(pvl.b, t);
-                    let pc = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
-                    let pcam = &frame.prev_camera;
-                    let pp = Vec2::new(pcam.fx * xp.x / xp.z + pcam.cx, pcam.fy * xp.y / xp.z + pcam.cy);
-                    let fade2 = fade.min(border_fade(pc.x, pc.y, w, h)).min(border_fade(pp.x, pp.y, w, h));
-                    if fade2 <= 0.0 {
-                        continue;
-                    }
-                    let ms = model.motion_scale as usize;
-                    let now = frame.cues.sample(Channel::Smooth, ms, pc.x, pc.y).expect("inside");
-                    let then = prev_cues.sample(Channel::Smooth, ms, pp.x, pp.y).expect("inside");
-                    macc += wgt * fade2 * mix_term(model.motion.lookup(now - then), hidden, model);
+                // End-on limbs and hidden points both lean on the occlusion term.
+                let hidden = 1.0 - (1.0 - occlusion_among(views, occ, p, z, cam)) * v.side;
+                for &s in &model.edge_scales {
+                    let b = frame.cues.edge_basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
+                    let lr = model.edge[s as usize].lookup(steer_edge_dir(&b, dc, ds).abs());
+                    acc += wgt * fade * mix_term(lr, hidden, model);
                 }
             }
-            out.ridge[l] = racc;
-            out.motion[l] = macc;
         }
+        edge = acc;
     }
-    if let (true, Some(kp)) = (cues.keypoints, frame.keypoints) {
-        out.keypoints = keypoint_term(&model.keypoints, kp, shape, pose, cam);
+    if cues.ridge || (cues.motion && prev_views.is_some()) {
+        let d = v.pb - v.pa;
+        let len = d.length();
+        line_samples(len, model.spacing_px, model.max_points, pts);
+        let (dc, ds) = if len > 1e-6 { (d.x / len, d.y / len) } else { (1.0, 0.0) };
+        let zmid = 0.5 * (v.a.z + v.b.z);
+        let w_px = (v.ra + v.rb) * cam.fx / zmid;
+        let (s0, s1, bw) = ridge_scales(&frame.cues.scales, w_px);
+        let (mut racc, mut macc) = (0.0f32, 0.0f32);
+        for &(t, wgt) in pts.iter() {
+            let p = v.pa + d * t;
+            let fade = border_fade(p.x, p.y, w, h);
+            if fade <= 0.0 {
+                continue;
+            }
+            let z = v.a.z + t * (v.b.z - v.a.z);
+            let hidden = occlusion_among(views, occ, p, z, cam);
+            if cues.ridge {
+                let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
+                let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
+                let lr0 = model.ridge[s0].lookup(steer_ridge_dir(&b0, dc, ds));
+                let lr1 = model.ridge[s1].lookup(steer_ridge_dir(&b1, dc, ds));
+                racc += wgt * fade * mix_term(lr0 + bw * (lr1 - lr0), hidden, model);
+            }
+            if let (true, Some(pv), Some(prev_cues)) = (cues.motion, prev_views, frame.prev) {
+                // The same 3D point of the limb, a fraction t along its
+                // axis, at t (this pose) and at t − 1 (the previous pose).
+                let pvl = &pv[l];
+                if !pvl.valid {
+                    continue;
+                }
+                let xc = v.a.lerp(v.b, t);
+                let xp = pvl.a.lerp(pvl.b, t);
+                let pc = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
+                let pcam = &frame.prev_camera;
+                let pp = Vec2::new(pcam.fx * xp.x / xp.z + pcam.cx, pcam.fy * xp.y / xp.z + pcam.cy);
+                let fade2 = fade.min(border_fade(pc.x, pc.y, w, h)).min(border_fade(pp.x, pp.y, w, h));
+                if fade2 <= 0.0 {
+                    continue;
+                }
+                let ms = model.motion_scale as usize;
+                let now = frame.cues.sample(Channel::Smooth, ms, pc.x, pc.y).expect("inside");
+                let then = prev_cues.sample(Channel::Smooth, ms, pp.x, pp.y).expect("inside");
+                macc += wgt * fade2 * mix_term(model.motion.lookup(now - then), hidden, model);
+            }
+        }
+        ridge = racc;
+        motion = macc;
     }
-    out
+    (edge, ridge, motion)
 }
 
 /// The keypoint term of one pose (see [`KeypointTerm`]).
@@ -213,7 +253,12 @@ pub trait Likelihood {
     }
 }
 
-/// The CPU path: the reference, one particle per task on all cores.
+/// At most this many particles a CPU task scores together, limb by limb
+/// (measured by `sillywalk bench`: 64 a task 20 k particles/s, 256 27 k,
+/// 1024 29 k, one particle a task 16 k).
+const CPU_BATCH: usize = 1024;
+
+/// The CPU path: the reference, batches of particles on all cores.
 pub struct CpuLikelihood {
     pub model: LikelihoodModel,
     pub cues: CueSet,
@@ -231,10 +276,25 @@ impl Likelihood for CpuLikelihood {
         if poses.len() != prev.len() || poses.len() != out.len() {
             return Err(Error::Invalid("poses, previous poses and outputs differ in number".into()));
         }
-        let (m, c) = (&self.model, self.cues);
-        out.par_iter_mut()
-            .zip(poses.par_iter().zip(prev.par_iter()))
-            .for_each(|(o, (p, q))| *o = evaluate(m, frame, shape, p, q, c).total());
+        let (m, c) = (&self.model, self.cues.on(frame));
+        // Limb by limb over a batch of particles, so that the cue planes
+        // around one limb stay in cache while every particle of the batch
+        // reads them; each particle's sums as `evaluate` makes them.
+        let batch = poses.len().div_ceil(rayon::current_num_threads()).clamp(1, CPU_BATCH);
+        out.par_chunks_mut(batch).zip(poses.par_chunks(batch).zip(prev.par_chunks(batch))).for_each(|(o, (p, q))| {
+            let seen: Vec<Seen> = p.iter().zip(q).map(|(p, q)| Seen::of(frame, shape, p, q, c)).collect();
+            let mut bd = vec![Breakdown::default(); p.len()];
+            let mut pts = Vec::with_capacity(64);
+            for l in 0..NUM_LIMBS {
+                for (b, s) in bd.iter_mut().zip(&seen) {
+                    (b.edge[l], b.ridge[l], b.motion[l]) = limb_terms(m, frame, s, l, c, &mut pts);
+                }
+            }
+            for ((o, b), p) in o.iter_mut().zip(&mut bd).zip(p) {
+                b.keypoints = keypoints_of(m, frame, shape, p, c);
+                *o = b.total();
+            }
+        });
         Ok(())
     }
 

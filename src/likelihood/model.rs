@@ -21,7 +21,8 @@ impl Table {
     pub fn lookup(&self, f: f32) -> f32 {
         let n = self.log_ratio.len();
         let x = ((f - self.lo) / (self.hi - self.lo) * n as f32 - 0.5).clamp(0.0, (n - 1) as f32);
-        let i0 = (x.floor() as usize).min(n.saturating_sub(2));
+        // x ≥ 0 here, so the cast is its floor (without a call to floorf).
+        let i0 = (x as usize).min(n.saturating_sub(2));
         let t = x - i0 as f32;
         let a = self.log_ratio[i0];
         let b = self.log_ratio[(i0 + 1).min(n - 1)];

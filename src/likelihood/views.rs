@@ -105,14 +105,14 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
 /// at `(i + ½)·s` with spacing `s = max(spacing, len / max_points)`; the last,
 /// partial one carries the fractional part of `len / s` as its weight and
 /// moves with it, so the sum is continuous in the line's length.
-pub(crate) fn line_samples(len: f32, spacing: f32, max_points: u32, out: &mut Vec<(f32, f32)>) {
+pub fn line_samples(len: f32, spacing: f32, max_points: u32, out: &mut Vec<(f32, f32)>) {
     out.clear();
     if !(len > 1e-6) {
         return;
     }
     let s = spacing.max(len / max_points as f32);
     let n = len / s;
-    let full = (n.floor() as u32).min(max_points);
+    let full = (n as u32).min(max_points); // n ≥ 0: the cast is its floor
     let frac = (n - full as f32).max(0.0);
     for i in 0..full {
         out.push(((i as f32 + 0.5) * s / len, 1.0));
@@ -134,11 +134,57 @@ pub fn border_fade(u: f32, v: f32, w: u32, h: u32) -> f32 {
 /// nearer limbs, of a 1 px soft step at the occluder's outline times a 3 cm
 /// soft step in depth.
 pub fn occlusion(views: &[LimbView; NUM_LIMBS], l: usize, p: Vec2, z: f32, cam: &PinholeCamera) -> f32 {
+    occlusion_among(views, others(l), p, z, cam)
+}
+
+/// The limbs that share no joint with limb `l` (bit m for limb m): those
+/// that may hide its points.
+fn others(l: usize) -> u32 {
     let (la, lb) = LIMB_JOINTS[l];
+    (0..NUM_LIMBS)
+        .filter(|&m| {
+            let (ma, mb) = LIMB_JOINTS[m];
+            m != l && ma != la && ma != lb && mb != la && mb != lb
+        })
+        .fold(0, |acc, m| acc | 1 << m)
+}
+
+/// Of [`others`], the limbs that may hide some point of limb `l` of these
+/// views: [`occlusion`]'s early outs, taken once for the whole limb (the
+/// bounding box of its outline and axis, its depth range) rather than at
+/// each point, with a margin (1 px, 1 cm) beyond any rounding of a point
+/// between them. [`occlusion_among`] with them is [`occlusion`], to the bit.
+pub fn occluders(views: &[LimbView; NUM_LIMBS], l: usize) -> u32 {
+    let v = &views[l];
+    let ends = [v.pa, v.pb, v.lines[0].0, v.lines[0].1, v.lines[1].0, v.lines[1].1];
+    let lo = ends.iter().fold(Vec2::splat(f32::INFINITY), |a, &e| a.min(e)) - Vec2::ONE;
+    let hi = ends.iter().fold(Vec2::splat(f32::NEG_INFINITY), |a, &e| a.max(e)) + Vec2::ONE;
+    let z_far = v.a.z.max(v.b.z) + 0.01;
+    let mut mask = others(l);
+    for (m, o) in views.iter().enumerate() {
+        let apart = !o.valid
+            || o.z_min >= z_far
+            || hi.x < o.reach_min.x
+            || hi.y < o.reach_min.y
+            || lo.x > o.reach_max.x
+            || lo.y > o.reach_max.y;
+        if apart {
+            mask &= !(1 << m);
+        }
+    }
+    mask
+}
+
+/// [`occlusion`] over the limbs of `mask` only (bit m for limb m; a subset
+/// of those sharing no joint with the point's limb).
+pub fn occlusion_among(views: &[LimbView; NUM_LIMBS], mask: u32, p: Vec2, z: f32, cam: &PinholeCamera) -> f32 {
     let mut occ = 0.0f32;
-    for (m, v) in views.iter().enumerate() {
-        let (ma, mb) = LIMB_JOINTS[m];
-        if m == l || !v.valid || ma == la || ma == lb || mb == la || mb == lb {
+    let mut bits = mask;
+    while bits != 0 {
+        let m = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let v = &views[m];
+        if !v.valid {
             continue;
         }
         // Exact early outs: the occluder is wholly behind the point, or the

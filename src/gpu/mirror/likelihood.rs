@@ -60,7 +60,12 @@ pub fn likelihood(
         confidence: std::array::from_fn(|j| p.kp[j][2]),
     };
     let index: Vec<PlaneIndex> = (0..n_scales * crate::cues::NUM_CHANNELS)
-        .map(|i| PlaneIndex { offset: p.planes[i][0], width: p.planes[i][1], height: p.planes[i][2] })
+        .map(|i| PlaneIndex {
+            offset: p.planes[i][0],
+            width: p.planes[i][1],
+            height: p.planes[i][2],
+            stride: p.planes[i][3],
+        })
         .collect();
     let frame = |data: &[f32]| FrameCues {
         id: 0,
