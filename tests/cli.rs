@@ -140,3 +140,28 @@ fn every_command_ends_with_its_one_summary_line() {
     let q = sillywalk(&["--quiet", "mocap", "info", &walk]);
     assert_eq!(String::from_utf8_lossy(&q.stdout).lines().count(), 1);
 }
+
+#[test]
+fn bench_writes_a_row_per_device_and_the_filter_banks_time() {
+    let dir = tmpdir("bench-json");
+    let json = dir.join("bench.json");
+    let o = sillywalk(&["bench", "--cpu", "--particles", "16,32", "--json", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let l = summary(&o, "bench:");
+    assert_eq!(field(&l, "particles"), 32.0);
+    assert!(field(&l, "cpu_per_s") > 0.0 && field(&l, "cue_bank_ms") > 0.0, "{l}");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    // --cpu: one device, a row per particle count.
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    for (row, n) in rows.iter().zip([16, 32]) {
+        assert!(row["device"].as_str().unwrap().starts_with("cpu ("), "{row}");
+        assert_eq!((row["path"].as_str(), row["particles"].as_u64()), (Some("cpu"), Some(n)));
+        assert!(row["per_s"].as_f64().unwrap() > 0.0);
+    }
+    assert!(r["cue_bank_ms"].as_f64().unwrap() > 0.0);
+    let bad = sillywalk(&["bench", "--cpu", "--particles", "0"]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("--particles") && err.trim().lines().count() == 1, "{err}");
+}

@@ -71,36 +71,36 @@ fn likelihood(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     }
     p.line(format!("| particles | CPU ({} threads) particles/s | GPU particles/s | GPU/CPU |", r.cpu_threads));
     p.line("| ---: | ---: | ---: | ---: |");
-    for row in &r.rows {
-        p.line(match (row.gpu_per_s, row.gpu_per_limb_per_s) {
-            (Some(g), Some(gl)) => format!(
-                "| {} | {:.0} | {g:.0} (per limb: {gl:.0}) | {:.2} |",
-                row.particles,
-                row.cpu_per_s,
-                g / row.cpu_per_s
-            ),
-            (Some(g), None) => {
-                format!("| {} | {:.0} | {g:.0} | {:.2} |", row.particles, row.cpu_per_s, g / row.cpu_per_s)
-            }
-            _ => format!("| {} | {:.0} | - | - |", row.particles, row.cpu_per_s),
+    let at = |n: usize, path: &str| r.rows.iter().find(|x| x.particles == n && x.path == path).map(|x| x.per_s);
+    let mut last = (0, 0.0, None);
+    for &n in &a.particles {
+        let cpu = at(n, "cpu").unwrap_or(f64::NAN);
+        let gpu = at(n, "gpu");
+        p.line(match (gpu, at(n, "gpu-per-limb")) {
+            (Some(g), Some(gl)) => format!("| {n} | {cpu:.0} | {g:.0} (per limb: {gl:.0}) | {:.2} |", g / cpu),
+            (Some(g), None) => format!("| {n} | {cpu:.0} | {g:.0} | {:.2} |", g / cpu),
+            _ => format!("| {n} | {cpu:.0} | - | - |"),
         });
+        last = (n, cpu, gpu);
     }
     p.line(format!(
-        "reads per particle {:.0}; memory bandwidth {:.1} GB/s; bound if every read missed cache: {:.0} particles/s; cue upload {} ms a frame",
+        "reads per particle {:.0}; memory bandwidth {:.1} GB/s; bound if every read missed cache: {:.0} particles/s; cue upload {} ms a frame; filter bank {:.1} ms a 640x480 frame",
         r.reads_per_particle,
         r.bandwidth_gb_s,
         r.bandwidth_bound_per_s,
-        r.cue_upload_ms.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into())
+        r.cue_upload_ms.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
+        r.cue_bank_ms
     ));
     if let Some(path) = &a.json {
         sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&r)?.as_bytes())?;
     }
-    let last = &r.rows[r.rows.len() - 1];
+    let (n, cpu, gpu) = last;
     Ok(Summary::new("bench")
         .val("kind", "likelihood")
-        .val("particles", last.particles)
-        .num("cpu_per_s", last.cpu_per_s, 0)
-        .opt_num("gpu_per_s", last.gpu_per_s, 0)
-        .opt_num("ratio", last.gpu_per_s.map(|g| g / last.cpu_per_s), 2)
+        .val("particles", n)
+        .num("cpu_per_s", cpu, 0)
+        .opt_num("gpu_per_s", gpu, 0)
+        .opt_num("ratio", gpu.map(|g| g / cpu), 2)
+        .num("cue_bank_ms", r.cue_bank_ms, 1)
         .val("adapter", r.adapter.as_deref().unwrap_or("none")))
 }

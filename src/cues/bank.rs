@@ -41,16 +41,7 @@ impl FrameCues {
         let n = params.scales.len() * NUM_CHANNELS;
         let mut data = vec![0.0f32; n * plane];
         data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
-            let mut planes = vec![0.0f32; NUM_CHANNELS * plane];
-            scale_planes(img, sigma, params, &mut planes);
-            // Planar → interleaved, row by row on all cores.
-            out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each(|(y, row)| {
-                for (c, src) in planes.chunks_exact(plane).enumerate() {
-                    for (x, &v) in src[y * w..(y + 1) * w].iter().enumerate() {
-                        row[x * NUM_CHANNELS + c] = v;
-                    }
-                }
-            });
+            scale_planes(img, sigma, params, out);
         });
         let index = layout(img.width, img.height, params.scales.len());
         FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
@@ -143,18 +134,21 @@ pub(crate) fn next_id() -> u64 {
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
-/// The six planes of one scale: derivatives by separable convolution with
-/// sampled Gaussian-derivative kernels (3 horizontal passes, 6 vertical),
-/// then scale normalisation and contrast normalisation.
+/// The six channels of one scale, interleaved pixel by pixel into `out`:
+/// derivatives by separable convolution with sampled Gaussian-derivative
+/// kernels (3 horizontal passes, 6 vertical, planar), then scale
+/// normalisation and contrast normalisation, the last pass writing them
+/// interleaved.
 fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
     let (w, h) = (img.width as usize, img.height as usize);
     let plane = w * h;
+    let mut planes = vec![0.0f32; NUM_CHANNELS * plane];
     let k = gauss::Kernels::new(sigma);
     let mut hg = vec![0.0f32; plane];
     let mut hd = vec![0.0f32; plane];
     let mut hdd = vec![0.0f32; plane];
     gauss::horizontal3(&img.data, w, h, &k, &mut hg, &mut hd, &mut hdd);
-    let (fx, rest) = out.split_at_mut(plane);
+    let (fx, rest) = planes.split_at_mut(plane);
     let (fy, rest) = rest.split_at_mut(plane);
     let (fxx, rest) = rest.split_at_mut(plane);
     let (fxy, rest) = rest.split_at_mut(plane);
@@ -166,7 +160,8 @@ fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]
     let sr = sigma.powf(2.0 * params.ridge_gamma);
     fx.iter_mut().chain(fy.iter_mut()).for_each(|v| *v *= se);
     fxx.iter_mut().chain(fxy.iter_mut()).chain(fyy.iter_mut()).for_each(|v| *v *= sr);
-    if let Some(norm) = params.norm {
+    // The contrast normalisation's factors (edges, ridges) per pixel, or none.
+    let factors = params.norm.map(|norm| {
         // Local contrast: windowed RMS of the gradient (edges) and of the
         // Hessian's Frobenius norm (ridges), at this scale.
         let mut e2 = vec![0.0f32; plane];
@@ -184,19 +179,21 @@ fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]
         // smoothed by three box passes, whose cost does not grow with σ.
         gauss::box_smooth(&mut e2, w, h, norm.window * sigma, &mut tmp);
         gauss::box_smooth(&mut r2, w, h, norm.window * sigma, &mut tmp);
-        let rows = fx.par_chunks_mut(w).zip(fy.par_chunks_mut(w)).zip(fxx.par_chunks_mut(w));
-        rows.zip(fxy.par_chunks_mut(w)).zip(fyy.par_chunks_mut(w)).enumerate().for_each(
-            |(y, ((((fx, fy), fxx), fxy), fyy))| {
-                for x in 0..w {
-                    let fe = norm.factor(e2[y * w + x].max(0.0).sqrt());
-                    fx[x] *= fe;
-                    fy[x] *= fe;
-                    let fr = norm.factor(r2[y * w + x].max(0.0).sqrt());
-                    fxx[x] *= fr;
-                    fxy[x] *= fr;
-                    fyy[x] *= fr;
+        (norm, e2, r2)
+    });
+    let (fx, fy, fxx, fxy, fyy, smooth) = (&*fx, &*fy, &*fxx, &*fxy, &*fyy, &*smooth);
+    out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each(|(y, row)| {
+        for (x, o) in row.chunks_exact_mut(NUM_CHANNELS).enumerate() {
+            let i = y * w + x;
+            let v = [fx[i], fy[i], fxx[i], fxy[i], fyy[i], smooth[i]];
+            *o.first_chunk_mut().expect("a pixel's channels") = match &factors {
+                Some((norm, e2, r2)) => {
+                    let fe = norm.factor(e2[i].max(0.0).sqrt());
+                    let fr = norm.factor(r2[i].max(0.0).sqrt());
+                    [v[0] * fe, v[1] * fe, v[2] * fr, v[3] * fr, v[4] * fr, v[5]]
                 }
-            },
-        );
-    }
+                None => v,
+            };
+        }
+    });
 }

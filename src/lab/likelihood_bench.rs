@@ -13,14 +13,15 @@ use rand::SeedableRng;
 use serde::Serialize;
 use std::time::Instant;
 
-/// One row of the table.
+/// One device's speed at one particle count.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRow {
+    /// What ran it: `cpu (N threads)` or the adapter's name.
+    pub device: String,
+    /// `cpu`, `gpu`, or `gpu-per-limb` (one invocation per (particle, limb)).
+    pub path: String,
     pub particles: usize,
-    pub cpu_per_s: f64,
-    pub gpu_per_s: Option<f64>,
-    /// The GPU path with one invocation per (particle, limb), when measured.
-    pub gpu_per_limb_per_s: Option<f64>,
+    pub per_s: f64,
 }
 
 /// The whole measurement.
@@ -29,7 +30,10 @@ pub struct BenchReport {
     pub adapter: Option<String>,
     pub gpu_error: Option<String>,
     pub cpu_threads: usize,
+    /// A row per device and particle count.
     pub rows: Vec<BenchRow>,
+    /// The filter bank on the bench's 640×480 frame (every scale, all cores), ms: the median of 5.
+    pub cue_bank_ms: f64,
     /// Mean bilinear reads per particle (all cues).
     pub reads_per_particle: f64,
     /// Measured memory bandwidth of this machine (all cores), GB/s.
@@ -96,7 +100,8 @@ pub fn bench_likelihood(
     let walk = crate::assets::mocap("deepmimic/humanoid3d_walk.txt");
     let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {})?;
     let frames = cues::read_frame_dir(&out.join("frames"))?;
-    let now = FrameCues::compute(&cues::load_gray(&frames[1])?, &model.cues);
+    let now_img = cues::load_gray(&frames[1])?;
+    let now = FrameCues::compute(&now_img, &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0])?, &model.cues);
     let _ = std::fs::remove_dir_all(&out);
     let obs = FrameObs {
@@ -161,33 +166,40 @@ pub fn bench_likelihood(
         None => None,
     };
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
+    let cpu_device = format!("cpu ({} threads)", rayon::current_num_threads());
     let mut rows = Vec::new();
     for &n in counts {
         let (p, b) = (&poses[..n], &before[..n]);
         let mut outv = vec![0.0f32; n];
-        let cpu_per_s = time_per_s(n, || cpu.log_likelihood(&obs, &shape, p, b, &mut outv))?;
-        let gpu_per_s = match gpu.as_mut() {
-            Some(g) => Some(time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?),
-            None => None,
+        let mut row = |device: &str, path: &str, per_s: f64, log: &mut dyn FnMut(String)| {
+            log(format!("device=\"{device}\" path={path} particles={n} per_s={per_s:.0}"));
+            rows.push(BenchRow { device: device.into(), path: path.into(), particles: n, per_s });
         };
-        let gpu_per_limb_per_s = match split.as_mut() {
-            Some(g) => Some(time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?),
-            None => None,
-        };
-        let f = |v: Option<f64>| v.map(|v| format!("{v:.0}")).unwrap_or_else(|| "-".into());
-        log(format!(
-            "particles={n} cpu_per_s={cpu_per_s:.0} gpu_per_s={} gpu_per_limb_per_s={}",
-            f(gpu_per_s),
-            f(gpu_per_limb_per_s)
-        ));
-        rows.push(BenchRow { particles: n, cpu_per_s, gpu_per_s, gpu_per_limb_per_s });
+        row(&cpu_device, "cpu", time_per_s(n, || cpu.log_likelihood(&obs, &shape, p, b, &mut outv))?, log);
+        if let Some(g) = gpu.as_mut() {
+            let per_s = time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?;
+            row(&g.backend(), "gpu", per_s, log);
+        }
+        if let Some(g) = split.as_mut() {
+            let per_s = time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?;
+            row(&g.backend(), "gpu-per-limb", per_s, log);
+        }
     }
+    let mut bank_ms: Vec<f64> = (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            std::hint::black_box(FrameCues::compute(&now_img, &model.cues));
+            t.elapsed().as_secs_f64() * 1000.0
+        })
+        .collect();
+    bank_ms.sort_by(f64::total_cmp);
     let bandwidth_gb_s = measure_bandwidth();
     Ok(BenchReport {
         adapter,
         gpu_error,
         cpu_threads: rayon::current_num_threads(),
         rows,
+        cue_bank_ms: bank_ms[2],
         reads_per_particle: reads,
         bandwidth_gb_s,
         bandwidth_bound_per_s: bandwidth_gb_s * 1e9 / (reads * 128.0),
