@@ -70,9 +70,9 @@ pub fn evaluate(
     let cues = cues.on(frame);
     let seen = Seen::of(frame, shape, pose, prev, cues);
     let mut out = Breakdown::default();
-    let mut pts = Vec::with_capacity(64);
+    let mut sc = Scratch::default();
     for l in 0..NUM_LIMBS {
-        (out.edge[l], out.ridge[l], out.motion[l]) = limb_terms(model, frame, &seen, l, cues, &mut pts);
+        (out.edge[l], out.ridge[l], out.motion[l]) = limb_terms(model, frame, &seen, l, cues, &mut sc);
     }
     out.keypoints = keypoints_of(model, frame, shape, pose, cues);
     out
@@ -104,15 +104,48 @@ fn keypoints_of(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, po
     }
 }
 
+/// Scratch of [`limb_terms`]: a line's sample points, then per kept point
+/// its place, weight × fade and how hidden, and its table reads.
+#[derive(Default)]
+pub(crate) struct Scratch {
+    pts: Vec<(f32, f32)>,
+    at: Vec<Vec2>,
+    wf: Vec<f32>,
+    hidden: Vec<f32>,
+    lr: Vec<f32>,
+    /// The motion cue's: the point now and before, weight × fade and the
+    /// table read, per point it reads.
+    mat: Vec<(Vec2, Vec2)>,
+    mwf: Vec<f32>,
+    mhidden: Vec<f32>,
+    mlr: Vec<f32>,
+}
+
+impl Scratch {
+    /// Empties everything but the sample points.
+    fn clear_points(&mut self) {
+        let Scratch { pts: _, at, wf, hidden, lr, mat, mwf, mhidden, mlr } = self;
+        at.clear();
+        mat.clear();
+        for v in [wf, hidden, lr, mwf, mhidden, mlr] {
+            v.clear();
+        }
+    }
+}
+
 /// Limb `l`'s edge, ridge and motion terms (`cues` as [`CueSet::on`] gives
-/// them for the frame; `pts` scratch).
+/// them for the frame). Each line's points go through the steps in turn —
+/// where they are, their reads and table lookups, their occlusion mix —
+/// so that the steps of neighbouring points, independent of each other,
+/// overlap in the processor; every point's arithmetic and the order of the
+/// sums are those of one point after the other.
 pub(crate) fn limb_terms(
     model: &LikelihoodModel,
     frame: &FrameObs,
     seen: &Seen,
     l: usize,
     cues: CueSet,
-    pts: &mut Vec<(f32, f32)>,
+    sc: &mut Scratch,
 ) -> (f32, f32, f32) {
     let cam = &frame.camera;
     let views = &seen.views;
@@ -126,15 +159,17 @@ pub(crate) fn limb_terms(
     let occ = occluders(views, l);
     if cues.edge && v.side > 0.0 {
         let mut acc = 0.0f32;
+        let ns = model.edge_scales.len();
         for (p0, p1) in v.lines {
             let d = p1 - p0;
             let len = d.length();
-            line_samples(len, model.spacing_px, model.max_points, pts);
-            if pts.is_empty() {
+            line_samples(len, model.spacing_px, model.max_points, &mut sc.pts);
+            if sc.pts.is_empty() {
                 continue;
             }
             let (dc, ds) = (d.x / len, d.y / len);
-            for &(t, wgt) in pts.iter() {
+            sc.clear_points();
+            for &(t, wgt) in sc.pts.iter() {
                 let p = p0 + d * t;
                 let fade = border_fade(p.x, p.y, w, h);
                 if fade <= 0.0 {
@@ -142,11 +177,22 @@ pub(crate) fn limb_terms(
                 }
                 let z = v.a.z + t * (v.b.z - v.a.z);
                 // End-on limbs and hidden points both lean on the occlusion term.
-                let hidden = 1.0 - (1.0 - occlusion_among(views, occ, p, z, cam)) * v.side;
+                sc.hidden.push(1.0 - (1.0 - occlusion_among(views, occ, p, z, cam)) * v.side);
+                sc.at.push(p);
+                sc.wf.push(wgt * fade);
+            }
+            for p in &sc.at {
                 for &s in &model.edge_scales {
                     let b = frame.cues.edge_basis(s as usize, p.x, p.y).expect("inside: faded points are skipped");
-                    let lr = model.edge[s as usize].lookup(steer_edge_dir(&b, dc, ds).abs());
-                    acc += wgt * fade * mix_term(lr, hidden, model);
+                    sc.lr.push(steer_edge_dir(&b, dc, ds).abs());
+                }
+            }
+            for (i, f) in sc.lr.iter_mut().enumerate() {
+                *f = model.edge[model.edge_scales[i % ns] as usize].lookup(*f);
+            }
+            for (i, (&wf, &hidden)) in sc.wf.iter().zip(&sc.hidden).enumerate() {
+                for &lr in &sc.lr[i * ns..(i + 1) * ns] {
+                    acc += wf * mix_term(lr, hidden, model);
                 }
             }
         }
@@ -155,13 +201,19 @@ pub(crate) fn limb_terms(
     if cues.ridge || (cues.motion && prev_views.is_some()) {
         let d = v.pb - v.pa;
         let len = d.length();
-        line_samples(len, model.spacing_px, model.max_points, pts);
+        line_samples(len, model.spacing_px, model.max_points, &mut sc.pts);
         let (dc, ds) = if len > 1e-6 { (d.x / len, d.y / len) } else { (1.0, 0.0) };
         let zmid = 0.5 * (v.a.z + v.b.z);
         let w_px = (v.ra + v.rb) * cam.fx / zmid;
         let (s0, s1, bw) = ridge_scales(&frame.cues.scales, w_px);
-        let (mut racc, mut macc) = (0.0f32, 0.0f32);
-        for &(t, wgt) in pts.iter() {
+        sc.clear_points();
+        // The same 3D point of the limb, a fraction t along its axis, at t
+        // (this pose) and at t − 1 (the previous pose), for the motion cue.
+        let motion_of = match (cues.motion, prev_views, frame.prev) {
+            (true, Some(pv), Some(prev_cues)) if pv[l].valid => Some((&pv[l], prev_cues)),
+            _ => None,
+        };
+        for &(t, wgt) in sc.pts.iter() {
             let p = v.pa + d * t;
             let fade = border_fade(p.x, p.y, w, h);
             if fade <= 0.0 {
@@ -170,19 +222,11 @@ pub(crate) fn limb_terms(
             let z = v.a.z + t * (v.b.z - v.a.z);
             let hidden = occlusion_among(views, occ, p, z, cam);
             if cues.ridge {
-                let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
-                let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
-                let lr0 = model.ridge[s0].lookup(steer_ridge_dir(&b0, dc, ds));
-                let lr1 = model.ridge[s1].lookup(steer_ridge_dir(&b1, dc, ds));
-                racc += wgt * fade * mix_term(lr0 + bw * (lr1 - lr0), hidden, model);
+                sc.at.push(p);
+                sc.wf.push(wgt * fade);
+                sc.hidden.push(hidden);
             }
-            if let (true, Some(pv), Some(prev_cues)) = (cues.motion, prev_views, frame.prev) {
-                // The same 3D point of the limb, a fraction t along its
-                // axis, at t (this pose) and at t − 1 (the previous pose).
-                let pvl = &pv[l];
-                if !pvl.valid {
-                    continue;
-                }
+            if let Some((pvl, _)) = motion_of {
                 let xc = v.a.lerp(v.b, t);
                 let xp = pvl.a.lerp(pvl.b, t);
                 let pc = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
@@ -192,14 +236,38 @@ pub(crate) fn limb_terms(
                 if fade2 <= 0.0 {
                     continue;
                 }
-                let ms = model.motion_scale as usize;
-                let now = frame.cues.sample(Channel::Smooth, ms, pc.x, pc.y).expect("inside");
-                let then = prev_cues.sample(Channel::Smooth, ms, pp.x, pp.y).expect("inside");
-                macc += wgt * fade2 * mix_term(model.motion.lookup(now - then), hidden, model);
+                sc.mat.push((pc, pp));
+                sc.mwf.push(wgt * fade2);
+                sc.mhidden.push(hidden);
             }
         }
-        ridge = racc;
-        motion = macc;
+        for p in &sc.at {
+            let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
+            let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
+            sc.lr.push(steer_ridge_dir(&b0, dc, ds));
+            sc.lr.push(steer_ridge_dir(&b1, dc, ds));
+        }
+        for f in sc.lr.chunks_exact_mut(2) {
+            let (lr0, lr1) = (model.ridge[s0].lookup(f[0]), model.ridge[s1].lookup(f[1]));
+            f[0] = lr0 + bw * (lr1 - lr0);
+        }
+        if let Some((_, prev_cues)) = motion_of {
+            let ms = model.motion_scale as usize;
+            for &(pc, pp) in &sc.mat {
+                let now = frame.cues.sample(Channel::Smooth, ms, pc.x, pc.y).expect("inside");
+                let then = prev_cues.sample(Channel::Smooth, ms, pp.x, pp.y).expect("inside");
+                sc.mlr.push(now - then);
+            }
+            for f in sc.mlr.iter_mut() {
+                *f = model.motion.lookup(*f);
+            }
+        }
+        for ((&wf, &hidden), lr) in sc.wf.iter().zip(&sc.hidden).zip(sc.lr.chunks_exact(2)) {
+            ridge += wf * mix_term(lr[0], hidden, model);
+        }
+        for ((&wf, &hidden), &lr) in sc.mwf.iter().zip(&sc.mhidden).zip(&sc.mlr) {
+            motion += wf * mix_term(lr, hidden, model);
+        }
     }
     (edge, ridge, motion)
 }
@@ -284,10 +352,10 @@ impl Likelihood for CpuLikelihood {
         out.par_chunks_mut(batch).zip(poses.par_chunks(batch).zip(prev.par_chunks(batch))).for_each(|(o, (p, q))| {
             let seen: Vec<Seen> = p.iter().zip(q).map(|(p, q)| Seen::of(frame, shape, p, q, c)).collect();
             let mut bd = vec![Breakdown::default(); p.len()];
-            let mut pts = Vec::with_capacity(64);
+            let mut sc = Scratch::default();
             for l in 0..NUM_LIMBS {
                 for (b, s) in bd.iter_mut().zip(&seen) {
-                    (b.edge[l], b.ridge[l], b.motion[l]) = limb_terms(m, frame, s, l, c, &mut pts);
+                    (b.edge[l], b.ridge[l], b.motion[l]) = limb_terms(m, frame, s, l, c, &mut sc);
                 }
             }
             for ((o, b), p) in o.iter_mut().zip(&mut bd).zip(p) {
