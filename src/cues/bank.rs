@@ -140,9 +140,27 @@ pub(crate) fn next_id() -> u64 {
 /// normalisation and contrast normalisation, the last pass writing them
 /// interleaved.
 fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
+    // The planar planes before interleaving: a thread's buffer kept from
+    // frame to frame (a fresh one a frame cost its zeroing and a page fault
+    // every 4 KiB), a fresh one where the thread's is in use (rayon may
+    // start another scale on this thread while it waits).
+    thread_local! {
+        static PLANES: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    let n = NUM_CHANNELS * img.width as usize * img.height as usize;
+    PLANES.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut kept) => {
+            kept.resize(n, 0.0);
+            scale_planes_in(img, sigma, params, &mut kept, out)
+        }
+        Err(_) => scale_planes_in(img, sigma, params, &mut vec![0.0; n], out),
+    })
+}
+
+/// [`scale_planes`] with its planar planes (every element written before read).
+fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, planes: &mut [f32], out: &mut [f32]) {
     let (w, h) = (img.width as usize, img.height as usize);
     let plane = w * h;
-    let mut planes = vec![0.0f32; NUM_CHANNELS * plane];
     let k = gauss::Kernels::new(sigma);
     let mut hg = vec![0.0f32; plane];
     let mut hd = vec![0.0f32; plane];
