@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Where the time goes (issue 17's first step): perf's sampling profile of
 # the likelihood benchmark (16 384 particles around the truth on a rendered
-# 640×480 frame, CPU path) and of a real track with every cue (Pose2Sim
+# 640×480 frame, CPU path), of a real track with every cue (Pose2Sim
 # camera 1, every second frame at half size, 20 frames, 2000 particles, CPU
+# path) and of the demo's rendered walk tracked from the truth with the
+# walking prior and the image (60 frames at 640×480, 2000 particles, CPU
 # path), each as a table of the functions with the most self time (their
 # share of the samples). Needs perf (Debian's linux-perf) and a build with
 # line tables, which it makes in target/profile unless given a binary:
@@ -40,3 +42,12 @@ echo
 echo "| share of samples | function (track --cues all, real camera 1, 20 frames) |"
 echo "| ---: | --- |"
 top "$c/track.data"
+"$bin" demo --quiet --cpu --out "$c/demo" >/dev/null 2>"$c/demo.err" || { cat "$c/demo.err" >&2; exit 1; }
+perf record -q -F 499 -g -o "$c/walk.data" "$bin" track --quiet --frames "$c/demo/frames" --truth "$c/demo/truth.json" \
+  --prior walking --backend cpu --seed 1 --out "$c/walk" >"$c/walk.txt" 2>"$c/walk.err" || { cat "$c/walk.err" >&2; exit 1; }
+echo
+tail -1 "$c/walk.txt"
+echo
+echo "| share of samples | function (track, the demo's rendered walk from the truth, walking prior, 60 frames) |"
+echo "| ---: | --- |"
+top "$c/walk.data"
