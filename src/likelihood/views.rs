@@ -149,8 +149,8 @@ fn others(l: usize) -> u32 {
         .fold(0, |acc, m| acc | 1 << m)
 }
 
-/// Of [`others`], the limbs that may hide some point of limb `l` of these
-/// views: [`occlusion`]'s early outs, taken once for the whole limb (the
+/// Of the limbs sharing no joint with limb `l`, those that may hide some
+/// point of it in these views (bit m for limb m): [`occlusion`]'s early outs, taken once for the whole limb (the
 /// bounding box of its outline and axis, its depth range) rather than at
 /// each point, with a margin (1 px, 1 cm) beyond any rounding of a point
 /// between them. [`occlusion_among`] with them is [`occlusion`], to the bit.
