@@ -43,3 +43,9 @@ pub fn images_dir() -> PathBuf {
 pub fn pose2sim(rel: &str) -> PathBuf {
     assets_dir().join("real/pose2sim").join(rel)
 }
+
+/// The bundled BlazePose models (`assets/models/pose_detection.tflite`, `pose_landmark_full.tflite`).
+pub fn blazepose_models() -> (PathBuf, PathBuf) {
+    let m = assets_dir().join("models");
+    (m.join("pose_detection.tflite"), m.join("pose_landmark_full.tflite"))
+}

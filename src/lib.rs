@@ -9,6 +9,7 @@ pub mod assets;
 pub mod body;
 pub mod camera;
 pub mod cues;
+pub mod detect;
 pub mod error;
 pub mod eval;
 pub mod filter;

@@ -5,6 +5,7 @@ mod agreement;
 mod baseline;
 mod bench;
 mod demo;
+mod detect;
 mod eval;
 mod import;
 mod inputs;
@@ -50,6 +51,8 @@ enum Cmd {
     Probe(probe::Args),
     /// Track a folder of frames from an initial pose
     Track(track::Args),
+    /// Detect the person's 2D (and 3D) landmarks in every frame with the built-in BlazePose models
+    Detect(detect::Args),
     /// Compare poses.json with truth.json (or with another track)
     Eval(eval::Args),
     /// 2D joints to a 3D skeleton (Lao, Han & de With)
@@ -83,6 +86,7 @@ pub fn dispatch(cli: &Cli) -> anyhow::Result<Summary> {
         Cmd::Learn { cmd } => learn::run(cmd, &p),
         Cmd::Probe(a) => probe::run(a, &p),
         Cmd::Track(a) => track::run(a, &p).map(|t| t.summary),
+        Cmd::Detect(a) => detect::run(a, &p),
         Cmd::Eval(a) => eval::run(a, &p),
         Cmd::Lift(a) => lift::run(a, &p),
         Cmd::LiftEval(a) => lift_eval::run(a, &p),

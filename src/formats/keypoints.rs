@@ -166,7 +166,7 @@ fn face_feet(format: KeypointFormat, k: &Raw) -> FaceFeet {
     out
 }
 
-type Raw = Vec<(Vec2, f32)>;
+pub(crate) type Raw = Vec<(Vec2, f32)>;
 
 fn mid(a: (Vec2, f32), b: (Vec2, f32)) -> (Vec2, f32) {
     (0.5 * (a.0 + b.0), a.1.min(b.1))

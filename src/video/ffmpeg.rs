@@ -84,6 +84,8 @@ pub(crate) struct Decoder {
     stderr: Option<std::thread::JoinHandle<Vec<u8>>>,
     width: u32,
     height: u32,
+    /// Bytes a pixel: 1 (grey) or 3 (RGB).
+    channels: usize,
     left: usize,
 }
 
@@ -96,6 +98,17 @@ impl Decoder {
         count: usize,
         size: (u32, u32),
     ) -> Result<Decoder> {
+        Decoder::start_as(path, info, (start, every, count), size, false)
+    }
+
+    /// As [`Decoder::start`], the frames as 8-bit RGB where `rgb`.
+    pub(crate) fn start_as(
+        path: &Path,
+        info: &VideoInfo,
+        (start, every, count): (usize, usize, usize),
+        size: (u32, u32),
+        rgb: bool,
+    ) -> Result<Decoder> {
         let last = start + every * count.saturating_sub(1);
         let mut filter = format!("select='between(n,{start},{last})*not(mod(n-{start},{every}))'");
         if size != (info.width, info.height) {
@@ -105,7 +118,7 @@ impl Decoder {
             .args(["-v", "error", "-nostdin", "-noautorotate", "-i"])
             .arg(path)
             .args(["-vf", &filter, "-fps_mode", "passthrough", "-frames:v", &count.to_string()])
-            .args(["-f", "rawvideo", "-pix_fmt", "gray", "-"])
+            .args(["-f", "rawvideo", "-pix_fmt", if rgb { "rgb24" } else { "gray" }, "-"])
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -119,16 +132,36 @@ impl Decoder {
                 v
             })
         });
-        Ok(Decoder { path: path.to_path_buf(), child, stdout, stderr, width: size.0, height: size.1, left: count })
+        let channels = if rgb { 3 } else { 1 };
+        Ok(Decoder {
+            path: path.to_path_buf(),
+            child,
+            stdout,
+            stderr,
+            width: size.0,
+            height: size.1,
+            channels,
+            left: count,
+        })
     }
 
     /// The next frame; `None` after the last one asked for.
     pub(crate) fn next_frame(&mut self) -> Option<Result<GrayImage>> {
+        let buf = match self.next_bytes()? {
+            Ok(b) => b,
+            Err(e) => return Some(Err(e)),
+        };
+        let img = image::GrayImage::from_raw(self.width, self.height, buf).expect("the buffer is one frame");
+        Some(Ok(GrayImage::from_luma8(&img)))
+    }
+
+    /// The next frame's raw bytes (grey or RGB, row-major).
+    pub(crate) fn next_bytes(&mut self) -> Option<Result<Vec<u8>>> {
         if self.left == 0 {
             return None;
         }
         self.left -= 1;
-        let mut buf = vec![0u8; self.width as usize * self.height as usize];
+        let mut buf = vec![0u8; self.width as usize * self.height as usize * self.channels];
         if let Err(e) = self.stdout.read_exact(&mut buf) {
             let _ = self.child.wait();
             let err = self.stderr.take().and_then(|h| h.join().ok()).unwrap_or_default();
@@ -136,8 +169,7 @@ impl Decoder {
             let why = if err.is_empty() { e.to_string() } else { first_line(&err) };
             return Some(Err(Error::file(&self.path, format!("decoding stopped before the frames asked for ({why})"))));
         }
-        let img = image::GrayImage::from_raw(self.width, self.height, buf).expect("the buffer is one frame");
-        Some(Ok(GrayImage::from_luma8(&img)))
+        Some(Ok(buf))
     }
 }
 

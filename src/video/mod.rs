@@ -8,4 +8,4 @@ mod source;
 
 pub use ffmpeg::{probe, VideoInfo};
 pub use frames::{check_frame_size, load_gray, read_frame_dir, GrayImage, MAX_FRAME_PIXELS};
-pub use source::{FrameSelection, FrameSource};
+pub use source::{FrameSelection, FrameSource, RgbFrames};

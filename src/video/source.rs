@@ -158,6 +158,68 @@ impl FrameSource {
     }
 }
 
+impl FrameSource {
+    /// The frames in order as 8-bit RGB (width, height, R G B per pixel), for
+    /// a colour detector: a video decoded so, a folder's images converted.
+    pub fn rgb_frames(&self) -> Result<RgbFrames<'_>> {
+        let decoder = match &self.kind {
+            Kind::Folder(_) => None,
+            Kind::Video { path, info } => Some(Decoder::start_as(
+                path,
+                info,
+                (self.indices[0], self.indices.get(1).map_or(1, |i| i - self.indices[0]), self.indices.len()),
+                (self.width, self.height),
+                true,
+            )?),
+        };
+        Ok(RgbFrames { source: self, next: 0, decoder })
+    }
+}
+
+/// The frames of a [`FrameSource`] as RGB bytes, in order.
+pub struct RgbFrames<'a> {
+    source: &'a FrameSource,
+    next: usize,
+    decoder: Option<Decoder>,
+}
+
+impl Iterator for RgbFrames<'_> {
+    type Item = Result<Vec<u8>>;
+
+    fn next(&mut self) -> Option<Result<Vec<u8>>> {
+        let k = self.next;
+        if k >= self.source.len() {
+            return None;
+        }
+        self.next += 1;
+        match (&self.source.kind, self.decoder.as_mut()) {
+            (_, Some(d)) => d.next_bytes(),
+            (Kind::Folder(all), None) => {
+                let path = &all[self.source.indices[k]];
+                Some(image::open(path).map_err(|e| Error::file(path, format!("not a readable image: {e}"))).and_then(
+                    |img| {
+                        let img = img.to_rgb8();
+                        if img.dimensions() != self.source.size() {
+                            return Err(Error::file(
+                                path,
+                                format!(
+                                    "frame is {}×{} but the first is {}×{}",
+                                    img.width(),
+                                    img.height(),
+                                    self.source.width,
+                                    self.source.height
+                                ),
+                            ));
+                        }
+                        Ok(img.into_raw())
+                    },
+                ))
+            }
+            (Kind::Video { .. }, None) => unreachable!("a video source always has a decoder"),
+        }
+    }
+}
+
 /// The frames of a [`FrameSource`], in order.
 pub struct Frames<'a> {
     source: &'a FrameSource,

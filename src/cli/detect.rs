@@ -1,0 +1,72 @@
+//! `sillywalk detect`: the built-in BlazePose detector on a video or a
+//! folder of frames; per frame the 33 landmarks, the world landmarks and
+//! the 15 joints, in MediaPipe's layout (which `--keypoints` reads).
+
+use super::inputs::FrameArgs;
+use super::{Printer, Summary};
+use sillywalk::detect::blazepose::{BlazePose, RgbFrame};
+use sillywalk::detect::file;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub input: FrameArgs,
+    /// The landmark file to write (JSON)
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The detection model (default: assets/models/pose_detection.tflite)
+    #[arg(long)]
+    pub detector: Option<PathBuf>,
+    /// The landmark model (default: assets/models/pose_landmark_full.tflite)
+    #[arg(long)]
+    pub landmarker: Option<PathBuf>,
+}
+
+/// Detects the person in every frame `input` selects and writes `out`; the summary line.
+pub fn detect(
+    input: &FrameArgs,
+    models: (Option<&Path>, Option<&Path>),
+    out: &Path,
+    p: &Printer,
+) -> anyhow::Result<Summary> {
+    let (dd, dl) = sillywalk::assets::blazepose_models();
+    let bp = BlazePose::load(models.0.unwrap_or(&dd), models.1.unwrap_or(&dl))?;
+    let source = input.source()?;
+    let (w, h) = source.size();
+    let pb = p.progress(source.len() as u64, "detect");
+    let t0 = std::time::Instant::now();
+    let mut frames = Vec::with_capacity(source.len());
+    for (k, data) in source.rgb_frames()?.enumerate() {
+        let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
+        let pose = bp.pose(&frame).map_err(|e| anyhow::anyhow!("{}: {e}", source.origin(k).display()))?;
+        frames.push((source.indices()[k], pose));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let secs = t0.elapsed().as_secs_f64();
+    let found = frames.iter().filter(|(_, l)| l.is_some()).count();
+    let what = match (&input.video, &input.frames) {
+        (Some(v), _) => v.display().to_string(),
+        (None, Some(d)) => d.display().to_string(),
+        _ => String::new(),
+    };
+    let desc = format!(
+        "sillywalk detect {} (BlazePose full: MediaPipe's pose_detection and pose_landmark_full models, static-image mode), {what}",
+        env!("CARGO_PKG_VERSION")
+    );
+    file::write(out, &desc, &frames)?;
+    Ok(Summary::new("detect")
+        .val("frames", frames.len())
+        .val("found", found)
+        .val("missing", frames.len() - found)
+        .num("frames_per_s", frames.len() as f64 / secs.max(1e-9), 2)
+        .path("out", out))
+}
+
+pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    if a.out.is_dir() {
+        anyhow::bail!("{}: is a folder; --out names the landmark file to write", a.out.display());
+    }
+    detect(&a.input, (a.detector.as_deref(), a.landmarker.as_deref()), &a.out, p)
+}

@@ -1,0 +1,69 @@
+//! `sillywalk detect`'s output: MediaPipe's landmark layout (the one the
+//! bundled `mediapipe/*.json` has, so every keypoint reader of sillywalk
+//! reads it), with each frame's 15 joints in joints2d.json's terms beside.
+
+use super::blazepose::{Landmarks, NUM_LANDMARKS};
+use crate::body::{JOINT_NAMES, NUM_JOINTS};
+use crate::formats::keypoints::{to_joints, KeypointFormat};
+use crate::Result;
+use glam::Vec2;
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// BlazePose's 33 landmarks, in order.
+pub const LANDMARK_ORDER: &str = "BlazePose 33: 0 nose, 1 left_eye_inner, 2 left_eye, 3 left_eye_outer, 4 right_eye_inner, 5 right_eye, 6 right_eye_outer, 7 left_ear, 8 right_ear, 9 mouth_left, 10 mouth_right, 11 left_shoulder, 12 right_shoulder, 13 left_elbow, 14 right_elbow, 15 left_wrist, 16 right_wrist, 17 left_pinky, 18 right_pinky, 19 left_index, 20 right_index, 21 left_thumb, 22 right_thumb, 23 left_hip, 24 right_hip, 25 left_knee, 26 right_knee, 27 left_ankle, 28 right_ankle, 29 left_heel, 30 right_heel, 31 left_foot_index, 32 right_foot_index";
+
+/// The 15 joints of a frame's landmarks (the same mapping the MediaPipe reader
+/// makes), in sillywalk's pixels (centres at half-integers), and their confidences.
+pub fn joints_of(l: &Landmarks) -> ([Vec2; NUM_JOINTS], [f32; NUM_JOINTS]) {
+    let raw: Vec<(Vec2, f32)> = l.image.iter().map(|p| (Vec2::new(p[0], p[1]), p[3])).collect();
+    let f = to_joints(KeypointFormat::MediaPipe33, &raw);
+    (f.joints.map(|j| j + Vec2::splat(0.5)), f.confidence)
+}
+
+fn round(v: f32, digits: i32) -> f64 {
+    let s = 10f64.powi(digits);
+    (v as f64 * s).round() / s
+}
+
+/// The file's JSON for `frames` (video frame index, the pose or `None`): every
+/// index from the first to the last, the ones not detected (or skipped) `null`.
+pub fn to_json(source: &str, frames: &[(usize, Option<Landmarks>)]) -> Value {
+    let (first, last) = match (frames.first(), frames.last()) {
+        (Some(a), Some(b)) => (a.0, b.0),
+        _ => (0, 0),
+    };
+    let by_index: std::collections::HashMap<usize, &Option<Landmarks>> = frames.iter().map(|(i, l)| (*i, l)).collect();
+    let out: Vec<Value> = (first..=last.max(first))
+        .filter(|_| !frames.is_empty())
+        .map(|i| match by_index.get(&i) {
+            Some(Some(l)) => {
+                let (j, c) = joints_of(l);
+                json!({
+                    "index": i,
+                    "landmarks_px": l.image.iter().map(|p| [round(p[0], 2), round(p[1], 2), round(p[2], 4), round(p[3], 4)]).collect::<Vec<_>>(),
+                    "world_m": l.world.iter().map(|p| [round(p[0], 4), round(p[1], 4), round(p[2], 4)]).collect::<Vec<_>>(),
+                    "joints2d_px": j.iter().map(|p| [round(p.x, 2), round(p.y, 2)]).collect::<Vec<_>>(),
+                    "confidence": c.iter().map(|&c| round(c, 4)).collect::<Vec<_>>(),
+                    "pose_flag": round(l.flag, 4),
+                })
+            }
+            Some(None) => json!({"index": i, "landmarks_px": null, "world_m": null, "joints2d_px": null, "confidence": null, "missing": "no person"}),
+            None => json!({"index": i, "landmarks_px": null, "world_m": null, "joints2d_px": null, "confidence": null, "missing": "not detected (skipped)"}),
+        })
+        .collect();
+    debug_assert!(frames.iter().all(|(_, l)| l.as_ref().is_none_or(|l| l.image.len() == NUM_LANDMARKS)));
+    json!({
+        "source": source,
+        "landmark_order": LANDMARK_ORDER,
+        "units": "landmarks_px: [x, y] in the frames' pixels (MediaPipe's: normalised × size), z (MediaPipe's relative depth, image-width units), visibility; world_m: metres, hip-centred, MediaPipe's axes (x right, y down, z away from the camera); joints2d_px: the 15 joints in sillywalk's pixels (centres at half-integers), confidence the landmarks' visibility",
+        "joint_names": JOINT_NAMES,
+        "frames": out,
+    })
+}
+
+/// Writes the file atomically.
+pub fn write(path: &Path, source: &str, frames: &[(usize, Option<Landmarks>)]) -> Result<()> {
+    let text = serde_json::to_string(&to_json(source, frames)).expect("JSON of numbers");
+    crate::error::write_atomic(path, text.as_bytes())
+}
