@@ -10,15 +10,16 @@ use sillywalk::gpu::{likelihood::GpuLikelihood, GpuContext};
 use sillywalk::likelihood::{CpuLikelihood, Likelihood};
 use std::path::PathBuf;
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 pub struct Args {
     #[command(flatten)]
     pub input: FrameArgs,
     /// The subject's keypoints: the sequence is fitted to them in the camera to start from and to propose particles from
     #[command(flatten)]
     pub keypoints: KeypointArgs,
-    /// Start from the truth's pose at the first frame instead (for measuring); its cameras and body are used
-    #[arg(long, conflicts_with = "keypoints", required_unless_present = "keypoints")]
+    /// Start from the truth's pose at the first frame instead (for measuring); its cameras and body are used.
+    /// With neither --keypoints nor --truth, the built-in detector finds the keypoints (`sillywalk detect`, written to OUT/detections.json)
+    #[arg(long, conflicts_with = "keypoints")]
     pub truth: Option<PathBuf>,
     #[command(flatten)]
     pub camera_args: CameraArgs,
@@ -244,6 +245,20 @@ impl Args {
 }
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
+    if a.keypoints.keypoints.is_none() && a.truth.is_none() {
+        // A bare video: the built-in detector first, on the frames as recorded.
+        if a.out.is_file() {
+            anyhow::bail!("{}: is a file; --out names the folder to write", a.out.display());
+        }
+        std::fs::create_dir_all(&a.out).map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", a.out.display()))?;
+        let detections = a.out.join("detections.json");
+        let input = FrameArgs { scale: 1.0, ..a.input.clone() };
+        let s = super::detect::detect(&input, (None, None), &detections, p)?;
+        p.note(format!("track: no --keypoints, so the built-in detector found them: {}", s.finish()?));
+        let mut with = a.clone();
+        with.keypoints.keypoints = Some(detections);
+        return run(&with, p);
+    }
     let mut prepared = prepare(a.spec(p)?)?;
     if let Some(s) = a.keypoint_sigma_px {
         check_range("keypoint-sigma-px", s, 0.1..=1000.0)?;

@@ -18,7 +18,7 @@ pub type FbResult<T> = std::result::Result<T, String>;
 fn slice(buf: &[u8], pos: usize, len: usize) -> FbResult<&[u8]> {
     pos.checked_add(len)
         .and_then(|end| buf.get(pos..end))
-        .ok_or_else(|| format!("truncated: {len} bytes at offset {pos} of {}", buf.len()))
+        .ok_or_else(|| format!("truncated or corrupt: {len} bytes at offset {pos}, past the end ({} bytes)", buf.len()))
 }
 
 fn read_u16(buf: &[u8], pos: usize) -> FbResult<u16> {
@@ -34,7 +34,7 @@ fn follow(buf: &[u8], pos: usize) -> FbResult<usize> {
     let off = read_u32(buf, pos)? as usize;
     let at = pos.checked_add(off).ok_or("offset overflows")?;
     if at >= buf.len() {
-        return Err(format!("offset {at} past the end ({})", buf.len()));
+        return Err(format!("truncated or corrupt: an offset to {at}, past the end ({} bytes)", buf.len()));
     }
     Ok(at)
 }
