@@ -396,8 +396,7 @@ fn convolutions_match_their_definition() {
             stride: (stride, stride),
             dilation: (1, 1),
         };
-        let (_, os1) =
-            conv_direct(&x[..h * w], Hwc { h, w, c: 1 }, &f[..k * k], (k, k), 1, &[0.0], stride, 1, same);
+        let (_, os1) = conv_direct(&x[..h * w], Hwc { h, w, c: 1 }, &f[..k * k], (k, k), 1, &[0.0], stride, 1, same);
         let os = Hwc { c, ..os1 };
         let mut got = vec![0f32; os.len()];
         ops::depthwise_conv2d(&x, xs, &f, (k, k), &bias, mult, &win, Activation::None, os, &mut got);
@@ -590,4 +589,20 @@ fn track_with_a_bare_video_detects_first() {
     // Frames 0, 2, 4 detected; 1 and 3 (not asked for) null, so that the file's frames follow on.
     assert_eq!(f.len(), 5);
     assert!(f[0]["landmarks_px"].is_array() && f[1]["landmarks_px"].is_null() && f[4]["landmarks_px"].is_array());
+}
+
+#[test]
+fn bench_times_the_detector() {
+    let dir = tmpdir("bench-detect");
+    let json = dir.join("bench.json");
+    let o = sillywalk(&["bench", "--detect", "2", "--json", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let l = summary_line(&o, "bench");
+    assert!(l.contains("kind=detect") && l.contains("size=1080x1920"), "{l}");
+    assert!(field(&l, "cpu_frames_per_s") > 0.0 && field(&l, "detect_ms") > 0.0 && field(&l, "landmarks_ms") > 0.0);
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["rows"][0]["device"], "cpu");
+    let o = sillywalk(&["bench", "--detect", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
 }

@@ -21,17 +21,84 @@ pub struct Args {
     /// Instead: time the textural prior's k-NN search (k-d tree against every window) over these database sizes
     #[arg(long, value_delimiter = ',')]
     knn: Vec<usize>,
+    /// Instead: time the built-in detector (BlazePose, static-image mode) on this many frames of the bundled 1080×1920 video
+    #[arg(long)]
+    detect: Option<usize>,
 }
 
 /// The largest particle count or k-NN database the bench sets up.
 const MAX_BENCH_SIZE: usize = 10_000_000;
 
 pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    if let Some(n) = a.detect {
+        return detect(n, a, p);
+    }
     if a.knn.is_empty() {
         likelihood(a, p)
     } else {
         knn(a, p)
     }
+}
+
+/// The detector's frames per second on the CPU path: each frame decoded
+/// first (timed apart), then the detection model, the region and the
+/// landmark model, timed per frame; the median over the frames.
+fn detect(n: usize, a: &Args, p: &Printer) -> anyhow::Result<Summary> {
+    use sillywalk::detect::blazepose::{detection_to_roi, BlazePose, RgbFrame};
+    super::check_count("detect", n, 1..=100)?;
+    let video = sillywalk::assets::pose2sim("videos/cam01.mp4");
+    let src = sillywalk::video::FrameSource::video(
+        &video,
+        &sillywalk::video::FrameSelection { count: Some(n), ..Default::default() },
+    )?;
+    let (w, h) = src.size();
+    let t = std::time::Instant::now();
+    let frames: Vec<RgbFrame> = src
+        .rgb_frames()?
+        .map(|d| d.map(|data| RgbFrame { width: w as usize, height: h as usize, data }))
+        .collect::<sillywalk::Result<_>>()?;
+    let decode_ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
+    let bp = BlazePose::bundled()?;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (mut det, mut lmk, mut all) = (Vec::new(), Vec::new(), Vec::new());
+    for f in &frames {
+        let t0 = std::time::Instant::now();
+        let d = bp.detect(f)?;
+        let t1 = std::time::Instant::now();
+        if let Some(d) = d.first() {
+            bp.landmarks(f, &detection_to_roi(d, f.width, f.height))?;
+        }
+        let t2 = std::time::Instant::now();
+        det.push((t1 - t0).as_secs_f64() * 1e3);
+        lmk.push((t2 - t1).as_secs_f64() * 1e3);
+        all.push((t2 - t0).as_secs_f64() * 1e3);
+    }
+    let (det, lmk, all) = (median(det), median(lmk), median(all));
+    let threads = rayon::current_num_threads();
+    p.line(format!(
+        "| path | frames/s ({w}×{h}, static-image mode) | detection ms | landmarks ms | decoding ms (ffmpeg, apart) |"
+    ));
+    p.line("| --- | ---: | ---: | ---: | ---: |");
+    p.line(format!("| CPU ({threads} threads) | {:.1} | {det:.1} | {lmk:.1} | {decode_ms:.1} |", 1e3 / all));
+    p.line("| GPU | – (no WGSL path for the detector yet) | – | – | – |");
+    if let Some(path) = &a.json {
+        let rows = serde_json::json!({"kind": "detect", "frames": n, "size": [w, h],
+            "rows": [{"device": "cpu", "path": "cpu", "frames_per_s": 1e3 / all, "detect_ms": det, "landmarks_ms": lmk}],
+            "decode_ms": decode_ms});
+        sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    }
+    Ok(Summary::new("bench")
+        .val("kind", "detect")
+        .val("frames", n)
+        .val("size", format!("{w}x{h}"))
+        .num("cpu_frames_per_s", 1e3 / all, 1)
+        .num("detect_ms", det, 1)
+        .num("landmarks_ms", lmk, 1)
+        .num("decode_ms", decode_ms, 1)
+        .val("threads", threads))
 }
 
 fn knn(a: &Args, p: &Printer) -> anyhow::Result<Summary> {

@@ -254,7 +254,7 @@ impl BlazePose {
     /// Loads the detection and landmark models.
     pub fn load(detector: &Path, landmarker: &Path) -> Result<BlazePose> {
         let d = Net::load(detector)?;
-        let l = Net::load(landmarker)?;
+        let mut l = Net::load(landmarker)?;
         let expect = |net: &Net, path: &Path, input: usize, outputs: &[usize]| -> Result<()> {
             let shape = net.input_shape();
             let outs: Vec<usize> = net.model.outputs.iter().map(|&o| net.model.tensors[o].len()).collect();
@@ -276,6 +276,8 @@ impl BlazePose {
             LANDMARK_SIZE,
             &[MODEL_LANDMARKS * 5, 1, LANDMARK_SIZE * LANDMARK_SIZE, 64 * 64 * MODEL_LANDMARKS, MODEL_LANDMARKS * 3],
         )?;
+        // The segmentation mask (output 2) is not used: its branch is not computed.
+        l.skip_outputs(&[2]);
         Ok(BlazePose { detector: d, landmarker: l, anchors: ssd_anchors() })
     }
 

@@ -21,6 +21,8 @@ pub struct Net {
     prepared: Vec<Prepared>,
     /// For each tensor, the last node that reads it (`usize::MAX`: an output or never read).
     last_use: Vec<usize>,
+    /// Which nodes run (those some wanted output depends on).
+    needed: Vec<bool>,
 }
 
 impl Net {
@@ -58,7 +60,26 @@ impl Net {
         for &o in &model.outputs {
             last_use[o] = usize::MAX;
         }
-        Ok(Net { model, prepared, last_use })
+        let needed = vec![true; model.nodes.len()];
+        Ok(Net { model, prepared, last_use, needed })
+    }
+
+    /// Computes only what the outputs but those numbered in `skip` need
+    /// (e.g. the landmark model's segmentation mask); a skipped output comes back empty.
+    pub fn skip_outputs(&mut self, skip: &[usize]) {
+        let m = &self.model;
+        let mut want = vec![false; m.tensors.len()];
+        for (k, &o) in m.outputs.iter().enumerate() {
+            want[o] = !skip.contains(&k);
+        }
+        for (k, n) in m.nodes.iter().enumerate().rev() {
+            self.needed[k] = n.outputs.iter().any(|&o| want[o]);
+            if self.needed[k] {
+                for &i in &n.inputs {
+                    want[i] = true;
+                }
+            }
+        }
     }
 
     /// The input's shape (NHWC).
@@ -76,6 +97,9 @@ impl Net {
         let mut vals: Vec<Option<Vec<f32>>> = vec![None; m.tensors.len()];
         vals[x0] = Some(input.to_vec());
         for (k, n) in m.nodes.iter().enumerate() {
+            if !self.needed[k] {
+                continue;
+            }
             let o = n.outputs[0];
             let os = &m.tensors[o].shape;
             let mut out = vec![0f32; m.tensors[o].len()];
@@ -142,9 +166,6 @@ impl Net {
                 }
             }
         }
-        m.outputs
-            .iter()
-            .map(|&o| vals[o].take().ok_or_else(|| format!("output {} not computed", m.tensors[o].name)))
-            .collect()
+        Ok(m.outputs.iter().map(|&o| vals[o].take().unwrap_or_default()).collect())
     }
 }
