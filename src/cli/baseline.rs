@@ -36,6 +36,14 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .ok_or_else(|| anyhow::anyhow!("no frame with all 15 keypoints among the truth's"))?;
         s = s.val("flat_frames", f.frames).num("flat_pa_mpjpe_mm", f.pa_mpjpe_mm, 1);
     }
+    if let (Some(m), Some(k)) = (&a.mediapipe, &a.keypoints.keypoints) {
+        // MediaPipe's 2D against the keypoints, as `detect --against-keypoints` compares (both as read, in the files' pixels).
+        use sillywalk::formats::keypoints::{read, PersonChoice};
+        let (ours, reference) = (read(m, None, PersonChoice::Auto)?, read(k, None, PersonChoice::Auto)?);
+        if let Some((median, n)) = sillywalk::detect::compare::limb_joints(&ours, &reference) {
+            s = s.val("mediapipe_keypoints_joints", n).num("mediapipe_keypoints_median_px", median, 1);
+        }
+    }
     if let Some(m) = &a.mediapipe {
         let r = baselines::mediapipe_world(&t, m, &indices)?
             .ok_or_else(|| anyhow::anyhow!("{}: no frame in common with the truth", m.display()))?;

@@ -21,6 +21,12 @@ pub struct Args {
     /// The landmark model (default: assets/models/pose_landmark_full.tflite)
     #[arg(long)]
     pub landmarker: Option<PathBuf>,
+    /// Then compare with another landmark file of MediaPipe's layout (e.g. MediaPipe's own output): the 33 landmarks' and the world landmarks' distance
+    #[arg(long)]
+    pub against_landmarks: Option<PathBuf>,
+    /// Then compare the arms' and legs' joints with a keypoint file (e.g. OpenPose's), where both are at least 0.5 sure
+    #[arg(long)]
+    pub against_keypoints: Option<PathBuf>,
 }
 
 /// Detects the person in every frame `input` selects and writes `out`; the summary line.
@@ -68,5 +74,24 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if a.out.is_dir() {
         anyhow::bail!("{}: is a folder; --out names the landmark file to write", a.out.display());
     }
-    detect(&a.input, (a.detector.as_deref(), a.landmarker.as_deref()), &a.out, p)
+    let mut s = detect(&a.input, (a.detector.as_deref(), a.landmarker.as_deref()), &a.out, p)?;
+    if let Some(f) = &a.against_landmarks {
+        let c = sillywalk::detect::compare::landmarks(&a.out, f)?;
+        s = s
+            .val("against_frames", c.frames)
+            .val("against_disagree", c.disagree)
+            .num("against_median_px", c.median_px, 2)
+            .num("against_p90_px", c.p90_px, 2)
+            .num("against_world_median_mm", c.world_median_mm, 1)
+            .num("against_world_p90_mm", c.world_p90_mm, 1);
+    }
+    if let Some(k) = &a.against_keypoints {
+        use sillywalk::formats::keypoints::{read, PersonChoice};
+        let ours = read(&a.out, None, PersonChoice::Auto)?;
+        let reference = read(k, None, PersonChoice::Auto)?;
+        let (median, n) = sillywalk::detect::compare::limb_joints(&ours, &reference)
+            .ok_or_else(|| anyhow::anyhow!("{}: no joint seen surely by both in any frame", k.display()))?;
+        s = s.val("keypoints_joints", n).num("keypoints_median_px", median, 1);
+    }
+    Ok(s)
 }

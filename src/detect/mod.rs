@@ -11,3 +11,4 @@ pub mod tflite;
 pub use net::Net;
 pub mod blazepose;
 pub mod file;
+pub mod compare;

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Measures the README's figures of the built-in detector (sillywalk detect,
+# BlazePose) on the bundled real footage, cameras 1 and 2, every frame at
+# full resolution: its landmarks against MediaPipe's own output, its arms'
+# and legs' joints against the OpenPose keypoints (and MediaPipe's, by the
+# same measure), its 3D world landmarks against the triangulation (PA-MPJPE,
+# every second frame, as `baseline` measures MediaPipe's), and tracks from
+# the bare video (the detector's keypoints, defaults otherwise: every second
+# frame at half size, 2000 particles, CPU path, seeds 1-3) beside tracks
+# from the OpenPose keypoints; then `bench --detect`. Markdown to stdout
+# (about 4 minutes on 2 cores).
+#   usage: bash assets/detect-figures.sh [path/to/sillywalk]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin=${1:-"$root/target/release/sillywalk"}
+r="$root/assets/real/pose2sim"
+c="$root/cache/detect-figures"
+mkdir -p "$c"
+get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
+echo "| camera | frames found | landmarks from MediaPipe's: median / 90th px | world landmarks from MediaPipe's: median / 90th mm | arms and legs from OpenPose: median px (MediaPipe's) | 3D world landmarks PA-MPJPE mm (MediaPipe's) | detect frames/s |"
+echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
+tracks=""
+for cam in 01 02; do
+  calib=(--calib "$r/calibration/Calib.toml" --cam "cam_$cam")
+  "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
+    --out "$c/truth${cam}_full.json" >/dev/null
+  "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
+    --scale 0.5 --out "$c/truth$cam.json" >/dev/null
+  d=$("$bin" detect --quiet --video "$r/videos/cam$cam.mp4" --out "$c/det$cam.json" \
+    --against-landmarks "$r/mediapipe/cam$cam.json" --against-keypoints "$r/pose/cam$cam")
+  bo=$("$bin" baseline --quiet --truth "$c/truth${cam}_full.json" --keypoints "$r/pose/cam$cam" "${calib[@]}" \
+    --mediapipe "$c/det$cam.json" --every 2)
+  bm=$("$bin" baseline --quiet --truth "$c/truth${cam}_full.json" --keypoints "$r/pose/cam$cam" "${calib[@]}" \
+    --mediapipe "$r/mediapipe/cam$cam.json" --every 2)
+  echo "| cam $cam | $(get "$d" found) of $(get "$d" frames) | $(get "$d" against_median_px) / $(get "$d" against_p90_px) | $(get "$d" against_world_median_mm) / $(get "$d" against_world_p90_mm) | $(get "$d" keypoints_median_px) ($(get "$bm" mediapipe_keypoints_median_px)) | $(get "$bo" mediapipe_pa_mpjpe_mm) ($(get "$bm" mediapipe_pa_mpjpe_mm)) | $(get "$d" frames_per_s) |"
+  for src in detector openpose; do
+    acc=""
+    for seed in 1 2 3; do
+      kp=()
+      [ "$src" = openpose ] && kp=(--keypoints "$r/pose/cam$cam")
+      rm -rf "$c/out"
+      "$bin" track --quiet --video "$r/videos/cam$cam.mp4" "${calib[@]}" "${kp[@]}" \
+        --every 2 --scale 0.5 --backend cpu --seed "$seed" --out "$c/out" >/dev/null 2>&1
+      e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/out/poses.json")
+      acc+="$(get "$e" pa_mpjpe_mm) $(get "$e" rel_mpjpe_mm) $(get "$e" off_person_frames)"$'\n'
+    done
+    name=$([ "$src" = detector ] && echo "the bare video (sillywalk's detector)" || echo "the OpenPose keypoints")
+    tracks+=$(awk -v cam="$cam" -v name="$name" 'NF==3 { p+=$1; r+=$2; o+=$3; n++; if ($1>w) w=$1 }
+      END { printf "| cam %s | %s | %.1f | %.1f | %.1f | %.1f |", cam, name, p/n, w, r/n, o/n }' <<<"$acc")$'\n'
+  done
+done
+echo
+echo "| camera | tracked from | PA-MPJPE mm (mean, seeds 1–3) | worst seed | root-aligned mm | frames off the person (mean) |"
+echo "| --- | --- | ---: | ---: | ---: | ---: |"
+printf "%s" "$tracks"
+echo
+"$bin" bench --detect 30 | grep -v '^bench:'
