@@ -606,3 +606,58 @@ fn bench_times_the_detector() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
 }
+
+/// A person whose left landmarks lie at x ≈ 100 and right at x ≈ 300, moving right 2 px a frame.
+fn walking_landmarks(t: usize) -> sillywalk::detect::blazepose::Landmarks {
+    use sillywalk::detect::sides::MIRROR;
+    let mut image = [[0f32; 4]; 33];
+    for (j, p) in image.iter_mut().enumerate() {
+        let left = MIRROR[j] > j; // 1, 2, 3, 7, 9, 11, 13, … are the left ones
+        let x = if j == 0 {
+            200.0
+        } else if left {
+            100.0 + j as f32
+        } else {
+            300.0 - j as f32
+        };
+        *p = [x + 2.0 * t as f32, 100.0 + 10.0 * j as f32, 0.0, 1.0];
+    }
+    sillywalk::detect::blazepose::Landmarks {
+        image,
+        world: [[0.0; 3]; 33],
+        flag: 1.0,
+        roi: sillywalk::detect::blazepose::Rect { cx: 0.0, cy: 0.0, w: 1.0, h: 1.0, rotation: 0.0 },
+    }
+}
+
+#[test]
+fn left_and_right_are_kept_consistent_over_the_sequence() {
+    use sillywalk::detect::sides::{make_consistent, swapped};
+    let clean: Vec<_> = (0..40).map(|t| (t, Some(walking_landmarks(t)))).collect();
+    let mut none_wrong = clean.clone();
+    assert!(make_consistent(&mut none_wrong).is_empty(), "a consistent sequence is left as detected");
+    // A run of 12 frames and two single frames labelled the other way round, one frame missing.
+    let wrong: Vec<usize> = (10..22).chain([3, 30]).collect();
+    let mut seq = clean.clone();
+    for &k in &wrong {
+        seq[k].1 = Some(swapped(seq[k].1.as_ref().unwrap()));
+    }
+    seq[25].1 = None;
+    let mut fixed = seq.clone();
+    let mut relabelled = make_consistent(&mut fixed);
+    relabelled.sort();
+    let mut want = wrong.clone();
+    want.sort();
+    assert_eq!(relabelled, want);
+    for (a, b) in fixed.iter().zip(&clean) {
+        match (&a.1, &b.1) {
+            (Some(a), Some(b)) => assert_eq!(a.image, b.image),
+            (None, _) => assert_eq!(a.0, 25),
+            _ => unreachable!(),
+        }
+    }
+    // Most frames the other way round: the labels follow the majority.
+    let mut most: Vec<_> =
+        clean.iter().map(|(t, l)| (*t, l.as_ref().map(|l| if *t < 30 { swapped(l) } else { l.clone() }))).collect();
+    assert_eq!(make_consistent(&mut most), (30..40).collect::<Vec<_>>());
+}

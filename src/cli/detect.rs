@@ -21,6 +21,9 @@ pub struct Args {
     /// The landmark model (default: assets/models/pose_landmark_full.tflite)
     #[arg(long)]
     pub landmarker: Option<PathBuf>,
+    /// Keep every frame's left and right as detected (else the sequence's motion decides which way round each frame is labelled)
+    #[arg(long)]
+    pub no_side_fix: bool,
     /// Then compare with another landmark file of MediaPipe's layout (e.g. MediaPipe's own output): the 33 landmarks' and the world landmarks' distance
     #[arg(long)]
     pub against_landmarks: Option<PathBuf>,
@@ -33,6 +36,7 @@ pub struct Args {
 pub fn detect(
     input: &FrameArgs,
     models: (Option<&Path>, Option<&Path>),
+    side_fix: bool,
     out: &Path,
     p: &Printer,
 ) -> anyhow::Result<Summary> {
@@ -50,6 +54,7 @@ pub fn detect(
         pb.inc(1);
     }
     pb.finish_and_clear();
+    let relabelled = if side_fix { sillywalk::detect::sides::make_consistent(&mut frames) } else { Vec::new() };
     let secs = t0.elapsed().as_secs_f64();
     let found = frames.iter().filter(|(_, l)| l.is_some()).count();
     let what = match (&input.video, &input.frames) {
@@ -61,11 +66,12 @@ pub fn detect(
         "sillywalk detect {} (BlazePose full: MediaPipe's pose_detection and pose_landmark_full models, static-image mode), {what}",
         env!("CARGO_PKG_VERSION")
     );
-    file::write(out, &desc, &frames)?;
+    file::write(out, &desc, &frames, &relabelled)?;
     Ok(Summary::new("detect")
         .val("frames", frames.len())
         .val("found", found)
         .val("missing", frames.len() - found)
+        .val("sides_swapped", relabelled.len())
         .num("frames_per_s", frames.len() as f64 / secs.max(1e-9), 2)
         .path("out", out))
 }
@@ -74,7 +80,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if a.out.is_dir() {
         anyhow::bail!("{}: is a folder; --out names the landmark file to write", a.out.display());
     }
-    let mut s = detect(&a.input, (a.detector.as_deref(), a.landmarker.as_deref()), &a.out, p)?;
+    let mut s = detect(&a.input, (a.detector.as_deref(), a.landmarker.as_deref()), !a.no_side_fix, &a.out, p)?;
     if let Some(f) = &a.against_landmarks {
         let c = sillywalk::detect::compare::landmarks(&a.out, f)?;
         s = s

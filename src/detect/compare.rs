@@ -25,8 +25,8 @@ pub struct LandmarkAgreement {
 }
 
 fn frames_by_index(path: &Path) -> Result<std::collections::HashMap<u64, Value>> {
-    let v: Value =
-        serde_json::from_str(&read_text(path)?).map_err(|e| Error::file(path, format!("not a landmark file (JSON): {e}")))?;
+    let v: Value = serde_json::from_str(&read_text(path)?)
+        .map_err(|e| Error::file(path, format!("not a landmark file (JSON): {e}")))?;
     let frames = v["frames"].as_array().ok_or_else(|| Error::file(path, "\"frames\" is not a list"))?;
     Ok(frames.iter().filter_map(|f| Some((f["index"].as_u64()?, f.clone()))).collect())
 }
@@ -35,7 +35,9 @@ fn points(path: &Path, f: &Value, key: &str, dims: usize) -> Result<Option<Vec<V
     let Some(a) = f[key].as_array() else { return Ok(None) };
     let p: Vec<Vec<f32>> = a
         .iter()
-        .map(|p| p.as_array().map(|c| c.iter().filter_map(|x| x.as_f64()).map(|x| x as f32).collect()).unwrap_or_default())
+        .map(|p| {
+            p.as_array().map(|c| c.iter().filter_map(|x| x.as_f64()).map(|x| x as f32).collect()).unwrap_or_default()
+        })
         .collect();
     if p.len() != 33 || p.iter().any(|c: &Vec<f32>| c.len() < dims || c.iter().any(|x| !x.is_finite())) {
         return Err(Error::file(path, format!("frame {}: {key} is not 33 points of finite numbers", f["index"])));
@@ -65,7 +67,11 @@ pub fn landmarks(ours: &Path, theirs: &Path) -> Result<LandmarkAgreement> {
                 frames += 1;
                 px.extend(p.iter().zip(&q).map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()));
                 if let (Some(w), Some(v)) = (points(ours, fa, "world_m", 3)?, points(theirs, fb, "world_m", 3)?) {
-                    mm.extend(w.iter().zip(&v).map(|(w, v)| 1000.0 * (0..3).map(|k| (w[k] - v[k]).powi(2)).sum::<f32>().sqrt()));
+                    mm.extend(
+                        w.iter()
+                            .zip(&v)
+                            .map(|(w, v)| 1000.0 * (0..3).map(|k| (w[k] - v[k]).powi(2)).sum::<f32>().sqrt()),
+                    );
                 }
             }
             (None, None) => {}

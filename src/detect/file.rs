@@ -28,12 +28,14 @@ fn round(v: f32, digits: i32) -> f64 {
 
 /// The file's JSON for `frames` (video frame index, the pose or `None`): every
 /// index from the first to the last, the ones not detected (or skipped) `null`.
-pub fn to_json(source: &str, frames: &[(usize, Option<Landmarks>)]) -> Value {
+/// `swapped` lists the positions in `frames` whose left and right were relabelled ([`super::sides`]).
+pub fn to_json(source: &str, frames: &[(usize, Option<Landmarks>)], swapped: &[usize]) -> Value {
     let (first, last) = match (frames.first(), frames.last()) {
         (Some(a), Some(b)) => (a.0, b.0),
         _ => (0, 0),
     };
     let by_index: std::collections::HashMap<usize, &Option<Landmarks>> = frames.iter().map(|(i, l)| (*i, l)).collect();
+    let relabelled: std::collections::HashSet<usize> = swapped.iter().map(|&k| frames[k].0).collect();
     let out: Vec<Value> = (first..=last.max(first))
         .filter(|_| !frames.is_empty())
         .map(|i| match by_index.get(&i) {
@@ -46,6 +48,7 @@ pub fn to_json(source: &str, frames: &[(usize, Option<Landmarks>)]) -> Value {
                     "joints2d_px": j.iter().map(|p| [round(p.x, 2), round(p.y, 2)]).collect::<Vec<_>>(),
                     "confidence": c.iter().map(|&c| round(c, 4)).collect::<Vec<_>>(),
                     "pose_flag": round(l.flag, 4),
+                    "sides_swapped": relabelled.contains(&i),
                 })
             }
             Some(None) => json!({"index": i, "landmarks_px": null, "world_m": null, "joints2d_px": null, "confidence": null, "missing": "no person"}),
@@ -63,7 +66,7 @@ pub fn to_json(source: &str, frames: &[(usize, Option<Landmarks>)]) -> Value {
 }
 
 /// Writes the file atomically.
-pub fn write(path: &Path, source: &str, frames: &[(usize, Option<Landmarks>)]) -> Result<()> {
-    let text = serde_json::to_string(&to_json(source, frames)).expect("JSON of numbers");
+pub fn write(path: &Path, source: &str, frames: &[(usize, Option<Landmarks>)], swapped: &[usize]) -> Result<()> {
+    let text = serde_json::to_string(&to_json(source, frames, swapped)).expect("JSON of numbers");
     crate::error::write_atomic(path, text.as_bytes())
 }

@@ -10,5 +10,6 @@ pub mod tflite;
 
 pub use net::Net;
 pub mod blazepose;
-pub mod file;
 pub mod compare;
+pub mod file;
+pub mod sides;
