@@ -3,7 +3,9 @@
 # BlazePose) on the bundled real footage, cameras 1 and 2, every frame at
 # full resolution: its landmarks against MediaPipe's own output, its arms'
 # and legs' joints against the OpenPose keypoints (and MediaPipe's, by the
-# same measure), its 3D world landmarks against the triangulation (PA-MPJPE,
+# same measure; and after the detector's left-right consistency over the
+# sequence, which MediaPipe does not have: the parity columns are without
+# it, --no-side-fix), its 3D world landmarks against the triangulation (PA-MPJPE,
 # every second frame, as `baseline` measures MediaPipe's), and tracks from
 # the bare video (the detector's keypoints, defaults otherwise: every second
 # frame at half size, 2000 particles, CPU path, seeds 1-3) beside tracks
@@ -17,8 +19,8 @@ r="$root/assets/real/pose2sim"
 c="$root/cache/detect-figures"
 mkdir -p "$c"
 get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
-echo "| camera | frames found | landmarks from MediaPipe's: median / 90th px | world landmarks from MediaPipe's: median / 90th mm | arms and legs from OpenPose: median px (MediaPipe's) | 3D world landmarks PA-MPJPE mm (MediaPipe's) | detect frames/s |"
-echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
+echo "| camera | frames found | landmarks from MediaPipe's: median / 90th px | world landmarks from MediaPipe's: median / 90th mm | arms and legs from OpenPose: median px (MediaPipe's) | the same, left and right made consistent (frames relabelled) | 3D world landmarks PA-MPJPE mm (MediaPipe's) | detect frames/s |"
+echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
 tracks=""
 for cam in 01 02; do
   calib=(--calib "$r/calibration/Calib.toml" --cam "cam_$cam")
@@ -26,13 +28,14 @@ for cam in 01 02; do
     --out "$c/truth${cam}_full.json" >/dev/null
   "$bin" import pose2sim --quiet "${calib[@]}" --trc "$r/Balancing_for_IK.trc" --video "$r/videos/cam$cam.mp4" \
     --scale 0.5 --out "$c/truth$cam.json" >/dev/null
-  d=$("$bin" detect --quiet --video "$r/videos/cam$cam.mp4" --out "$c/det$cam.json" \
+  d=$("$bin" detect --quiet --video "$r/videos/cam$cam.mp4" --out "$c/det$cam.json" --no-side-fix \
     --against-landmarks "$r/mediapipe/cam$cam.json" --against-keypoints "$r/pose/cam$cam")
+  ds=$("$bin" detect --quiet --video "$r/videos/cam$cam.mp4" --out "$c/dets$cam.json" --against-keypoints "$r/pose/cam$cam")
   bo=$("$bin" baseline --quiet --truth "$c/truth${cam}_full.json" --keypoints "$r/pose/cam$cam" "${calib[@]}" \
     --mediapipe "$c/det$cam.json" --every 2)
   bm=$("$bin" baseline --quiet --truth "$c/truth${cam}_full.json" --keypoints "$r/pose/cam$cam" "${calib[@]}" \
     --mediapipe "$r/mediapipe/cam$cam.json" --every 2)
-  echo "| cam $cam | $(get "$d" found) of $(get "$d" frames) | $(get "$d" against_median_px) / $(get "$d" against_p90_px) | $(get "$d" against_world_median_mm) / $(get "$d" against_world_p90_mm) | $(get "$d" keypoints_median_px) ($(get "$bm" mediapipe_keypoints_median_px)) | $(get "$bo" mediapipe_pa_mpjpe_mm) ($(get "$bm" mediapipe_pa_mpjpe_mm)) | $(get "$d" frames_per_s) |"
+  echo "| cam $cam | $(get "$d" found) of $(get "$d" frames) | $(get "$d" against_median_px) / $(get "$d" against_p90_px) | $(get "$d" against_world_median_mm) / $(get "$d" against_world_p90_mm) | $(get "$d" keypoints_median_px) ($(get "$bm" mediapipe_keypoints_median_px)) | $(get "$ds" keypoints_median_px) ($(get "$ds" sides_swapped)) | $(get "$bo" mediapipe_pa_mpjpe_mm) ($(get "$bm" mediapipe_pa_mpjpe_mm)) | $(get "$ds" frames_per_s) |"
   for src in detector openpose; do
     acc=""
     for seed in 1 2 3; do
