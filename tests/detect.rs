@@ -595,7 +595,7 @@ fn track_with_a_bare_video_detects_first() {
 fn bench_times_the_detector() {
     let dir = tmpdir("bench-detect");
     let json = dir.join("bench.json");
-    let o = sillywalk(&["bench", "--detect", "2", "--json", json.to_str().unwrap()]);
+    let o = sillywalk(&["bench", "--detect", "2", "--cpu", "--json", json.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let l = summary_line(&o, "bench");
     assert!(l.contains("kind=detect") && l.contains("size=1080x1920"), "{l}");

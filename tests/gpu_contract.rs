@@ -46,6 +46,10 @@ fn rust_twin(name: &str) -> Option<f64> {
         "CH_FYY" => cues::Channel::Fyy as usize as f64,
         "CH_SMOOTH" => cues::Channel::Smooth as usize as f64,
         "NUM_CHANNELS" => cues::NUM_CHANNELS as f64,
+        "ACT_NONE" => gpu::detect::ACT_NONE as f64,
+        "ACT_RELU" => gpu::detect::ACT_RELU as f64,
+        "ACT_RELU_N1_TO_1" => gpu::detect::ACT_RELU_N1_TO_1 as f64,
+        "ACT_RELU6" => gpu::detect::ACT_RELU6 as f64,
         // The pose block: generated from POSE_TABLE (its own staleness test).
         p if p.starts_with("P_") => body::dof_index(&p[2..].to_ascii_lowercase())? as f64,
         _ => return None,
@@ -77,6 +81,7 @@ fn every_kernel_runs_the_hosts_workgroup_size() {
         let host = match file.as_str() {
             "likelihood.wgsl" => gpu::likelihood::WORKGROUP_SIZE,
             "forward_kinematics.wgsl" => gpu::forward_kinematics::WORKGROUP_SIZE,
+            d if d.starts_with("detect/") => gpu::detect::WORKGROUP_SIZE,
             other => panic!("{other}: a kernel with no host workgroup size in this test"),
         };
         assert_eq!(n, host, "{file}");

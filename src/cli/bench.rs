@@ -58,37 +58,67 @@ fn detect(n: usize, a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .map(|d| d.map(|data| RgbFrame { width: w as usize, height: h as usize, data }))
         .collect::<sillywalk::Result<_>>()?;
     let decode_ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
-    let bp = BlazePose::bundled()?;
     let median = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let (mut det, mut lmk, mut all) = (Vec::new(), Vec::new(), Vec::new());
-    for f in &frames {
-        let t0 = std::time::Instant::now();
-        let d = bp.detect(f)?;
-        let t1 = std::time::Instant::now();
-        if let Some(d) = d.first() {
-            bp.landmarks(f, &detection_to_roi(d, f.width, f.height))?;
+    // Per frame: detection, landmarks, both (ms), medians.
+    let time = |bp: &BlazePose, frames: &[RgbFrame]| -> anyhow::Result<(f64, f64, f64)> {
+        let (mut det, mut lmk, mut all) = (Vec::new(), Vec::new(), Vec::new());
+        for f in frames {
+            let t0 = std::time::Instant::now();
+            let d = bp.detect(f)?;
+            let t1 = std::time::Instant::now();
+            if let Some(d) = d.first() {
+                bp.landmarks(f, &detection_to_roi(d, f.width, f.height))?;
+            }
+            let t2 = std::time::Instant::now();
+            det.push((t1 - t0).as_secs_f64() * 1e3);
+            lmk.push((t2 - t1).as_secs_f64() * 1e3);
+            all.push((t2 - t0).as_secs_f64() * 1e3);
         }
-        let t2 = std::time::Instant::now();
-        det.push((t1 - t0).as_secs_f64() * 1e3);
-        lmk.push((t2 - t1).as_secs_f64() * 1e3);
-        all.push((t2 - t0).as_secs_f64() * 1e3);
-    }
-    let (det, lmk, all) = (median(det), median(lmk), median(all));
+        Ok((median(det), median(lmk), median(all)))
+    };
+    let mut bp = BlazePose::bundled()?;
+    let (det, lmk, all) = time(&bp, &frames)?;
+    // The GPU path on at most 2 frames (on a software adapter a frame takes seconds).
+    let gpu = if a.cpu {
+        None
+    } else {
+        match sillywalk::gpu::GpuContext::new() {
+            Ok(ctx) => {
+                let name = ctx.adapter_name().to_string();
+                bp.use_gpu(std::sync::Arc::new(ctx))?;
+                bp.detect(&frames[0])?; // the first dispatches build the driver's pipelines
+                let k = n.min(2);
+                Some((name, k, time(&bp, &frames[..k])?))
+            }
+            Err(e) => {
+                p.warn(format!("bench: no GPU path ({e}); the CPU path only"));
+                None
+            }
+        }
+    };
     let threads = rayon::current_num_threads();
-    p.line(format!(
-        "| path | frames/s ({w}×{h}, static-image mode) | detection ms | landmarks ms | decoding ms (ffmpeg, apart) |"
-    ));
+    p.line(format!("| path | frames/s ({w}×{h}, static-image mode) | detection ms | landmarks ms | frames timed |"));
     p.line("| --- | ---: | ---: | ---: | ---: |");
-    p.line(format!("| CPU ({threads} threads) | {:.1} | {det:.1} | {lmk:.1} | {decode_ms:.1} |", 1e3 / all));
-    p.line("| GPU | – (no WGSL path for the detector yet) | – | – | – |");
+    p.line(format!("| CPU ({threads} threads) | {:.1} | {det:.1} | {lmk:.1} | {n} |", 1e3 / all));
+    match &gpu {
+        Some((name, k, (gd, gl, ga))) => {
+            p.line(format!("| GPU ({name}) | {:.2} | {gd:.1} | {gl:.1} | {k} |", 1e3 / ga))
+        }
+        None => p.line("| GPU | – (no adapter, or --cpu) | – | – | – |"),
+    }
+    p.line(format!("(decoding by ffmpeg, apart: {decode_ms:.1} ms a frame)"));
     if let Some(path) = &a.json {
-        let rows = serde_json::json!({"kind": "detect", "frames": n, "size": [w, h],
-            "rows": [{"device": "cpu", "path": "cpu", "frames_per_s": 1e3 / all, "detect_ms": det, "landmarks_ms": lmk}],
-            "decode_ms": decode_ms});
-        sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+        let mut rows = vec![
+            serde_json::json!({"device": "cpu", "path": "cpu", "frames_per_s": 1e3 / all, "detect_ms": det, "landmarks_ms": lmk, "frames": n}),
+        ];
+        if let Some((name, k, (gd, gl, ga))) = &gpu {
+            rows.push(serde_json::json!({"device": name, "path": "gpu", "frames_per_s": 1e3 / ga, "detect_ms": gd, "landmarks_ms": gl, "frames": k}));
+        }
+        let v = serde_json::json!({"kind": "detect", "size": [w, h], "rows": rows, "decode_ms": decode_ms});
+        sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
     }
     Ok(Summary::new("bench")
         .val("kind", "detect")
@@ -98,7 +128,8 @@ fn detect(n: usize, a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .num("detect_ms", det, 1)
         .num("landmarks_ms", lmk, 1)
         .num("decode_ms", decode_ms, 1)
-        .val("threads", threads))
+        .val("threads", threads)
+        .opt_num("gpu_frames_per_s", gpu.as_ref().map(|g| 1e3 / g.2 .2), 2))
 }
 
 fn knn(a: &Args, p: &Printer) -> anyhow::Result<Summary> {

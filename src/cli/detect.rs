@@ -21,6 +21,9 @@ pub struct Args {
     /// The landmark model (default: assets/models/pose_landmark_full.tflite)
     #[arg(long)]
     pub landmarker: Option<PathBuf>,
+    /// Where the models run: the CPU path, or the GPU kernels (on a software adapter such as lavapipe far slower than the CPU path)
+    #[arg(long, value_enum, default_value_t = super::BackendArg::Cpu)]
+    pub backend: super::BackendArg,
     /// Keep every frame's left and right as detected (else the sequence's motion decides which way round each frame is labelled)
     #[arg(long)]
     pub no_side_fix: bool,
@@ -37,11 +40,18 @@ pub fn detect(
     input: &FrameArgs,
     models: (Option<&Path>, Option<&Path>),
     side_fix: bool,
+    gpu: bool,
     out: &Path,
     p: &Printer,
 ) -> anyhow::Result<Summary> {
     let (dd, dl) = sillywalk::assets::blazepose_models();
-    let bp = BlazePose::load(models.0.unwrap_or(&dd), models.1.unwrap_or(&dl))?;
+    let mut bp = BlazePose::load(models.0.unwrap_or(&dd), models.1.unwrap_or(&dl))?;
+    if gpu {
+        match sillywalk::gpu::GpuContext::new() {
+            Ok(ctx) => bp.use_gpu(std::sync::Arc::new(ctx))?,
+            Err(e) => p.warn(format!("detect: no GPU ({e}); using the CPU path")),
+        }
+    }
     let source = input.source()?;
     let (w, h) = source.size();
     let pb = p.progress(source.len() as u64, "detect");
@@ -68,6 +78,7 @@ pub fn detect(
     );
     file::write(out, &desc, &frames, &relabelled)?;
     Ok(Summary::new("detect")
+        .val("backend", if bp.adapter().is_some() { "gpu" } else { "cpu" })
         .val("frames", frames.len())
         .val("found", found)
         .val("missing", frames.len() - found)
@@ -80,7 +91,14 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if a.out.is_dir() {
         anyhow::bail!("{}: is a folder; --out names the landmark file to write", a.out.display());
     }
-    let mut s = detect(&a.input, (a.detector.as_deref(), a.landmarker.as_deref()), !a.no_side_fix, &a.out, p)?;
+    let mut s = detect(
+        &a.input,
+        (a.detector.as_deref(), a.landmarker.as_deref()),
+        !a.no_side_fix,
+        a.backend == super::BackendArg::Gpu,
+        &a.out,
+        p,
+    )?;
     if let Some(f) = &a.against_landmarks {
         let c = sillywalk::detect::compare::landmarks(&a.out, f)?;
         s = s

@@ -110,11 +110,18 @@ pub struct Landmarks {
     pub roi: Rect,
 }
 
-/// The two BlazePose models.
+/// The two BlazePose models, run on the CPU or, after [`BlazePose::use_gpu`], the GPU.
 pub struct BlazePose {
     detector: Net,
     landmarker: Net,
     anchors: Vec<[f32; 2]>,
+    gpu: Option<Gpu>,
+}
+
+struct Gpu {
+    ctx: std::sync::Arc<crate::gpu::GpuContext>,
+    detector: crate::gpu::detect::GpuNet,
+    landmarker: crate::gpu::detect::GpuNet,
 }
 
 /// The SSD anchors' centres (fixed size: width and height 1), as
@@ -278,7 +285,29 @@ impl BlazePose {
         )?;
         // The segmentation mask (output 2) is not used: its branch is not computed.
         l.skip_outputs(&[2]);
-        Ok(BlazePose { detector: d, landmarker: l, anchors: ssd_anchors() })
+        Ok(BlazePose { detector: d, landmarker: l, anchors: ssd_anchors(), gpu: None })
+    }
+
+    /// Runs both models on the GPU from now on (the kernels of `shaders/detect/`).
+    pub fn use_gpu(&mut self, ctx: std::sync::Arc<crate::gpu::GpuContext>) -> Result<()> {
+        let detector = crate::gpu::detect::GpuNet::new(&ctx, &self.detector)?;
+        let landmarker = crate::gpu::detect::GpuNet::new(&ctx, &self.landmarker)?;
+        self.gpu = Some(Gpu { ctx, detector, landmarker });
+        Ok(())
+    }
+
+    /// The adapter the models run on, `None` on the CPU.
+    pub fn adapter(&self) -> Option<String> {
+        self.gpu.as_ref().map(|g| g.ctx.adapter_name().to_string())
+    }
+
+    fn run(&self, landmarks: bool, input: &[f32]) -> Result<Vec<Vec<f32>>> {
+        match (&self.gpu, landmarks) {
+            (Some(g), false) => g.detector.run(&g.ctx, input),
+            (Some(g), true) => g.landmarker.run(&g.ctx, input),
+            (None, false) => self.detector.run(input).map_err(Error::Invalid),
+            (None, true) => self.landmarker.run(input).map_err(Error::Invalid),
+        }
     }
 
     /// The bundled models (`assets/models/pose_detection.tflite`, `pose_landmark_full.tflite`).
@@ -293,7 +322,7 @@ impl BlazePose {
         let side = w.max(h);
         let roi = Rect { cx: 0.5 * w, cy: 0.5 * h, w: side, h: side, rotation: 0.0 };
         let input = warp(frame, &roi, DETECT_SIZE, -1.0, 1.0, Border::Zero);
-        let outs = self.detector.run(&input).map_err(Error::Invalid)?;
+        let outs = self.run(false, &input)?;
         let (boxes, scores) = (&outs[0], &outs[1]);
         let (pad_x, pad_y) = (0.5 * (1.0 - w / side), 0.5 * (1.0 - h / side));
         let unpad = |x: f32, y: f32| [(x - pad_x) / (1.0 - 2.0 * pad_x), (y - pad_y) / (1.0 - 2.0 * pad_y)];
@@ -317,7 +346,7 @@ impl BlazePose {
     /// The landmarks in a region, `None` where the pose flag says nobody is there.
     pub fn landmarks(&self, frame: &RgbFrame, roi: &Rect) -> Result<Option<Landmarks>> {
         let input = warp(frame, roi, LANDMARK_SIZE, 0.0, 1.0, Border::Replicate);
-        let outs = self.landmarker.run(&input).map_err(Error::Invalid)?;
+        let outs = self.run(true, &input)?;
         let flag = outs[1][0];
         if flag < MIN_POSE_FLAG {
             return Ok(None);

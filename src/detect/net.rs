@@ -34,7 +34,12 @@ impl Net {
 
     /// From the bytes of a `.tflite` file.
     pub fn from_bytes(bytes: &[u8]) -> std::result::Result<Net, String> {
-        let model = Model::parse(bytes)?;
+        Net::new(Model::parse(bytes)?)
+    }
+
+    /// From a graph, checked as [`Model::parse`] checks it (e.g. one node of a real model's).
+    pub fn new(model: Model) -> std::result::Result<Net, String> {
+        model.check()?;
         let f32s = |i: usize| match model.constants.get(&i) {
             Some(Constant::F32(v)) => v.as_slice(),
             _ => &[],
@@ -80,6 +85,11 @@ impl Net {
                 }
             }
         }
+    }
+
+    /// Which nodes run ([`Net::skip_outputs`]).
+    pub fn needed(&self) -> &[bool] {
+        &self.needed
     }
 
     /// The input's shape (NHWC).

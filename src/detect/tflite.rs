@@ -576,7 +576,7 @@ impl Model {
 
     /// Checks every node's tensors: constants where the operator needs
     /// them, shapes that fit, every input computed before it is read.
-    fn check(&self) -> FbResult<()> {
+    pub fn check(&self) -> FbResult<()> {
         let mut ready: Vec<bool> = (0..self.tensors.len()).map(|i| self.constants.contains_key(&i)).collect();
         for &i in &self.inputs {
             ready[i] = true;

@@ -4,6 +4,7 @@
 //! Every kernel has a CPU mirror in [`mirror`] with the same name that reads
 //! and writes the same bytes.
 
+pub mod detect;
 pub mod forward_kinematics;
 pub mod likelihood;
 pub mod mirror;

@@ -7,10 +7,20 @@ use crate::error::{Error, Result};
 
 /// Every file under `shaders/`, by path relative to it.
 pub const FILES: &[(&str, &str)] = &[
+    ("detect/add.wgsl", include_str!("../../shaders/detect/add.wgsl")),
+    ("detect/concat_part.wgsl", include_str!("../../shaders/detect/concat_part.wgsl")),
+    ("detect/conv2d.wgsl", include_str!("../../shaders/detect/conv2d.wgsl")),
+    ("detect/depth_to_space.wgsl", include_str!("../../shaders/detect/depth_to_space.wgsl")),
+    ("detect/depthwise_conv2d.wgsl", include_str!("../../shaders/detect/depthwise_conv2d.wgsl")),
+    ("detect/logistic.wgsl", include_str!("../../shaders/detect/logistic.wgsl")),
+    ("detect/max_pool2d.wgsl", include_str!("../../shaders/detect/max_pool2d.wgsl")),
+    ("detect/pad.wgsl", include_str!("../../shaders/detect/pad.wgsl")),
+    ("detect/resize_bilinear.wgsl", include_str!("../../shaders/detect/resize_bilinear.wgsl")),
     ("forward_kinematics.wgsl", include_str!("../../shaders/forward_kinematics.wgsl")),
     ("likelihood.wgsl", include_str!("../../shaders/likelihood.wgsl")),
     ("shared/body.wgsl", include_str!("../../shaders/shared/body.wgsl")),
     ("shared/pose.wgsl", include_str!("../../shaders/shared/pose.wgsl")),
+    ("shared/tensor.wgsl", include_str!("../../shaders/shared/tensor.wgsl")),
 ];
 
 /// The kernels (files outside `shared/`), each with entry point `main`.

@@ -1,0 +1,22 @@
+// detect/depth_to_space.wgsl — DEPTH_TO_SPACE, block extra.y:
+// out[y·b + i, x·b + j, c] = in[y, x, (i·b + j)·C + c]. CPU mirror: detect::ops::depth_to_space.
+
+// @include shared/tensor.wgsl
+
+@group(0) @binding(0) var<uniform> p: OpParams;
+@group(0) @binding(1) var<storage, read> x: array<f32>;
+@group(0) @binding(2) var<storage, read_write> out: array<f32>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let e = element(gid, p);
+    if (e >= p.out_shape.w) {
+        return;
+    }
+    let b = p.extra.y;
+    let c = e % p.out_shape.z;
+    let ox = (e / p.out_shape.z) % p.out_shape.y;
+    let oy = e / (p.out_shape.z * p.out_shape.y);
+    let src = ((oy / b) * p.in_shape.y + ox / b) * p.in_shape.z + ((oy % b) * b + ox % b) * p.out_shape.z + c;
+    out[e] = x[src];
+}
