@@ -47,6 +47,7 @@ fn rust_twin(name: &str) -> Option<f64> {
         "CH_SMOOTH" => cues::Channel::Smooth as usize as f64,
         "NUM_CHANNELS" => cues::NUM_CHANNELS as f64,
         "ACT_NONE" => gpu::detect::ACT_NONE as f64,
+        "CONV_PIXELS" => gpu::detect::CONV_PIXELS as f64,
         "ACT_RELU" => gpu::detect::ACT_RELU as f64,
         "ACT_RELU_N1_TO_1" => gpu::detect::ACT_RELU_N1_TO_1 as f64,
         "ACT_RELU6" => gpu::detect::ACT_RELU6 as f64,

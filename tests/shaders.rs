@@ -138,3 +138,19 @@ fn likelihood_params_match_naga_layout() {
         ],
     );
 }
+
+#[test]
+fn detector_params_match_naga_layout() {
+    use sillywalk::gpu::detect::OpParams;
+    let f: Vec<(&str, usize)> = vec![
+        ("in_shape", offset_of!(OpParams, in_shape)),
+        ("out_shape", offset_of!(OpParams, out_shape)),
+        ("kernel", offset_of!(OpParams, kernel)),
+        ("dilation_pad", offset_of!(OpParams, dilation_pad)),
+        ("extra", offset_of!(OpParams, extra)),
+        ("grid", offset_of!(OpParams, grid)),
+    ];
+    for k in shaders::kernels().filter(|k| k.starts_with("detect/")) {
+        check(k, "OpParams", size_of::<OpParams>(), &f);
+    }
+}

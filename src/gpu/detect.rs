@@ -13,6 +13,9 @@ use bytemuck::{Pod, Zeroable};
 use std::collections::HashMap;
 use wgpu::util::DeviceExt;
 
+/// Output pixels a convolution invocation computes. WGSL twin: `CONV_PIXELS` in `shaders/detect/conv2d.wgsl`.
+pub const CONV_PIXELS: usize = 4;
+
 /// Elements a workgroup (`@workgroup_size` of every detector kernel).
 pub const WORKGROUP_SIZE: u32 = 64;
 
@@ -120,21 +123,27 @@ impl GpuNet {
                 }
                 u
             };
-            // The convolutions' filters as the kernel reads them: [kh][kw][in][out].
+            // The convolutions' filters as the kernel reads them, [kh][kw][in][out in fours], and their biases in fours.
             let mut hwio: HashMap<usize, Vec<f32>> = HashMap::new();
             for n in m.nodes.iter().filter(|n| matches!(n.op, Op::Conv2d { .. })) {
-                if let Some(Constant::F32(f)) = m.constants.get(&n.inputs[1]) {
+                if let (Some(Constant::F32(f)), Some(Constant::F32(b))) =
+                    (m.constants.get(&n.inputs[1]), m.constants.get(&n.inputs[2]))
+                {
                     let s = &m.tensors[n.inputs[1]].shape;
                     let (co, kh, kw, ci) = (s[0], s[1], s[2], s[3]);
-                    let mut w = vec![0f32; f.len()];
+                    let c4 = co.div_ceil(4) * 4;
+                    let mut w = vec![0f32; kh * kw * ci * c4];
                     for o in 0..co {
                         for t in 0..kh * kw {
                             for i in 0..ci {
-                                w[(t * ci + i) * co + o] = f[(o * kh * kw + t) * ci + i];
+                                w[(t * ci + i) * c4 + o] = f[(o * kh * kw + t) * ci + i];
                             }
                         }
                     }
                     hwio.insert(n.inputs[1], w);
+                    let mut bb = vec![0f32; c4];
+                    bb[..co].copy_from_slice(b);
+                    hwio.insert(n.inputs[2], bb);
                 }
             }
             let mut buffers: Vec<Option<wgpu::Buffer>> = Vec::with_capacity(m.tensors.len());
@@ -226,8 +235,20 @@ impl GpuNet {
                     Op::Conv2d { window: w, act } => {
                         let fs = &m.tensors[n.inputs[1]].shape;
                         window(w, (fs[1], fs[2]), &mut p);
-                        p.extra[0] = act_code(*act);
-                        steps.push(bind(0, &p, &n.inputs[..3], o)?);
+                        let c4 = oi.c.div_ceil(4);
+                        let nb = oi.w.div_ceil(CONV_PIXELS);
+                        p.extra = [act_code(*act), c4 as u32, nb as u32, 0];
+                        // One invocation per CONV_PIXELS pixels of a row and four channels.
+                        let quads = oi.h * nb * c4;
+                        let g = groups_for(quads, max);
+                        p.grid = [g.0 * WORKGROUP_SIZE, 0, 0, 0];
+                        let mut q = p;
+                        q.out_shape[3] = quads as u32;
+                        let mut st = bind(0, &q, &n.inputs[..3], o)?;
+                        if let Step::Dispatch { bind: b, .. } = st {
+                            st = Step::Dispatch { kernel: 0, bind: b, groups: g };
+                        }
+                        steps.push(st);
                     }
                     Op::DepthwiseConv2d { window: w, multiplier, act } => {
                         let fs = &m.tensors[n.inputs[1]].shape;
