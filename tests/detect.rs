@@ -661,3 +661,43 @@ fn left_and_right_are_kept_consistent_over_the_sequence() {
         clean.iter().map(|(t, l)| (*t, l.as_ref().map(|l| if *t < 30 { swapped(l) } else { l.clone() }))).collect();
     assert_eq!(make_consistent(&mut most), (30..40).collect::<Vec<_>>());
 }
+
+#[test]
+fn the_subject_is_the_person_nearest_where_it_was() {
+    // Camera 1's first frame twice, side by side: two men, equally sure.
+    let src = FrameSource::video(
+        &sillywalk::assets::pose2sim("videos/cam01.mp4"),
+        &FrameSelection { count: Some(1), ..Default::default() },
+    )
+    .unwrap();
+    let (w, h) = (src.size().0 as usize, src.size().1 as usize);
+    let one = src.rgb_frames().unwrap().next().unwrap().unwrap();
+    let mut two = vec![0u8; 2 * w * h * 3];
+    for y in 0..h {
+        let row = &one[y * w * 3..(y + 1) * w * 3];
+        two[y * 2 * w * 3..][..w * 3].copy_from_slice(row);
+        two[(y * 2 * w + w) * 3..][..w * 3].copy_from_slice(row);
+    }
+    let f = RgbFrame { width: 2 * w, height: h, data: two };
+    let bp = BlazePose::bundled().unwrap();
+    assert!(bp.detect(&f).unwrap().len() >= 2, "both men detected");
+    for (near, right) in [([420.0, 732.0], false), ([420.0 + w as f32, 732.0], true)] {
+        let l = bp.pose_near(&f, Some(near)).unwrap().expect("a man found");
+        let nose = l.image[0][0];
+        assert_eq!(nose > w as f32, right, "the man nearest {near:?}: nose at x = {nose}");
+    }
+    let o = sillywalk(&[
+        "detect",
+        "--video",
+        &sillywalk::assets::pose2sim("videos/cam01.mp4").to_string_lossy(),
+        "--count",
+        "1",
+        "--person-at",
+        "12",
+        "--out",
+        "/tmp/never.json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--person-at wants X,Y"));
+    assert!(!Path::new("/tmp/never.json").exists());
+}

@@ -24,6 +24,9 @@ pub struct Args {
     /// Where the models run: the CPU path, or the GPU kernels (on a software adapter such as lavapipe far slower than the CPU path)
     #[arg(long, value_enum, default_value_t = super::BackendArg::Cpu)]
     pub backend: super::BackendArg,
+    /// The subject: the person detected nearest this pixel "X,Y" in the first frame (default: the best scored), then in each frame the one nearest the subject's last place
+    #[arg(long)]
+    pub person_at: Option<String>,
     /// Keep every frame's left and right as detected (else the sequence's motion decides which way round each frame is labelled)
     #[arg(long)]
     pub no_side_fix: bool,
@@ -40,6 +43,7 @@ pub fn detect(
     input: &FrameArgs,
     models: (Option<&Path>, Option<&Path>),
     side_fix: bool,
+    person_at: Option<[f32; 2]>,
     gpu: bool,
     out: &Path,
     p: &Printer,
@@ -59,7 +63,15 @@ pub fn detect(
     let mut frames = Vec::with_capacity(source.len());
     for (k, data) in source.rgb_frames()?.enumerate() {
         let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
-        let pose = bp.pose(&frame).map_err(|e| anyhow::anyhow!("{}: {e}", source.origin(k).display()))?;
+        // The subject: where it was last seen (or where the user says, at first).
+        let last = frames
+            .iter()
+            .rev()
+            .find_map(|(_, l): &(usize, Option<_>)| l.as_ref())
+            .map(sillywalk::detect::blazepose::hips_centre);
+        let pose = bp
+            .pose_near(&frame, last.or(person_at))
+            .map_err(|e| anyhow::anyhow!("{}: {e}", source.origin(k).display()))?;
         frames.push((source.indices()[k], pose));
         pb.inc(1);
     }
@@ -91,10 +103,21 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if a.out.is_dir() {
         anyhow::bail!("{}: is a folder; --out names the landmark file to write", a.out.display());
     }
+    let person_at = match &a.person_at {
+        None => None,
+        Some(t) => {
+            let xy: Vec<f32> = t.split(',').filter_map(|v| v.trim().parse().ok()).collect();
+            if xy.len() != 2 || xy.iter().any(|v| !v.is_finite()) {
+                anyhow::bail!("--person-at wants X,Y in pixels, got '{t}'");
+            }
+            Some([xy[0], xy[1]])
+        }
+    };
     let mut s = detect(
         &a.input,
         (a.detector.as_deref(), a.landmarker.as_deref()),
         !a.no_side_fix,
+        person_at,
         a.backend == super::BackendArg::Gpu,
         &a.out,
         p,

@@ -380,12 +380,34 @@ impl BlazePose {
     /// A frame's pose in static-image mode: detection, then the landmarks in
     /// the first detection's region; `None` where nobody is found.
     pub fn pose(&self, frame: &RgbFrame) -> Result<Option<Landmarks>> {
+        self.pose_near(frame, None)
+    }
+
+    /// As [`BlazePose::pose`], but where `near` (pixels) is given, the person
+    /// whose hips' centre (the detection's keypoint 0) lies nearest it among
+    /// those detected — the subject followed from frame to frame past a
+    /// bystander a single frame might score higher — rather than the best
+    /// scored (MediaPipe's choice).
+    pub fn pose_near(&self, frame: &RgbFrame, near: Option<[f32; 2]>) -> Result<Option<Landmarks>> {
         let dets = self.detect(frame)?;
-        match dets.first() {
+        let (w, h) = (frame.width as f32, frame.height as f32);
+        let chosen = match near {
+            None => dets.first(),
+            Some([x, y]) => dets.iter().min_by(|a, b| {
+                let d = |d: &Detection| (d.keypoints[0][0] * w - x).powi(2) + (d.keypoints[0][1] * h - y).powi(2);
+                d(a).total_cmp(&d(b))
+            }),
+        };
+        match chosen {
             Some(d) => self.landmarks(frame, &detection_to_roi(d, frame.width, frame.height)),
             None => Ok(None),
         }
     }
+}
+
+/// The hips' centre of a frame's landmarks, pixels (where [`BlazePose::pose_near`] looks next).
+pub fn hips_centre(l: &Landmarks) -> [f32; 2] {
+    [0.5 * (l.image[23][0] + l.image[24][0]), 0.5 * (l.image[23][1] + l.image[24][1])]
 }
 
 /// The heatmap's refinement of landmark `j` at (x, y) in the crop's
