@@ -43,7 +43,7 @@ pub const MIN_DETECTION_SCORE: f32 = 0.5;
 /// The least pose flag (MediaPipe's `min_tracking_confidence` threshold, 0.5).
 pub const MIN_POSE_FLAG: f32 = 0.5;
 /// Weighted NMS: the IoU above which detections merge.
-const NMS_IOU: f32 = 0.3;
+pub const NMS_IOU: f32 = 0.3;
 /// The landmark model's landmarks (33 and 6 auxiliary).
 const MODEL_LANDMARKS: usize = 39;
 /// Landmarks reported.

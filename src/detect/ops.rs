@@ -35,13 +35,13 @@ impl Hwc {
 /// Output rows computed per parallel task.
 const ROWS_PER_TASK: usize = 2;
 /// Output channels a convolution's inner block holds in registers.
-const CO_BLOCK: usize = 16;
+pub const CO_BLOCK: usize = 16;
 /// Output pixels a convolution's inner block holds in registers.
-const PX_BLOCK: usize = 4;
+pub const PX_BLOCK: usize = 4;
 
-/// A convolution's weights rearranged for the CPU: [kh][kw][in][out
-/// padded to a multiple of [`CO_BLOCK`]], so that one input value
-/// multiplies a contiguous block of outputs held in registers.
+/// A convolution's weights rearranged for the CPU: `[kh][kw][in][out]`,
+/// the outputs padded to a multiple of 16 (the register block), so that
+/// one input value multiplies a contiguous block of outputs held in registers.
 #[derive(Debug, Clone)]
 pub struct ConvWeights {
     /// Kernel height and width.
@@ -59,7 +59,7 @@ pub struct ConvWeights {
 }
 
 impl ConvWeights {
-    /// From TFLite's [out][kh][kw][in] filter and its bias.
+    /// From TFLite's `[out][kh][kw][in]` filter and its bias.
     pub fn from_ohwi(filter: &[f32], shape: &[usize], bias: &[f32]) -> ConvWeights {
         let (cout, kh, kw, cin) = (shape[0], shape[1], shape[2], shape[3]);
         let cpad = cout.div_ceil(CO_BLOCK) * CO_BLOCK;
@@ -197,7 +197,7 @@ pub fn conv2d(x: &[f32], xs: Hwc, wt: &ConvWeights, win: &Window, act: Activatio
     });
 }
 
-/// DEPTHWISE_CONV_2D: filter [kh][kw][in × multiplier] as TFLite stores it.
+/// DEPTHWISE_CONV_2D: filter `[kh][kw][in × multiplier]` as TFLite stores it.
 #[allow(clippy::too_many_arguments)]
 pub fn depthwise_conv2d(
     x: &[f32],

@@ -70,7 +70,7 @@ pub struct Window {
 /// An operator of the float graph.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Op {
-    /// CONV_2D: input NHWC, filter [out, kh, kw, in], bias [out].
+    /// CONV_2D: input NHWC, filter `[out, kh, kw, in]`, bias `[out]`.
     Conv2d { window: Window, act: Activation },
     /// DEPTHWISE_CONV_2D: filter [1, kh, kw, in × multiplier], bias.
     DepthwiseConv2d { window: Window, multiplier: usize, act: Activation },
