@@ -299,15 +299,7 @@ fn truncated_foreign_and_corrupted_model_files_are_errors_never_panics() {
 }
 
 fn rand_tensor(n: usize, seed: u64) -> Vec<f32> {
-    let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-    (0..n)
-        .map(|_| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s % 2001) as f32 / 1000.0 - 1.0
-        })
-        .collect()
+    common::random_values(n, seed)
 }
 
 /// CONV_2D by its definition, on TFLite's [out][kh][kw][in] filter.

@@ -3,6 +3,8 @@
 //! and layers of the real BlazePose models on random inputs with their own
 //! weights. Skips visibly without an adapter; fails with SILLYWALK_REQUIRE_GPU=1.
 
+mod common;
+
 use sillywalk::detect::tflite::{Activation, Constant, Model, Node, Op, Padding, TensorInfo, Window};
 use sillywalk::detect::Net;
 use sillywalk::gpu::context_or_skip;
@@ -11,15 +13,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 fn rand(n: usize, seed: u64) -> Vec<f32> {
-    let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-    (0..n)
-        .map(|_| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s % 2001) as f32 / 1000.0 - 1.0
-        })
-        .collect()
+    common::random_values(n, seed)
 }
 
 /// The largest difference between the CPU and GPU outputs, relative to the outputs' range.

@@ -14,9 +14,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let b = p.extra.y;
-    let c = e % p.out_shape.z;
-    let ox = (e / p.out_shape.z) % p.out_shape.y;
-    let oy = e / (p.out_shape.z * p.out_shape.y);
+    let at = coords(e, p);
+    let oy = at.x;
+    let ox = at.y;
+    let c = at.z;
     let src = ((oy / b) * p.in_shape.y + ox / b) * p.in_shape.z + ((oy % b) * b + ox % b) * p.out_shape.z + c;
     out[e] = x[src];
 }

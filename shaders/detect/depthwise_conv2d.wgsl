@@ -17,9 +17,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let c = p.out_shape.z;
-    let o = e % c;
-    let ox = (e / c) % p.out_shape.y;
-    let oy = e / (c * p.out_shape.y);
+    let at = coords(e, p);
+    let oy = at.x;
+    let ox = at.y;
+    let o = at.z;
     let ic = o / p.extra.y;
     var acc = bias[o];
     for (var ky = 0u; ky < p.kernel.x; ky++) {

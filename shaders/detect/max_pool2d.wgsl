@@ -13,9 +13,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (e >= p.out_shape.w) {
         return;
     }
-    let c = e % p.out_shape.z;
-    let ox = (e / p.out_shape.z) % p.out_shape.y;
-    let oy = e / (p.out_shape.z * p.out_shape.y);
+    let at = coords(e, p);
+    let oy = at.x;
+    let ox = at.y;
+    let c = at.z;
     var m = -3.4028235e38;
     for (var ky = 0u; ky < p.kernel.x; ky++) {
         let iy = i32(oy * p.kernel.z + ky) - i32(p.dilation_pad.z);

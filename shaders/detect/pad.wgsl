@@ -13,9 +13,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (e >= p.out_shape.w) {
         return;
     }
-    let c = e % p.out_shape.z;
-    let ox = (e / p.out_shape.z) % p.out_shape.y;
-    let oy = e / (p.out_shape.z * p.out_shape.y);
+    let at = coords(e, p);
+    let oy = at.x;
+    let ox = at.y;
+    let c = at.z;
     let iy = i32(oy) - i32(p.dilation_pad.z);
     let ix = i32(ox) - i32(p.dilation_pad.w);
     let ic = i32(c) - i32(p.extra.w);

@@ -36,3 +36,9 @@ fn activate(x: f32, act: u32) -> f32 {
 fn element(gid: vec3<u32>, p: OpParams) -> u32 {
     return gid.x + gid.y * p.grid.x;
 }
+
+// An output element's row, column and channel.
+fn coords(e: u32, p: OpParams) -> vec3<u32> {
+    let c = p.out_shape.z;
+    return vec3<u32>(e / (c * p.out_shape.y), (e / c) % p.out_shape.y, e % c);
+}

@@ -116,20 +116,22 @@ fn conv_block(taps: &[[Option<&[f32]>; PX_BLOCK]], wt: &ConvWeights, co: usize) 
     acc
 }
 
-/// The rows of a convolution from `task` on (see [`conv2d`]).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn conv_rows(
-    x: &[f32],
+/// What every row task of a convolution shares.
+struct ConvJob<'a> {
+    x: &'a [f32],
     xs: Hwc,
-    wt: &ConvWeights,
-    win: &Window,
+    wt: &'a ConvWeights,
+    win: &'a Window,
     act: Activation,
     os: Hwc,
+    /// The padding before the first row and column.
     pad: (usize, usize),
-    task: usize,
-    rows: &mut [f32],
-) {
+}
+
+/// The rows of a convolution from `task` on (see [`conv2d`]).
+#[inline(always)]
+fn conv_rows(j: &ConvJob, task: usize, rows: &mut [f32]) {
+    let ConvJob { x, xs, wt, win, act, os, pad } = *j;
     let (cin, cout) = (wt.cin, wt.cout);
     let ntaps = wt.k.0 * wt.k.1;
     let mut taps: Vec<[Option<&[f32]>; PX_BLOCK]> = vec![[None; PX_BLOCK]; ntaps];
@@ -163,19 +165,8 @@ fn conv_rows(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-fn conv_rows_avx2(
-    x: &[f32],
-    xs: Hwc,
-    wt: &ConvWeights,
-    win: &Window,
-    act: Activation,
-    os: Hwc,
-    pad: (usize, usize),
-    task: usize,
-    rows: &mut [f32],
-) {
-    conv_rows(x, xs, wt, win, act, os, pad, task, rows)
+fn conv_rows_avx2(j: &ConvJob, task: usize, rows: &mut [f32]) {
+    conv_rows(j, task, rows)
 }
 
 /// CONV_2D: blocks of [`PX_BLOCK`] pixels × [`CO_BLOCK`] channels
@@ -186,14 +177,15 @@ pub fn conv2d(x: &[f32], xs: Hwc, wt: &ConvWeights, win: &Window, act: Activatio
     let (_, pad_x) = window_out(xs.w, wt.k.1, win.stride.1, win.dilation.1, win.padding);
     #[cfg(target_arch = "x86_64")]
     let fast = std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma");
+    let job = ConvJob { x, xs, wt, win, act, os, pad: (pad_y, pad_x) };
     out.par_chunks_mut(os.w * wt.cout * ROWS_PER_TASK).enumerate().for_each(|(task, rows)| {
         #[cfg(target_arch = "x86_64")]
         if fast {
             // SAFETY: the processor has AVX2 and FMA (checked above).
-            unsafe { conv_rows_avx2(x, xs, wt, win, act, os, (pad_y, pad_x), task, rows) };
+            unsafe { conv_rows_avx2(&job, task, rows) };
             return;
         }
-        conv_rows(x, xs, wt, win, act, os, (pad_y, pad_x), task, rows)
+        conv_rows(&job, task, rows)
     });
 }
 

@@ -90,18 +90,7 @@ pub(crate) struct Decoder {
 }
 
 impl Decoder {
-    pub(crate) fn start(
-        path: &Path,
-        info: &VideoInfo,
-        start: usize,
-        every: usize,
-        count: usize,
-        size: (u32, u32),
-    ) -> Result<Decoder> {
-        Decoder::start_as(path, info, (start, every, count), size, false)
-    }
-
-    /// As [`Decoder::start`], the frames as 8-bit RGB where `rgb`.
+    /// Starts decoding frames `start, start + every, …` (`count` of them) at `size`, as 8-bit grey, or RGB where `rgb`.
     pub(crate) fn start_as(
         path: &Path,
         info: &VideoInfo,

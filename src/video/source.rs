@@ -143,18 +143,21 @@ impl FrameSource {
 
     /// The frames in order, read (or decoded) one at a time.
     pub fn frames(&self) -> Result<Frames<'_>> {
-        let decoder = match &self.kind {
+        Ok(Frames { source: self, next: 0, decoder: self.decoder(false)? })
+    }
+
+    /// A video's decoder of the frames taken (grey, or RGB where `rgb`); `None` for a folder.
+    fn decoder(&self, rgb: bool) -> Result<Option<Decoder>> {
+        Ok(match &self.kind {
             Kind::Folder(_) => None,
-            Kind::Video { path, info } => Some(Decoder::start(
+            Kind::Video { path, info } => Some(Decoder::start_as(
                 path,
                 info,
-                self.indices[0],
-                self.indices.get(1).map_or(1, |i| i - self.indices[0]),
-                self.indices.len(),
+                (self.indices[0], self.indices.get(1).map_or(1, |i| i - self.indices[0]), self.indices.len()),
                 (self.width, self.height),
+                rgb,
             )?),
-        };
-        Ok(Frames { source: self, next: 0, decoder })
+        })
     }
 }
 
@@ -162,17 +165,7 @@ impl FrameSource {
     /// The frames in order as 8-bit RGB (width, height, R G B per pixel), for
     /// a colour detector: a video decoded so, a folder's images converted.
     pub fn rgb_frames(&self) -> Result<RgbFrames<'_>> {
-        let decoder = match &self.kind {
-            Kind::Folder(_) => None,
-            Kind::Video { path, info } => Some(Decoder::start_as(
-                path,
-                info,
-                (self.indices[0], self.indices.get(1).map_or(1, |i| i - self.indices[0]), self.indices.len()),
-                (self.width, self.height),
-                true,
-            )?),
-        };
-        Ok(RgbFrames { source: self, next: 0, decoder })
+        Ok(RgbFrames { source: self, next: 0, decoder: self.decoder(true)? })
     }
 }
 

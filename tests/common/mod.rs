@@ -159,3 +159,16 @@ pub fn mutations(text: &str, per_kind: usize) -> Vec<(String, Vec<u8>)> {
     }
     out
 }
+
+/// Deterministic values in [−1, 1] (xorshift from `seed`), for random tensors.
+pub fn random_values(n: usize, seed: u64) -> Vec<f32> {
+    let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    (0..n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 2001) as f32 / 1000.0 - 1.0
+        })
+        .collect()
+}
