@@ -2,10 +2,7 @@
 // CPU mirror: detect::ops::max_pool2d.
 
 // @include shared/tensor.wgsl
-
-@group(0) @binding(0) var<uniform> p: OpParams;
-@group(0) @binding(1) var<storage, read> x: array<f32>;
-@group(0) @binding(2) var<storage, read_write> out: array<f32>;
+// @include shared/one_input.wgsl
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {

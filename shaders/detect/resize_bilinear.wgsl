@@ -2,10 +2,7 @@
 // bit 1 half_pixel_centers. CPU mirror: detect::ops::resize_bilinear (its resize_coord).
 
 // @include shared/tensor.wgsl
-
-@group(0) @binding(0) var<uniform> p: OpParams;
-@group(0) @binding(1) var<storage, read> x: array<f32>;
-@group(0) @binding(2) var<storage, read_write> out: array<f32>;
+// @include shared/one_input.wgsl
 
 // detect::ops::resize_coord: the lower and upper source sample and the source coordinate.
 fn coord(o: u32, in_size: u32, out_size: u32) -> vec3<f32> {

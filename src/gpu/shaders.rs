@@ -19,6 +19,7 @@ pub const FILES: &[(&str, &str)] = &[
     ("forward_kinematics.wgsl", include_str!("../../shaders/forward_kinematics.wgsl")),
     ("likelihood.wgsl", include_str!("../../shaders/likelihood.wgsl")),
     ("shared/body.wgsl", include_str!("../../shaders/shared/body.wgsl")),
+    ("shared/one_input.wgsl", include_str!("../../shaders/shared/one_input.wgsl")),
     ("shared/pose.wgsl", include_str!("../../shaders/shared/pose.wgsl")),
     ("shared/tensor.wgsl", include_str!("../../shaders/shared/tensor.wgsl")),
 ];
