@@ -531,6 +531,21 @@ fn detect_refuses_a_bad_model_in_one_line() {
         ]);
         assert_clean_failure(&o, model.to_str().unwrap(), what, Some(&out));
     }
+    // A graph with an operator sillywalk lacks: named, in one line.
+    let tensors = vec![tensor(&[1, 2, 2, 1], 0, 0, "x"), tensor(&[1, 2, 2, 1], 0, 0, "y")];
+    let mul = dir.join("mul.tflite");
+    std::fs::write(&mul, model(tensors, vec![], vec![(vec![0, 0], vec![1], None)], (vec![0], vec![1]), vec![18]))
+        .unwrap();
+    let o = sillywalk(&[
+        "detect",
+        "--frames",
+        frames.to_str().unwrap(),
+        "--detector",
+        mul.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, mul.to_str().unwrap(), "the operator MUL is not implemented", Some(&out));
     // The landmark model where the detector goes: a different model, named.
     let (_, lmk) = models();
     let o = sillywalk(&[
