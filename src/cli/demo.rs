@@ -1,5 +1,6 @@
 //! `sillywalk demo`: render the bundled walk, track it from its first frame's 2D joints, measure the track;
-//! then track the bundled real video from its keypoints and measure it against the triangulation.
+//! then track the bundled real video from its keypoints, and again from the bare video (the built-in
+//! detector), and measure both against the triangulation.
 
 use super::{track, Printer, PriorArg, Summary};
 use sillywalk::lab::demo::{render_demo_sequence, DEMO_FRAMES};
@@ -71,7 +72,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .num("real_pa_mpjpe_mm", real.pa_mpjpe_mm, 1)
             .num("real_flat_pa_mpjpe_mm", real.flat_pa_mpjpe_mm, 1)
             .num("real_rel_mpjpe_mm", real.rel_mpjpe_mm, 1)
-            .num("real_err2d_px", real.err2d_px, 1);
+            .num("real_err2d_px", real.err2d_px, 1)
+            .num("real_detected_pa_mpjpe_mm", real.detected_pa_mpjpe_mm, 1);
     }
     Ok(s.path("out", &a.out))
 }
@@ -82,11 +84,14 @@ struct RealFigures {
     flat_pa_mpjpe_mm: f32,
     rel_mpjpe_mm: f32,
     err2d_px: f32,
+    /// The same video tracked with no keypoints given (the built-in detector's).
+    detected_pa_mpjpe_mm: f32,
 }
 
 /// The bundled real video (Pose2Sim camera 1, every second frame at half
 /// size) tracked from its OpenPose keypoints in its calibration, scored
-/// against the triangulation of all four cameras, beside a flat skeleton.
+/// against the triangulation of all four cameras, beside a flat skeleton;
+/// then tracked again from the bare video (the built-in detector's keypoints).
 fn run_real(a: &Args, p: &Printer) -> anyhow::Result<RealFigures> {
     use sillywalk::assets::pose2sim;
     use sillywalk::formats::{calib::Calibration, keypoints};
@@ -114,11 +119,20 @@ fn run_real(a: &Args, p: &Printer) -> anyhow::Result<RealFigures> {
     let flat = sillywalk::lab::baselines::flat_skeleton(&imported.truth, &kp, &indices)
         .ok_or_else(|| anyhow::anyhow!("no frame of the real video has all 15 keypoints"))?;
     p.note(format!("      overlays in {}", targs.out.join("overlay").display()));
+    // The bare video: the same track with the built-in detector's keypoints.
+    p.note("demo: the same video again with no keypoints given: sillywalk's own detector (BlazePose) finds them.");
+    let mut dargs = track::Args::real_demo(a.particles, a.cpu, a.real_prior, a.seed, dir.join("track-detected"));
+    dargs.keypoints = super::inputs::KeypointArgs::default();
+    let detected = track::run(&dargs, p)?;
+    p.note(format!("      {}", detected.summary.finish()?));
+    let dposes = sillywalk::formats::poses::read(&dargs.out.join("poses.json"))?;
+    let dr = sillywalk::eval::evaluate(&imported.truth, &dposes)?;
     Ok(RealFigures {
         frames: r.frames,
         pa_mpjpe_mm: r.pa_mpjpe_mm,
         flat_pa_mpjpe_mm: flat.pa_mpjpe_mm,
         rel_mpjpe_mm: r.rel_mpjpe_mm,
         err2d_px: r.err2d_px,
+        detected_pa_mpjpe_mm: dr.pa_mpjpe_mm,
     })
 }
