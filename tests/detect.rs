@@ -708,3 +708,12 @@ fn the_subject_is_the_person_nearest_where_it_was() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--person-at wants X,Y"));
     assert!(!Path::new("/tmp/never.json").exists());
 }
+
+#[test]
+fn a_frame_of_the_wrong_size_is_an_error() {
+    let bp = BlazePose::bundled().unwrap();
+    let short = RgbFrame { width: 64, height: 48, data: vec![0; 64 * 48] };
+    assert!(bp.detect(&short).unwrap_err().to_string().contains("needs 9216 bytes, not 3072"));
+    let empty = RgbFrame { width: 0, height: 0, data: vec![] };
+    assert!(bp.pose(&empty).is_err());
+}

@@ -64,6 +64,22 @@ pub struct RgbFrame {
     pub data: Vec<u8>,
 }
 
+impl RgbFrame {
+    /// An error unless the frame has pixels and three bytes for each.
+    fn check(&self) -> Result<()> {
+        if self.width == 0 || self.height == 0 || self.data.len() != self.width * self.height * 3 {
+            return Err(Error::Invalid(format!(
+                "an RGB frame of {}×{} needs {} bytes, not {}",
+                self.width,
+                self.height,
+                self.width * self.height * 3,
+                self.data.len()
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// A rotated rectangle in pixels (MediaPipe's `NormalizedRect` × the frame's size).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rect {
@@ -318,6 +334,7 @@ impl BlazePose {
 
     /// The people detected in a frame, best first (boxes and keypoints normalised to the frame).
     pub fn detect(&self, frame: &RgbFrame) -> Result<Vec<Detection>> {
+        frame.check()?;
         let (w, h) = (frame.width as f32, frame.height as f32);
         let side = w.max(h);
         let roi = Rect { cx: 0.5 * w, cy: 0.5 * h, w: side, h: side, rotation: 0.0 };
@@ -345,6 +362,7 @@ impl BlazePose {
 
     /// The landmarks in a region, `None` where the pose flag says nobody is there.
     pub fn landmarks(&self, frame: &RgbFrame, roi: &Rect) -> Result<Option<Landmarks>> {
+        frame.check()?;
         let input = warp(frame, roi, LANDMARK_SIZE, 0.0, 1.0, Border::Replicate);
         let outs = self.run(true, &input)?;
         let flag = outs[1][0];

@@ -2,7 +2,7 @@
 //! bundled `mediapipe/*.json` has, so every keypoint reader of sillywalk
 //! reads it), with each frame's 15 joints in joints2d.json's terms beside.
 
-use super::blazepose::{Landmarks, NUM_LANDMARKS};
+use super::blazepose::Landmarks;
 use crate::body::{JOINT_NAMES, NUM_JOINTS};
 use crate::formats::keypoints::{to_joints, KeypointFormat};
 use crate::Result;
@@ -55,7 +55,6 @@ pub fn to_json(source: &str, frames: &[(usize, Option<Landmarks>)], swapped: &[u
             None => json!({"index": i, "landmarks_px": null, "world_m": null, "joints2d_px": null, "confidence": null, "missing": "not detected (skipped)"}),
         })
         .collect();
-    debug_assert!(frames.iter().all(|(_, l)| l.as_ref().is_none_or(|l| l.image.len() == NUM_LANDMARKS)));
     json!({
         "source": source,
         "landmark_order": LANDMARK_ORDER,
