@@ -61,17 +61,14 @@ pub fn detect(
     let pb = p.progress(source.len() as u64, "detect");
     let t0 = std::time::Instant::now();
     let mut frames = Vec::with_capacity(source.len());
+    // The subject: where it was last seen (at first, where the user says).
+    let mut last = person_at;
     for (k, data) in source.rgb_frames()?.enumerate() {
         let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
-        // The subject: where it was last seen (or where the user says, at first).
-        let last = frames
-            .iter()
-            .rev()
-            .find_map(|(_, l): &(usize, Option<_>)| l.as_ref())
-            .map(sillywalk::detect::blazepose::hips_centre);
-        let pose = bp
-            .pose_near(&frame, last.or(person_at))
-            .map_err(|e| anyhow::anyhow!("{}: {e}", source.origin(k).display()))?;
+        let pose = bp.pose_near(&frame, last).map_err(|e| anyhow::anyhow!("{}: {e}", source.origin(k).display()))?;
+        if let Some(l) = &pose {
+            last = Some(sillywalk::detect::blazepose::hips_centre(l));
+        }
         frames.push((source.indices()[k], pose));
         pb.inc(1);
     }
@@ -103,16 +100,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if a.out.is_dir() {
         anyhow::bail!("{}: is a folder; --out names the landmark file to write", a.out.display());
     }
-    let person_at = match &a.person_at {
-        None => None,
-        Some(t) => {
-            let xy: Vec<f32> = t.split(',').filter_map(|v| v.trim().parse().ok()).collect();
-            if xy.len() != 2 || xy.iter().any(|v| !v.is_finite()) {
-                anyhow::bail!("--person-at wants X,Y in pixels, got '{t}'");
-            }
-            Some([xy[0], xy[1]])
-        }
-    };
+    let person_at = a.person_at.as_deref().map(super::inputs::parse_person_at).transpose()?.map(|v| [v.x, v.y]);
     let mut s = detect(
         &a.input,
         (a.detector.as_deref(), a.landmarker.as_deref()),

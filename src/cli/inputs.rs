@@ -146,13 +146,7 @@ impl KeypointArgs {
         });
         let person = match &self.person_at {
             None => PersonChoice::Auto,
-            Some(s) => {
-                let xy: Vec<f32> = s.split(',').filter_map(|v| v.trim().parse().ok()).collect();
-                if xy.len() != 2 || xy.iter().any(|v| !v.is_finite()) {
-                    anyhow::bail!("--person-at wants X,Y in pixels, got '{s}'");
-                }
-                PersonChoice::At(glam::Vec2::new(xy[0], xy[1]))
-            }
+            Some(s) => PersonChoice::At(parse_person_at(s)?),
         };
         let mut kp = keypoints::read(path, format, person)?;
         if let Some(n) = &kp.format_note {
@@ -169,6 +163,15 @@ impl KeypointArgs {
         kp.to_frame_pixels(calib, scale);
         Ok(Some(kp))
     }
+}
+
+/// `--person-at`'s pixel, "X,Y".
+pub fn parse_person_at(s: &str) -> anyhow::Result<glam::Vec2> {
+    let xy: Vec<f32> = s.split(',').filter_map(|v| v.trim().parse().ok()).collect();
+    if xy.len() != 2 || xy.iter().any(|v| !v.is_finite()) {
+        anyhow::bail!("--person-at wants X,Y in pixels, got '{s}'");
+    }
+    Ok(glam::Vec2::new(xy[0], xy[1]))
 }
 
 /// The pose-parts file that `--pose-parts FILE` and `--no-pose-parts` choose:

@@ -143,18 +143,16 @@ struct Gpu {
 /// The SSD anchors' centres (fixed size: width and height 1), as
 /// `SsdAnchorsCalculator` lays them out for the detection graph's options.
 pub fn ssd_anchors() -> Vec<[f32; 2]> {
+    // (The layers' scales, 0.1484375-0.75, size anchors the model does not use: fixed_anchor_size.)
     let strides = [8usize, 16, 32, 32, 32];
-    let (min_scale, max_scale) = (0.148_437_5f32, 0.75f32);
     let n = strides.len();
-    let scale = |i: usize| min_scale + (max_scale - min_scale) * i as f32 / (n - 1) as f32;
     let mut out = Vec::with_capacity(NUM_ANCHORS);
     let mut layer = 0;
     while layer < n {
         let mut per_cell = 0;
         let mut last = layer;
         while last < n && strides[last] == strides[layer] {
-            // One anchor of aspect ratio 1 and one interpolated between this scale and the next.
-            let _ = scale(last);
+            // Per layer one anchor of aspect ratio 1 and one of the interpolated scale.
             per_cell += 2;
             last += 1;
         }

@@ -124,7 +124,7 @@ impl GpuNet {
                 u
             };
             // The convolutions' filters as the kernel reads them, [kh][kw][in][out in fours], and their biases in fours.
-            let mut hwio: HashMap<usize, Vec<f32>> = HashMap::new();
+            let mut rearranged: HashMap<usize, Vec<f32>> = HashMap::new();
             for n in m.nodes.iter().filter(|n| matches!(n.op, Op::Conv2d { .. })) {
                 if let (Some(Constant::F32(f)), Some(Constant::F32(b))) =
                     (m.constants.get(&n.inputs[1]), m.constants.get(&n.inputs[2]))
@@ -140,10 +140,10 @@ impl GpuNet {
                             }
                         }
                     }
-                    hwio.insert(n.inputs[1], w);
+                    rearranged.insert(n.inputs[1], w);
                     let mut bb = vec![0f32; c4];
                     bb[..co].copy_from_slice(b);
-                    hwio.insert(n.inputs[2], bb);
+                    rearranged.insert(n.inputs[2], bb);
                 }
             }
             let mut buffers: Vec<Option<wgpu::Buffer>> = Vec::with_capacity(m.tensors.len());
@@ -155,7 +155,7 @@ impl GpuNet {
                 let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
                 let b = match m.constants.get(&i) {
                     Some(Constant::F32(v)) => {
-                        let v = hwio.get(&i).unwrap_or(v);
+                        let v = rearranged.get(&i).unwrap_or(v);
                         dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                             label: Some(&t.name),
                             contents: bytemuck::cast_slice(if v.is_empty() { &[0f32][..] } else { v }),
@@ -195,16 +195,17 @@ impl GpuNet {
                 let mut p = OpParams::zeroed();
                 p.in_shape = [xi.h as u32, xi.w as u32, xi.c as u32, 0];
                 p.out_shape = [oi.h as u32, oi.w as u32, oi.c as u32, count as u32];
-                let groups = groups_for(count, max);
-                p.grid = [groups.0 * WORKGROUP_SIZE, 0, 0, 0];
                 let ints = |j: usize| match m.constants.get(&n.inputs[j]) {
                     Some(Constant::I32(v)) => v.clone(),
                     _ => Vec::new(),
                 };
+                // A dispatch of one invocation per `out_shape[3]` element (or block), its grid derived from that.
                 let bind = |kernel: usize, p: &OpParams, ins: &[usize], out: usize| -> Result<Step> {
+                    let groups = groups_for(p.out_shape[3] as usize, max);
+                    let p = OpParams { grid: [groups.0 * WORKGROUP_SIZE, 0, 0, 0], ..*p };
                     let params = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("op params"),
-                        contents: bytemuck::bytes_of(p),
+                        contents: bytemuck::bytes_of(&p),
                         usage: wgpu::BufferUsages::UNIFORM,
                     });
                     let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() }];
@@ -223,7 +224,7 @@ impl GpuNet {
                         layout: &layouts[kernel],
                         entries: &entries,
                     });
-                    Ok(Step::Dispatch { kernel, bind, groups: groups_for(p.out_shape[3] as usize, max) })
+                    Ok(Step::Dispatch { kernel, bind, groups })
                 };
                 let window = |w: &crate::detect::tflite::Window, k: (usize, usize), p: &mut OpParams| {
                     let (_, py) = window_out(xi.h, k.0, w.stride.0, w.dilation.0, w.padding);
@@ -240,15 +241,9 @@ impl GpuNet {
                         p.extra = [act_code(*act), c4 as u32, nb as u32, 0];
                         // One invocation per CONV_PIXELS pixels of a row and four channels.
                         let quads = oi.h * nb * c4;
-                        let g = groups_for(quads, max);
-                        p.grid = [g.0 * WORKGROUP_SIZE, 0, 0, 0];
                         let mut q = p;
                         q.out_shape[3] = quads as u32;
-                        let mut st = bind(0, &q, &n.inputs[..3], o)?;
-                        if let Step::Dispatch { bind: b, .. } = st {
-                            st = Step::Dispatch { kernel: 0, bind: b, groups: g };
-                        }
-                        steps.push(st);
+                        steps.push(bind(0, &q, &n.inputs[..3], o)?);
                     }
                     Op::DepthwiseConv2d { window: w, multiplier, act } => {
                         let fs = &m.tensors[n.inputs[1]].shape;
@@ -291,8 +286,6 @@ impl GpuNet {
                             q.in_shape = [outer as u32, len as u32, 0, 0];
                             q.out_shape = [0, total as u32, 0, (outer * len) as u32];
                             q.extra = [act_code(*act), off as u32, 0, 0];
-                            let g = groups_for(outer * len, max);
-                            q.grid = [g.0 * WORKGROUP_SIZE, 0, 0, 0];
                             steps.push(bind(7, &q, &[i], o)?);
                             off += len;
                         }
