@@ -355,6 +355,9 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     // Each limb's depth signs weighed by the built-in detector's 3D on the
     // video (it finds the man in every frame taken), its landmarks kept.
     assert_eq!(field(&l, "depth_hint_frames"), 10.0, "{l}");
+    // The detector (on the full-size video) saw the limbs where OpenPose
+    // did (the track's quarter-size pixels): nearly all its hints count.
+    assert!(field(&l, "depth_hints_agreeing") > 0.9, "{l}");
     assert!(out.join("depth-hints.json").is_file());
     assert_eq!(field(&l, "image_frames"), 0.0, "{l}");
     // The calibration places the camera in the world: the feet are stood on

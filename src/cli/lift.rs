@@ -144,8 +144,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
                 .and_then(|k| sillywalk::detect::file::read_world_joints(k).ok().flatten())
         };
         let depth_hints = hints.map(|h| {
-            let indices = (0..frames.len()).map(|k| k + kp.first_index);
-            std::sync::Arc::new(sillywalk::lift::DepthHints::at(&h, indices, a.depth_hint_nats))
+            let indices: Vec<usize> = (0..frames.len()).map(|k| k + kp.first_index).collect();
+            std::sync::Arc::new(sillywalk::lift::DepthHints::at(&h, &indices, frames, a.depth_hint_nats))
         });
         let fit = sillywalk::lift::fit_sequence(
             frames,

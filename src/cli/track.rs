@@ -419,6 +419,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
             "depth_hint_frames",
             setup.depth_hints.as_ref().map_or(0, |h| h.frames.iter().filter(|f| f.is_some()).count()),
         )
+        .num("depth_hints_agreeing", setup.depth_hints.as_ref().and_then(|h| h.agreeing()).unwrap_or(0.0), 2)
         .num("fps", setup.fps, 2)
         .num("frames_per_s", frames_per_s, 2)
         .num("mean_ess", mean_ess, 1)

@@ -75,8 +75,19 @@ pub fn write_json(path: &Path, v: &Value) -> Result<()> {
     crate::error::write_atomic(path, text.as_bytes())
 }
 
-/// A single-frame 3D detector's 15 joints by video frame index (metres, its camera's axes).
-pub type WorldJoints = std::collections::HashMap<usize, [glam::Vec3; NUM_JOINTS]>;
+/// A single-frame 3D detector's joints in one frame.
+#[derive(Debug, Clone)]
+pub struct DetectedJoints {
+    /// The 15 joints in 3D ([`world_joints`]: metres, its camera's axes).
+    pub world: [glam::Vec3; NUM_JOINTS],
+    /// Where it saw them in the image (the file's `landmarks_px` as the 15
+    /// joints, in its frames' pixels, sillywalk's convention as
+    /// [`joints_of`]), where the file has them.
+    pub image: Option<crate::formats::joints2d::Frame2d>,
+}
+
+/// A single-frame 3D detector's joints by video frame index.
+pub type WorldJoints = std::collections::HashMap<usize, DetectedJoints>;
 
 /// BlazePose's 33 world landmarks as the 15 joints: the hips' and
 /// shoulders' midpoints for the pelvis and thorax, the head's crown above
@@ -93,6 +104,29 @@ pub fn world_joints(w: &[glam::Vec3; 33]) -> [glam::Vec3; NUM_JOINTS] {
         e[j] = w[k];
     }
     e
+}
+
+/// A frame's 33 `landmarks_px` ([x, y, z, visibility]) as the 15 joints
+/// in sillywalk's pixels, as [`joints_of`] makes them; `None` where they
+/// are not 33 landmarks of finite numbers.
+fn image_joints(l: &Value) -> Option<crate::formats::joints2d::Frame2d> {
+    use crate::formats::joints2d::MAX_COORD_PX;
+    let raw: Vec<(Vec2, f32)> = l
+        .as_array()?
+        .iter()
+        .map(|q| {
+            let n = |i: usize| {
+                q.get(i).and_then(Value::as_f64).map(|x| x as f32).filter(|x| x.is_finite() && x.abs() <= MAX_COORD_PX)
+            };
+            Some((Vec2::new(n(0)?, n(1)?), n(3)?))
+        })
+        .collect::<Option<_>>()?;
+    if raw.len() != 33 {
+        return None;
+    }
+    let mut f = to_joints(KeypointFormat::MediaPipe33, &raw);
+    f.joints = f.joints.map(|j| j + Vec2::splat(0.5));
+    Some(f)
 }
 
 /// Each frame's world landmarks of a landmark file (MediaPipe's layout,
@@ -129,7 +163,13 @@ pub fn world_joints_in(v: &Value) -> std::result::Result<Option<WorldJoints>, St
                 f["index"]
             ));
         };
-        out.insert(index as usize, world_joints(&p));
+        let image = match f.get("landmarks_px") {
+            None | Some(Value::Null) => None,
+            Some(l) => Some(image_joints(l).ok_or_else(|| {
+                format!("frame {index}: landmarks_px is not 33 landmarks of [x, y, z, visibility], finite numbers")
+            })?),
+        };
+        out.insert(index as usize, DetectedJoints { world: world_joints(&p), image });
     }
     Ok((!out.is_empty()).then_some(out))
 }

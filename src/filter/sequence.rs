@@ -478,7 +478,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?.map(std::sync::Arc::new);
             let ground = crate::lift::Ground::where_seen(ground, &per_frame, &cams, shape.stature());
             let hints = depth_hints.map(|h| {
-                std::sync::Arc::new(crate::lift::DepthHints::at(&h, frames.indices().iter().copied(), depth_hint_nats))
+                std::sync::Arc::new(crate::lift::DepthHints::at(&h, frames.indices(), &per_frame, depth_hint_nats))
             });
             let fit_opts = crate::lift::FitOptions {
                 pose_parts: parts.clone(),

@@ -55,7 +55,7 @@ pub fn mediapipe_world(truth: &Truth, path: &Path, indices: &[usize]) -> Result<
         .iter()
         .filter_map(|i| {
             let t = truth.frames.iter().find(|f| f.index == *i)?;
-            Some((*world.get(i)?, t.joints3d_m()))
+            Some((world.get(i)?.world, t.joints3d_m()))
         })
         .collect();
     Ok(mean_pa(&pairs))

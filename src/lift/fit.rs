@@ -66,12 +66,27 @@ pub struct FitOptions {
 /// with it: per segment, softplus(−`nats`·x) nats, x the
 /// product of the segment's depth over its length in the alternative and
 /// in the hint (1: both wholly towards the camera or both away, −1:
-/// opposite, 0: either across the view, neutral).
+/// opposite, 0: either across the view, neutral) — where the detector saw
+/// the segment where the keypoints put it (both ends [`DepthHint::agrees`]).
 #[derive(Debug, Clone)]
 pub struct DepthHints {
-    pub frames: Vec<Option<[Vec3; NUM_JOINTS]>>,
+    pub frames: Vec<Option<DepthHint>>,
     /// How surely they are taken ([`DEPTH_HINT_NATS`] by default).
     pub nats: f32,
+}
+
+/// One frame's depth hint.
+#[derive(Debug, Clone, Copy)]
+pub struct DepthHint {
+    /// The detector's 15 joints in 3D.
+    pub joints: [Vec3; NUM_JOINTS],
+    /// Which joints it saw in the image where the keypoints the fit
+    /// follows put them ([`DepthHints::at`]): a segment's hint counts
+    /// only where both its ends do. A detector that has found another
+    /// person, or another pose of this one (a limb on the wrong side, a
+    /// guess at a figure it was not trained on), says nothing about the
+    /// keypoints' limbs' depth.
+    pub agrees: [bool; NUM_JOINTS],
 }
 
 /// How surely a depth hint is taken by default (`track`/`lift
@@ -90,11 +105,98 @@ pub struct DepthHints {
 /// 1 is the better on both and 2 the better on camera 1 alone.
 pub const DEPTH_HINT_NATS: f32 = 1.0;
 
+/// How near the keypoints a detector's joint must be seen for its depth
+/// hint to count ([`DepthHint::agrees`]): this fraction of the keypoints'
+/// spread in the frame (the limb joints' root-mean-square distance from
+/// their centroid, about a third of the body's height). On the real
+/// footage the built-in detector's limb joints lie a median 0.07 of it
+/// from OpenPose's (cameras 1 and 2), 99% within 0.30; a detector that
+/// has lost the person, or the limb, is far beyond
+/// (`assets/depth-sign-agreement.py` with the keypoints).
+pub const HINT_AGREEMENT: f32 = 0.3;
+
+/// The 12 joints of the arms and legs, the ones every detector places
+/// alike (the pelvis, thorax and head are each format's own construction).
+const LIMB_JOINTS: std::ops::Range<usize> = crate::body::joint::L_SHOULDER..NUM_JOINTS;
+
+/// The limb joints both see (`a`'s and `b`'s confidence over 0): their
+/// centroids and root-mean-square spreads about them, `a`'s then `b`'s;
+/// `None` under 4 joints or with no spread.
+fn centroid_spread(a: &Frame2d, b: &Frame2d) -> Option<((glam::Vec2, f32), (glam::Vec2, f32))> {
+    let both: Vec<usize> = LIMB_JOINTS.filter(|&j| a.confidence[j] > 0.0 && b.confidence[j] > 0.0).collect();
+    if both.len() < 4 {
+        return None;
+    }
+    let n = both.len() as f32;
+    let of = |f: &Frame2d| {
+        let c = both.iter().map(|&j| f.joints[j]).sum::<glam::Vec2>() / n;
+        (c, (both.iter().map(|&j| f.joints[j].distance_squared(c)).sum::<f32>() / n).sqrt())
+    };
+    let (ca, cb) = (of(a), of(b));
+    (ca.1 > 1e-3 && cb.1 > 1e-3).then_some((ca, cb))
+}
+
+fn median(mut v: Vec<f32>) -> Option<f32> {
+    v.sort_by(f32::total_cmp);
+    (!v.is_empty()).then(|| v[v.len() / 2])
+}
+
 impl DepthHints {
     /// The hints of the frames `indices` (video frame indices) from a
-    /// detector's joints by frame, taken `nats` surely.
-    pub fn at(joints: &crate::detect::file::WorldJoints, indices: impl IntoIterator<Item = usize>, nats: f32) -> Self {
-        DepthHints { frames: indices.into_iter().map(|i| joints.get(&i).copied()).collect(), nats }
+    /// detector's joints by frame, taken `nats` surely; `keypoints[k]` the
+    /// 2D joints the fit follows in frame `indices[k]`. The detector's
+    /// image joints are mapped onto the keypoints' pixels by one scale and
+    /// offset for the whole sequence (the medians over its frames: the two
+    /// may come from frames of different sizes), and a joint
+    /// [`DepthHint::agrees`] where it lies within [`HINT_AGREEMENT`] of the
+    /// frame's keypoint spread of the keypoint. A detector's file without
+    /// image joints cannot be checked: its hints all count.
+    pub fn at(joints: &crate::detect::file::WorldJoints, indices: &[usize], keypoints: &[Frame2d], nats: f32) -> Self {
+        let pairs: Vec<Option<(&crate::detect::file::DetectedJoints, &Frame2d)>> =
+            indices.iter().zip(keypoints).map(|(i, k)| joints.get(i).map(|d| (d, k))).collect();
+        let spreads: Vec<_> =
+            pairs.iter().flatten().filter_map(|(d, k)| centroid_spread(d.image.as_ref()?, k)).collect();
+        let scale = median(spreads.iter().map(|(d, k)| k.1 / d.1).collect());
+        let offset = scale.and_then(|s| {
+            let along = |axis: usize| median(spreads.iter().map(|(d, k)| k.0[axis] - s * d.0[axis]).collect());
+            Some(glam::Vec2::new(along(0)?, along(1)?))
+        });
+        let frames = pairs
+            .into_iter()
+            .map(|p| {
+                let (d, k) = p?;
+                let agrees = match (&d.image, scale.zip(offset)) {
+                    (None, _) => [true; NUM_JOINTS],
+                    (Some(image), Some((s, o))) => match centroid_spread(image, k) {
+                        Some((_, (_, spread))) => std::array::from_fn(|j| {
+                            image.confidence[j] > 0.0
+                                && k.confidence[j] > 0.0
+                                && (s * image.joints[j] + o).distance(k.joints[j]) <= HINT_AGREEMENT * spread
+                        }),
+                        None => [false; NUM_JOINTS],
+                    },
+                    (Some(_), None) => [false; NUM_JOINTS],
+                };
+                Some(DepthHint { joints: d.world, agrees })
+            })
+            .collect();
+        DepthHints { frames, nats }
+    }
+
+    /// The fraction of the hints' limb segments that count (both ends
+    /// [`DepthHint::agrees`]); `None` without hints.
+    pub fn agreeing(&self) -> Option<f32> {
+        let (mut n, mut counted) = (0usize, 0usize);
+        for h in self.frames.iter().flatten() {
+            for (mid, end, _) in LIMB_CHAINS {
+                let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
+                for (a, b) in [(base, mid), (mid, end)] {
+                    n += 1;
+                    counted += (h.agrees[a] && h.agrees[b]) as usize;
+                }
+            }
+        }
+        (n > 0).then(|| counted as f32 / n as f32)
     }
 
     /// The nats a limb chain's alternative (`joints`, world, seen by `cam`)
@@ -102,13 +204,14 @@ impl DepthHints {
     /// left arm, the right arm, the left leg, the right leg (upper and lower
     /// segment each).
     pub fn chain_nats(&self, t: usize, chain: usize, joints: &[Vec3; NUM_JOINTS], cam: &PinholeCamera) -> f32 {
-        let Some(Some(hint)) = self.frames.get(t) else { return 0.0 };
+        let Some(Some(h)) = self.frames.get(t) else { return 0.0 };
         let (mid, end, _) = LIMB_CHAINS[chain];
         let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
         let mut nats = 0.0;
         for (a, b) in [(base, mid), (mid, end)] {
+            let hint = &h.joints;
             let (lc, lh) = (joints[a].distance(joints[b]), hint[a].distance(hint[b]));
-            if lc < 1e-6 || lh < 1e-6 {
+            if lc < 1e-6 || lh < 1e-6 || !(h.agrees[a] && h.agrees[b]) {
                 continue;
             }
             let dc = cam.to_camera(joints[b]).z - cam.to_camera(joints[a]).z;
@@ -877,7 +980,10 @@ mod depth_hint_tests {
             j[J::R_ANKLE] = j[J::R_KNEE] + Vec3::new(0.0, 0.4, 0.0);
             j
         };
-        let hint = |s: f32| DepthHints { frames: vec![Some(towards(s))], nats: DEPTH_HINT_NATS };
+        let hint = |s: f32| DepthHints {
+            frames: vec![Some(DepthHint { joints: towards(s), agrees: [true; NUM_JOINTS] })],
+            nats: DEPTH_HINT_NATS,
+        };
         let (near, far) = (towards(1.0), towards(-1.0));
         let h = hint(1.0);
         let (a, b) = (h.chain_nats(0, chain, &near, &cam), h.chain_nats(0, chain, &far, &cam));
@@ -891,5 +997,82 @@ mod depth_hint_tests {
         // No hint for the frame: nothing.
         assert_eq!(DepthHints { frames: vec![None], nats: 1.0 }.chain_nats(0, chain, &near, &cam), 0.0);
         assert_eq!(h.chain_nats(5, chain, &near, &cam), 0.0);
+    }
+
+    /// A standing figure's 15 joints in 2D (pixels) and a detector's hint
+    /// of it: its 3D with its image joints `scale`× larger and shifted (as
+    /// a detector run on frames of another size sees them), the right
+    /// knee `knee_off` pixels away from the keypoints' (in the keypoints' pixels).
+    fn seen(scale: f32, knee_off: f32) -> (Frame2d, crate::detect::file::DetectedJoints) {
+        use crate::body::joint as J;
+        let mut px = [glam::Vec2::ZERO; NUM_JOINTS];
+        let place = [
+            (J::PELVIS, 320.0, 240.0),
+            (J::THORAX, 320.0, 150.0),
+            (J::HEAD, 320.0, 100.0),
+            (J::L_SHOULDER, 290.0, 150.0),
+            (J::L_ELBOW, 285.0, 200.0),
+            (J::L_WRIST, 282.0, 245.0),
+            (J::R_SHOULDER, 350.0, 150.0),
+            (J::R_ELBOW, 355.0, 200.0),
+            (J::R_WRIST, 358.0, 245.0),
+            (J::L_HIP, 305.0, 240.0),
+            (J::L_KNEE, 303.0, 310.0),
+            (J::L_ANKLE, 302.0, 380.0),
+            (J::R_HIP, 335.0, 240.0),
+            (J::R_KNEE, 337.0, 310.0),
+            (J::R_ANKLE, 338.0, 380.0),
+        ];
+        for (j, x, y) in place {
+            px[j] = glam::Vec2::new(x, y);
+        }
+        let keypoints = Frame2d { joints: px, confidence: [0.9; NUM_JOINTS] };
+        let mut image = keypoints.clone();
+        image.joints[J::R_KNEE].x += knee_off;
+        image.joints = image.joints.map(|p| scale * p + glam::Vec2::new(7.0, -3.0));
+        let world = std::array::from_fn(|j| Vec3::new(px[j].x / 200.0, px[j].y / 200.0, 0.1 * j as f32));
+        (keypoints, crate::detect::file::DetectedJoints { world, image: Some(image) })
+    }
+
+    #[test]
+    fn a_hint_counts_where_the_detector_saw_the_joints_where_the_keypoints_are_at_any_image_scale() {
+        use crate::body::joint as J;
+        let right_leg = LIMB_CHAINS.iter().position(|c| c.0 == J::R_KNEE).expect("the right leg's chain");
+        let left_leg = LIMB_CHAINS.iter().position(|c| c.0 == J::L_KNEE).expect("the left leg's chain");
+        let cam = camera();
+        let mut near = [Vec3::new(0.0, 0.0, 4.0); NUM_JOINTS];
+        near[J::R_KNEE] = Vec3::new(0.0, 0.35, 3.8);
+        near[J::L_KNEE] = Vec3::new(0.0, 0.35, 3.8);
+        // The detector's image twice the keypoints' size: every joint agrees.
+        let (k, d) = seen(2.0, 0.0);
+        let joints: crate::detect::file::WorldJoints = [(10, d.clone())].into();
+        let h = DepthHints::at(&joints, &[10], std::slice::from_ref(&k), 1.0);
+        let agrees = h.frames[0].expect("a hint for frame 10").agrees;
+        assert!(agrees[J::L_SHOULDER..].iter().all(|a| *a), "{agrees:?}");
+        assert_eq!(h.agreeing(), Some(1.0));
+        assert!(h.chain_nats(0, right_leg, &near, &cam) > 0.0);
+        // Its right knee 40 pixels (of the keypoints') off, half the limb
+        // joints' spread (about 80 pixels): the right leg's hint says
+        // nothing, the left's still counts.
+        let (k, d) = seen(2.0, 40.0);
+        let joints: crate::detect::file::WorldJoints = [(10, d)].into();
+        let h = DepthHints::at(&joints, &[10], std::slice::from_ref(&k), 1.0);
+        let agrees = h.frames[0].expect("a hint for frame 10").agrees;
+        assert!(!agrees[J::R_KNEE] && agrees[J::R_HIP] && agrees[J::L_KNEE], "{agrees:?}");
+        assert_eq!(h.chain_nats(0, right_leg, &near, &cam), 0.0);
+        assert!(h.chain_nats(0, left_leg, &near, &cam) > 0.0);
+        assert_eq!(h.agreeing(), Some(6.0 / 8.0));
+        // A keypoint missing: its segments cannot be checked, and do not count.
+        let mut blind = k;
+        blind.confidence[J::L_KNEE] = 0.0;
+        let (_, d) = seen(2.0, 0.0);
+        let h = DepthHints::at(&[(10, d)].into(), &[10], &[blind], 1.0);
+        assert!(!h.frames[0].expect("a hint").agrees[J::L_KNEE]);
+        // A detector's file without image joints: its hints all count.
+        let (k, mut d) = seen(1.0, 0.0);
+        d.image = None;
+        let h = DepthHints::at(&[(3, d)].into(), &[3, 4], &[k.clone(), k], 1.0);
+        assert!(h.frames[0].expect("a hint for frame 3").agrees.iter().all(|a| *a));
+        assert!(h.frames[1].is_none());
     }
 }
