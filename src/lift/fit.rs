@@ -109,10 +109,13 @@ pub const DEPTH_HINT_NATS: f32 = 1.0;
 /// hint to count ([`DepthHint::agrees`]): this fraction of the keypoints'
 /// spread in the frame (the limb joints' root-mean-square distance from
 /// their centroid, about a third of the body's height). On the real
-/// footage the built-in detector's limb joints lie a median 0.07 of it
-/// from OpenPose's (cameras 1 and 2), 99% within 0.30; a detector that
-/// has lost the person, or the limb, is far beyond
-/// (`assets/depth-sign-agreement.py` with the keypoints).
+/// footage the built-in detector's limb joints lie a median 0.05 of it
+/// from OpenPose's (cameras 1 and 2; 99% within 0.25 and 0.64), and 98%
+/// of its segments count; on the rendered suite, where it guesses at a
+/// figure it was not trained on, a median 0.3–1.6 off, a fifth of its
+/// segments count, and its depth signs are right 0.65 of the time where
+/// they count and 0.54 overall (`assets/depth-sign-agreement.py` with the
+/// keypoints).
 pub const HINT_AGREEMENT: f32 = 0.3;
 
 /// The 12 joints of the arms and legs, the ones every detector places
