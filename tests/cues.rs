@@ -208,3 +208,24 @@ fn box_smoothing_approximates_the_gaussian() {
         eprintln!("σ={sigma}: box approximation relative RMS error {rel:.4}");
     }
 }
+
+#[test]
+fn a_bank_computed_into_an_old_frames_buffer_is_the_fresh_bank_to_the_bit() {
+    // As a tracker computes them: each frame's bank into the buffer of the
+    // one before, the threads' scratch kept from frame to frame — here
+    // across frames of two sizes (a buffer of the wrong size replaced, a
+    // larger scratch reused) and in another order than the banks they are
+    // compared with, so that anything left over from the frame before
+    // would show.
+    let params = CueParams::default();
+    let imgs = [photo_crop(96), step_image(96, 40, 0.1, 0.8), photo_crop(48)];
+    let want: Vec<FrameCues> = imgs.iter().map(|img| FrameCues::compute(img, &params)).collect();
+    let mut spare = None;
+    for k in [1, 2, 0, 1, 0, 2, 2] {
+        let got = FrameCues::compute_reusing(&imgs[k], &params, spare.take());
+        assert_eq!((got.width, got.height, &got.index), (want[k].width, want[k].height, &want[k].index));
+        assert_eq!(got.data.len(), want[k].data.len());
+        assert!(got.data.iter().zip(&want[k].data).all(|(x, y)| x.to_bits() == y.to_bits()), "frame {k}");
+        spare = Some(got);
+    }
+}

@@ -36,10 +36,22 @@ pub struct FrameCues {
 impl FrameCues {
     /// Runs the filter bank on a grayscale frame (grey levels 0..1), using all cores.
     pub fn compute(img: &GrayImage, params: &CueParams) -> FrameCues {
+        FrameCues::compute_reusing(img, params, None)
+    }
+
+    /// [`Self::compute`] into the buffer of a frame no longer needed
+    /// (`spare`), where there is one: a tracker keeps two frames' banks, and
+    /// a fresh buffer a frame (tens of megabytes on real frames) cost its
+    /// zeroing and a page fault every 4 KiB. The responses are the same to
+    /// the bit: every element is written.
+    pub fn compute_reusing(img: &GrayImage, params: &CueParams, spare: Option<FrameCues>) -> FrameCues {
         let (w, h) = (img.width as usize, img.height as usize);
         let plane = w * h;
         let n = params.scales.len() * NUM_CHANNELS;
-        let mut data = vec![0.0f32; n * plane];
+        let mut data = spare.map(|f| f.data).unwrap_or_default();
+        if data.len() != n * plane {
+            data = vec![0.0f32; n * plane];
+        }
         data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
             scale_planes(img, sigma, params, out);
         });
@@ -134,21 +146,26 @@ pub(crate) fn next_id() -> u64 {
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
+/// Planes of scratch a scale needs: its six planar channels before
+/// interleaving, the three horizontal passes, and the contrast
+/// normalisation's two energies and their box filter's scratch.
+const SCRATCH_PLANES: usize = NUM_CHANNELS + 6;
+
 /// The six channels of one scale, interleaved pixel by pixel into `out`:
 /// derivatives by separable convolution with sampled Gaussian-derivative
 /// kernels (3 horizontal passes, 6 vertical, planar), then scale
 /// normalisation and contrast normalisation, the last pass writing them
 /// interleaved.
 fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
-    // The planar planes before interleaving: a thread's buffer kept from
-    // frame to frame (a fresh one a frame cost its zeroing and a page fault
-    // every 4 KiB), a fresh one where the thread's is in use (rayon may
-    // start another scale on this thread while it waits).
+    // The scratch planes: a thread's buffer kept from frame to frame (a
+    // fresh one a frame cost its zeroing and a page fault every 4 KiB), a
+    // fresh one where the thread's is in use (rayon may start another
+    // scale on this thread while it waits).
     thread_local! {
-        static PLANES: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
+        static SCRATCH: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
     }
-    let n = NUM_CHANNELS * img.width as usize * img.height as usize;
-    PLANES.with(|cell| match cell.try_borrow_mut() {
+    let n = SCRATCH_PLANES * img.width as usize * img.height as usize;
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
         Ok(mut kept) => {
             kept.resize(n, 0.0);
             scale_planes_in(img, sigma, params, &mut kept, out)
@@ -157,23 +174,27 @@ fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]
     })
 }
 
-/// [`scale_planes`] with its planar planes (every element written before read).
-fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, planes: &mut [f32], out: &mut [f32]) {
+/// [`scale_planes`] with its [`SCRATCH_PLANES`] planes of scratch (every
+/// element written before read).
+fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, scratch: &mut [f32], out: &mut [f32]) {
     let (w, h) = (img.width as usize, img.height as usize);
     let plane = w * h;
     let k = gauss::Kernels::new(sigma);
-    let mut hg = vec![0.0f32; plane];
-    let mut hd = vec![0.0f32; plane];
-    let mut hdd = vec![0.0f32; plane];
-    gauss::horizontal3(&img.data, w, h, &k, &mut hg, &mut hd, &mut hdd);
+    let (planes, rest) = scratch.split_at_mut(NUM_CHANNELS * plane);
+    let (hg, rest) = rest.split_at_mut(plane);
+    let (hd, rest) = rest.split_at_mut(plane);
+    let (hdd, rest) = rest.split_at_mut(plane);
+    let (e2, rest) = rest.split_at_mut(plane);
+    let (r2, tmp) = rest.split_at_mut(plane);
+    gauss::horizontal3(&img.data, w, h, &k, hg, hd, hdd);
     let (fx, rest) = planes.split_at_mut(plane);
     let (fy, rest) = rest.split_at_mut(plane);
     let (fxx, rest) = rest.split_at_mut(plane);
     let (fxy, rest) = rest.split_at_mut(plane);
     let (fyy, smooth) = rest.split_at_mut(plane);
-    gauss::vertical3(&hg, w, h, &k, smooth, fy, fyy);
-    gauss::vertical2(&hd, w, h, &k, fx, fxy);
-    gauss::vertical1(&hdd, w, h, &k.g, fxx);
+    gauss::vertical3(hg, w, h, &k, smooth, fy, fyy);
+    gauss::vertical2(hd, w, h, &k, fx, fxy);
+    gauss::vertical1(hdd, w, h, &k.g, fxx);
     let se = sigma.powf(params.edge_gamma);
     let sr = sigma.powf(2.0 * params.ridge_gamma);
     fx.iter_mut().chain(fy.iter_mut()).for_each(|v| *v *= se);
@@ -182,8 +203,6 @@ fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, planes: &mut
     let factors = params.norm.map(|norm| {
         // Local contrast: windowed RMS of the gradient (edges) and of the
         // Hessian's Frobenius norm (ridges), at this scale.
-        let mut e2 = vec![0.0f32; plane];
-        let mut r2 = vec![0.0f32; plane];
         e2.par_chunks_mut(w).zip(r2.par_chunks_mut(w)).enumerate().for_each(|(y, (e, r))| {
             let o = y * w;
             for x in 0..w {
@@ -192,12 +211,11 @@ fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, planes: &mut
                 r[x] = fxx[i] * fxx[i] + 2.0 * fxy[i] * fxy[i] + fyy[i] * fyy[i];
             }
         });
-        let mut tmp = vec![0.0f32; plane];
         // The window is wide (2σ by default: 129 taps at σ = 8), so it is
         // smoothed by three box passes, whose cost does not grow with σ.
-        gauss::box_smooth(&mut e2, w, h, norm.window * sigma, &mut tmp);
-        gauss::box_smooth(&mut r2, w, h, norm.window * sigma, &mut tmp);
-        (norm, e2, r2)
+        gauss::box_smooth(e2, w, h, norm.window * sigma, tmp);
+        gauss::box_smooth(r2, w, h, norm.window * sigma, tmp);
+        (norm, &*e2, &*r2)
     });
     let (fx, fy, fxx, fxy, fyy, smooth) = (&*fx, &*fy, &*fxx, &*fxy, &*fyy, &*smooth);
     out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each(|(y, row)| {

@@ -83,6 +83,7 @@ pub fn track_sequence<'l>(
     let t0 = std::time::Instant::now();
     let mut filter = ParticleFilter::from_hypotheses(&setup.init, opts.clone());
     let mut prev_cues: Option<FrameCues> = None;
+    let mut spare: Option<FrameCues> = None;
     let mut estimates = Vec::with_capacity(setup.frames.len());
     let mut clouds = Vec::new();
     let mut image_frames = 0;
@@ -112,7 +113,7 @@ pub fn track_sequence<'l>(
         let now = if likelihood.is_none() {
             empty_cues(&img)
         } else if reads_bank(k) {
-            FrameCues::compute(&img, &setup.cue_params)
+            FrameCues::compute_reusing(&img, &setup.cue_params, spare.take())
         } else {
             FrameCues::unread(img.width, img.height, &setup.cue_params)
         };
@@ -146,7 +147,8 @@ pub fn track_sequence<'l>(
         }
         estimates.push(est);
         clouds.push(filter.particles.iter().step_by((filter.particles.len() / 40).max(1)).map(|p| p.pose).collect());
-        prev_cues = Some(now);
+        // The bank two frames back is no longer read: its buffer is the next one's.
+        spare = prev_cues.replace(now);
         progress(k + 1, setup.frames.len());
     }
     // From keypoints: the filtered means smoothed over the sequence against

@@ -32,7 +32,8 @@ pub struct BenchReport {
     pub cpu_threads: usize,
     /// A row per device and particle count.
     pub rows: Vec<BenchRow>,
-    /// The filter bank on the bench's 640×480 frame (every scale, all cores), ms: the median of 5.
+    /// The filter bank on the bench's 640×480 frame (every scale, all
+    /// cores, into the last one's buffer as a tracker computes it), ms: the median of 5.
     pub cue_bank_ms: f64,
     /// Mean bilinear reads per particle (all cues).
     pub reads_per_particle: f64,
@@ -185,11 +186,15 @@ pub fn bench_likelihood(
             row(&g.backend(), "gpu-per-limb", per_s, log);
         }
     }
+    // As a tracker computes it: into the buffer of a bank no longer needed.
+    let mut spare = None;
     let mut bank_ms: Vec<f64> = (0..5)
         .map(|_| {
             let t = Instant::now();
-            std::hint::black_box(FrameCues::compute(&now_img, &model.cues));
-            t.elapsed().as_secs_f64() * 1000.0
+            let f = std::hint::black_box(FrameCues::compute_reusing(&now_img, &model.cues, spare.take()));
+            let ms = t.elapsed().as_secs_f64() * 1000.0;
+            spare = Some(f);
+            ms
         })
         .collect();
     bank_ms.sort_by(f64::total_cmp);
