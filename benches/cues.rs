@@ -1,6 +1,7 @@
 //! The whole filter bank for one 640×480 frame at four scales (σ = 1, 2, 4,
 //! 8 px; exact separable kernels; contrast normalisation on), all cores.
-//! The frame is a real photograph (assets/images/coffee.png) resized.
+//! The frame is a real photograph (assets/images/coffee.png) resized. Also
+//! computed into the buffer of an old bank, as the tracker computes it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use sillywalk::cues::{CueParams, FrameCues, GrayImage};
@@ -18,6 +19,16 @@ fn bench(c: &mut Criterion) {
     let params = CueParams::default();
     eprintln!("threads: {}", rayon::current_num_threads());
     c.bench_function("cues/640x480/4-scales", |b| b.iter(|| FrameCues::compute(&img, &params).data.len()));
+    // As a tracker computes it: into the buffer of a bank no longer read.
+    let mut spare = Some(FrameCues::compute(&img, &params));
+    c.bench_function("cues/640x480/4-scales-into-an-old-buffer", |b| {
+        b.iter(|| {
+            let f = FrameCues::compute_reusing(&img, &params, spare.take());
+            let n = f.data.len();
+            spare = Some(f);
+            n
+        })
+    });
     let raw = CueParams::unnormalised(params.scales.clone());
     c.bench_function("cues/640x480/4-scales-no-contrast-norm", |b| {
         b.iter(|| FrameCues::compute(&img, &raw).data.len())
