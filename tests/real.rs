@@ -434,37 +434,19 @@ fn bad_real_inputs_fail_in_one_line() {
         std::fs::copy(real(&format!("pose/cam01/{f}")), gap.join(f)).unwrap();
     }
     let track_out = d.join("track");
-    let o = sillywalk(&[
-        "track",
-        "--video",
-        &s(&real("videos/cam01.mp4")),
-        "--calib",
-        &s(&calib),
-        "--cam",
-        "cam_01",
-        "--keypoints",
-        &s(&gap),
-        "--out",
-        &s(&track_out),
-    ]);
-    assert_clean_failure(&o, "gap", "frame 2 is missing", Some(&track_out));
+    // Camera 1's video tracked from `keypoints`, with more arguments.
+    let track = |keypoints: &Path, more: &[&str]| {
+        let (video, calib, keypoints, out) = (s(&real("videos/cam01.mp4")), s(&calib), s(keypoints), s(&track_out));
+        let mut args =
+            vec!["track", "--video", &video, "--calib", &calib, "--cam", "cam_01", "--keypoints", &keypoints];
+        args.extend_from_slice(more);
+        args.extend(["--out", &out]);
+        sillywalk(&args)
+    };
+    assert_clean_failure(&track(&gap, &[]), "gap", "frame 2 is missing", Some(&track_out));
     // Depth hints from a file without world landmarks (an OpenPose frame).
-    let no_world = real("pose/cam01/cam01.0000.json");
-    let o = sillywalk(&[
-        "track",
-        "--video",
-        &s(&real("videos/cam01.mp4")),
-        "--calib",
-        &s(&calib),
-        "--cam",
-        "cam_01",
-        "--keypoints",
-        &s(&real("pose/cam01")),
-        "--depth-hints",
-        &s(&no_world),
-        "--out",
-        &s(&track_out),
-    ]);
+    let no_world = s(&real("pose/cam01/cam01.0000.json"));
+    let o = track(&real("pose/cam01"), &["--depth-hints", &no_world]);
     assert_clean_failure(&o, "cam01.0000.json", "no frame has world landmarks", Some(&track_out));
     // A video that is not a video.
     let fake = d.join("fake.mp4");

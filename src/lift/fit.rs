@@ -139,6 +139,12 @@ fn centroid_spread(a: &Frame2d, b: &Frame2d) -> Option<((glam::Vec2, f32), (glam
     (ca.1 > 1e-3 && cb.1 > 1e-3).then_some((ca, cb))
 }
 
+/// A limb chain's two segments (of [`LIMB_CHAINS`]), each as (parent joint, child joint).
+fn chain_segments(chain: usize) -> [(usize, usize); 2] {
+    let (mid, end, _) = LIMB_CHAINS[chain];
+    [(crate::body::JOINT_PARENT[mid].unwrap_or(0), mid), (mid, end)]
+}
+
 fn median(mut v: Vec<f32>) -> Option<f32> {
     v.sort_by(f32::total_cmp);
     (!v.is_empty()).then(|| v[v.len() / 2])
@@ -155,10 +161,13 @@ impl DepthHints {
     /// frame's keypoint spread of the keypoint. A detector's file without
     /// image joints cannot be checked: its hints all count.
     pub fn at(joints: &crate::detect::file::WorldJoints, indices: &[usize], keypoints: &[Frame2d], nats: f32) -> Self {
-        let pairs: Vec<Option<(&crate::detect::file::DetectedJoints, &Frame2d)>> =
-            indices.iter().zip(keypoints).map(|(i, k)| joints.get(i).map(|d| (d, k))).collect();
-        let spreads: Vec<_> =
-            pairs.iter().flatten().filter_map(|(d, k)| centroid_spread(d.image.as_ref()?, k)).collect();
+        // Each frame's detection, keypoints, and their centroids and spreads.
+        let pairs: Vec<_> = indices
+            .iter()
+            .zip(keypoints)
+            .map(|(i, k)| joints.get(i).map(|d| (d, k, d.image.as_ref().and_then(|image| centroid_spread(image, k)))))
+            .collect();
+        let spreads: Vec<_> = pairs.iter().flatten().filter_map(|(_, _, cs)| *cs).collect();
         let scale = median(spreads.iter().map(|(d, k)| k.1 / d.1).collect());
         let offset = scale.and_then(|s| {
             let along = |axis: usize| median(spreads.iter().map(|(d, k)| k.0[axis] - s * d.0[axis]).collect());
@@ -167,17 +176,14 @@ impl DepthHints {
         let frames = pairs
             .into_iter()
             .map(|p| {
-                let (d, k) = p?;
-                let agrees = match (&d.image, scale.zip(offset)) {
+                let (d, k, cs) = p?;
+                let agrees = match (&d.image, scale.zip(offset).zip(cs)) {
                     (None, _) => [true; NUM_JOINTS],
-                    (Some(image), Some((s, o))) => match centroid_spread(image, k) {
-                        Some((_, (_, spread))) => std::array::from_fn(|j| {
-                            image.confidence[j] > 0.0
-                                && k.confidence[j] > 0.0
-                                && (s * image.joints[j] + o).distance(k.joints[j]) <= HINT_AGREEMENT * spread
-                        }),
-                        None => [false; NUM_JOINTS],
-                    },
+                    (Some(image), Some(((s, o), (_, (_, spread))))) => std::array::from_fn(|j| {
+                        image.confidence[j] > 0.0
+                            && k.confidence[j] > 0.0
+                            && (s * image.joints[j] + o).distance(k.joints[j]) <= HINT_AGREEMENT * spread
+                    }),
                     (Some(_), None) => [false; NUM_JOINTS],
                 };
                 Some(DepthHint { joints: d.world, agrees })
@@ -191,12 +197,9 @@ impl DepthHints {
     pub fn agreeing(&self) -> Option<f32> {
         let (mut n, mut counted) = (0usize, 0usize);
         for h in self.frames.iter().flatten() {
-            for (mid, end, _) in LIMB_CHAINS {
-                let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
-                for (a, b) in [(base, mid), (mid, end)] {
-                    n += 1;
-                    counted += (h.agrees[a] && h.agrees[b]) as usize;
-                }
+            for (a, b) in (0..LIMB_CHAINS.len()).flat_map(chain_segments) {
+                n += 1;
+                counted += (h.agrees[a] && h.agrees[b]) as usize;
             }
         }
         (n > 0).then(|| counted as f32 / n as f32)
@@ -208,10 +211,8 @@ impl DepthHints {
     /// segment each).
     pub fn chain_nats(&self, t: usize, chain: usize, joints: &[Vec3; NUM_JOINTS], cam: &PinholeCamera) -> f32 {
         let Some(Some(h)) = self.frames.get(t) else { return 0.0 };
-        let (mid, end, _) = LIMB_CHAINS[chain];
-        let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
         let mut nats = 0.0;
-        for (a, b) in [(base, mid), (mid, end)] {
+        for (a, b) in chain_segments(chain) {
             let hint = &h.joints;
             let (lc, lh) = (joints[a].distance(joints[b]), hint[a].distance(hint[b]));
             if lc < 1e-6 || lh < 1e-6 || !(h.agrees[a] && h.agrees[b]) {
@@ -743,7 +744,7 @@ pub(crate) fn depth_sign_alternatives(
     rays: [Vec3; 2],
 ) -> Vec<(Vec3, Vec3, Pose)> {
     let (mid, end, dofs) = LIMB_CHAINS[chain];
-    let base = crate::body::JOINT_PARENT[mid].unwrap_or(0);
+    let [(base, _), _] = chain_segments(chain);
     let upper = joints[base].distance(joints[mid]);
     let lower = joints[mid].distance(joints[end]);
     let mut out = Vec::with_capacity(4);
