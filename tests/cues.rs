@@ -1,7 +1,7 @@
 //! The filter bank on images whose responses a reader can work out.
 
 mod common;
-use sillywalk::cues::{self, steer_edge, steer_ridge, Channel, CueParams, FrameCues, GrayImage};
+use sillywalk::cues::{self, steer_edge, steer_ridge, Channel, CueParams, FrameCues, GrayImage, Isa};
 use std::f32::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
@@ -227,5 +227,22 @@ fn a_bank_computed_into_an_old_frames_buffer_is_the_fresh_bank_to_the_bit() {
         assert_eq!(got.data.len(), want[k].data.len());
         assert!(got.data.iter().zip(&want[k].data).all(|(x, y)| x.to_bits() == y.to_bits()), "frame {k}");
         spare = Some(got);
+    }
+}
+
+#[test]
+fn the_bank_is_the_same_to_the_bit_with_the_processors_widest_instructions_and_without() {
+    let best = Isa::best();
+    if !best.avx2() {
+        eprintln!("SKIPPED: this processor has no AVX2, so the bank has only its baseline instructions");
+        return;
+    }
+    for params in [CueParams::default(), CueParams::unnormalised(vec![0.7, 3.0, 9.0])] {
+        for img in [photo_crop(97), step_image(33, 12, 0.2, 0.9)] {
+            let a = FrameCues::compute_with(&img, &params, None, Isa::PORTABLE);
+            let b = FrameCues::compute_with(&img, &params, None, best);
+            assert_eq!(a.data.len(), b.data.len());
+            assert!(a.data.iter().zip(&b.data).all(|(x, y)| x.to_bits() == y.to_bits()), "{params:?}");
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! One frame's filter bank: every channel at every scale in one buffer, computed row-parallel.
 
-use super::{bilinear_weights, gauss, Channel, CueParams, GrayImage, CHANNELS, NUM_CHANNELS};
+use super::{bilinear_weights, gauss, Channel, ContrastNorm, CueParams, GrayImage, Isa, CHANNELS, NUM_CHANNELS};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +45,12 @@ impl FrameCues {
     /// zeroing and a page fault every 4 KiB. The responses are the same to
     /// the bit: every element is written.
     pub fn compute_reusing(img: &GrayImage, params: &CueParams, spare: Option<FrameCues>) -> FrameCues {
+        FrameCues::compute_with(img, params, spare, Isa::best())
+    }
+
+    /// [`Self::compute_reusing`] with the instructions `isa` names (the
+    /// responses are the same to the bit with any).
+    pub fn compute_with(img: &GrayImage, params: &CueParams, spare: Option<FrameCues>, isa: Isa) -> FrameCues {
         let (w, h) = (img.width as usize, img.height as usize);
         let plane = w * h;
         let n = params.scales.len() * NUM_CHANNELS;
@@ -53,7 +59,7 @@ impl FrameCues {
             data = vec![0.0f32; n * plane];
         }
         data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
-            scale_planes(img, sigma, params, out);
+            scale_planes(isa, img, sigma, params, out);
         });
         let index = layout(img.width, img.height, params.scales.len());
         FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
@@ -156,7 +162,7 @@ const SCRATCH_PLANES: usize = NUM_CHANNELS + 6;
 /// kernels (3 horizontal passes, 6 vertical, planar), then scale
 /// normalisation and contrast normalisation, the last pass writing them
 /// interleaved.
-fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
+fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
     // The scratch planes: a thread's buffer kept from frame to frame (a
     // fresh one a frame cost its zeroing and a page fault every 4 KiB), a
     // fresh one where the thread's is in use (rayon may start another
@@ -168,15 +174,15 @@ fn scale_planes(img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]
     SCRATCH.with(|cell| match cell.try_borrow_mut() {
         Ok(mut kept) => {
             kept.resize(n, 0.0);
-            scale_planes_in(img, sigma, params, &mut kept, out)
+            scale_planes_in(isa, img, sigma, params, &mut kept, out)
         }
-        Err(_) => scale_planes_in(img, sigma, params, &mut vec![0.0; n], out),
+        Err(_) => scale_planes_in(isa, img, sigma, params, &mut vec![0.0; n], out),
     })
 }
 
 /// [`scale_planes`] with its [`SCRATCH_PLANES`] planes of scratch (every
 /// element written before read).
-fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, scratch: &mut [f32], out: &mut [f32]) {
+fn scale_planes_in(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, scratch: &mut [f32], out: &mut [f32]) {
     let (w, h) = (img.width as usize, img.height as usize);
     let plane = w * h;
     let k = gauss::Kernels::new(sigma);
@@ -186,50 +192,115 @@ fn scale_planes_in(img: &GrayImage, sigma: f32, params: &CueParams, scratch: &mu
     let (hdd, rest) = rest.split_at_mut(plane);
     let (e2, rest) = rest.split_at_mut(plane);
     let (r2, tmp) = rest.split_at_mut(plane);
-    gauss::horizontal3(&img.data, w, h, &k, hg, hd, hdd);
+    gauss::horizontal3(isa, &img.data, w, h, &k, hg, hd, hdd);
     let (fx, rest) = planes.split_at_mut(plane);
     let (fy, rest) = rest.split_at_mut(plane);
     let (fxx, rest) = rest.split_at_mut(plane);
     let (fxy, rest) = rest.split_at_mut(plane);
     let (fyy, smooth) = rest.split_at_mut(plane);
-    gauss::vertical3(hg, w, h, &k, smooth, fy, fyy);
-    gauss::vertical2(hd, w, h, &k, fx, fxy);
-    gauss::vertical1(hdd, w, h, &k.g, fxx);
+    // Scale normalisation (σ^γe the first derivatives, σ^2γr the second)
+    // as the vertical passes write them.
     let se = sigma.powf(params.edge_gamma);
     let sr = sigma.powf(2.0 * params.ridge_gamma);
-    fx.iter_mut().chain(fy.iter_mut()).for_each(|v| *v *= se);
-    fxx.iter_mut().chain(fxy.iter_mut()).chain(fyy.iter_mut()).for_each(|v| *v *= sr);
+    gauss::vertical3(isa, hg, w, h, &k, [1.0, se, sr], [smooth, fy, fyy]);
+    gauss::vertical2(isa, hd, w, h, &k, [se, sr], [fx, fxy]);
+    gauss::vertical1(isa, hdd, w, h, &k.g, sr, fxx);
     // The contrast normalisation's factors (edges, ridges) per pixel, or none.
     let factors = params.norm.map(|norm| {
         // Local contrast: windowed RMS of the gradient (edges) and of the
         // Hessian's Frobenius norm (ridges), at this scale.
         e2.par_chunks_mut(w).zip(r2.par_chunks_mut(w)).enumerate().for_each(|(y, (e, r))| {
             let o = y * w;
-            for x in 0..w {
-                let i = o + x;
-                e[x] = fx[i] * fx[i] + fy[i] * fy[i];
-                r[x] = fxx[i] * fxx[i] + 2.0 * fxy[i] * fxy[i] + fyy[i] * fyy[i];
-            }
+            energies_isa(isa, &fx[o..o + w], &fy[o..o + w], &fxx[o..o + w], &fxy[o..o + w], &fyy[o..o + w], e, r);
         });
         // The window is wide (2σ by default: 129 taps at σ = 8), so it is
         // smoothed by three box passes, whose cost does not grow with σ.
-        gauss::box_smooth(e2, w, h, norm.window * sigma, tmp);
-        gauss::box_smooth(r2, w, h, norm.window * sigma, tmp);
+        gauss::box_smooth_isa(isa, e2, w, h, norm.window * sigma, tmp);
+        gauss::box_smooth_isa(isa, r2, w, h, norm.window * sigma, tmp);
         (norm, &*e2, &*r2)
     });
     let (fx, fy, fxx, fxy, fyy, smooth) = (&*fx, &*fy, &*fxx, &*fxy, &*fyy, &*smooth);
-    out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each(|(y, row)| {
-        for (x, o) in row.chunks_exact_mut(NUM_CHANNELS).enumerate() {
-            let i = y * w + x;
-            let v = [fx[i], fy[i], fxx[i], fxy[i], fyy[i], smooth[i]];
-            *o.first_chunk_mut().expect("a pixel's channels") = match &factors {
-                Some((norm, e2, r2)) => {
-                    let fe = norm.factor(e2[i].max(0.0).sqrt());
-                    let fr = norm.factor(r2[i].max(0.0).sqrt());
-                    [v[0] * fe, v[1] * fe, v[2] * fr, v[3] * fr, v[4] * fr, v[5]]
-                }
-                None => v,
-            };
+    out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each_init(Vec::new, |scratch, (y, row)| {
+        let o = y * w;
+        let planes = [&fx[o..o + w], &fy[o..o + w], &fxx[o..o + w], &fxy[o..o + w], &fyy[o..o + w], &smooth[o..o + w]];
+        match &factors {
+            Some((norm, e2, r2)) => {
+                interleave_normalised_isa(isa, planes, norm, &e2[o..o + w], &r2[o..o + w], scratch, row)
+            }
+            None => interleave_isa(isa, planes, row),
         }
     });
 }
+
+/// One row's contrast energies: `e = fx² + fy²`, `r = fxx² + 2fxy² + fyy²`.
+#[inline(always)]
+fn energies(fx: &[f32], fy: &[f32], fxx: &[f32], fxy: &[f32], fyy: &[f32], e: &mut [f32], r: &mut [f32]) {
+    for (e, (&fx, &fy)) in e.iter_mut().zip(fx.iter().zip(fy)) {
+        *e = fx * fx + fy * fy;
+    }
+    for (r, ((&fxx, &fxy), &fyy)) in r.iter_mut().zip(fxx.iter().zip(fxy).zip(fyy)) {
+        *r = fxx * fxx + 2.0 * fxy * fxy + fyy * fyy;
+    }
+}
+
+/// One row's six planar channels interleaved pixel by pixel into `row`.
+#[inline(always)]
+fn interleave(planes: [&[f32]; NUM_CHANNELS], row: &mut [f32]) {
+    for (x, o) in row.chunks_exact_mut(NUM_CHANNELS).enumerate() {
+        for (o, p) in o.iter_mut().zip(planes) {
+            *o = p[x];
+        }
+    }
+}
+
+/// [`interleave`] with the contrast normalisation's factors, from the
+/// row's smoothed energies `e2` (edges) and `r2` (ridges): the steps of
+/// [`ContrastNorm::factor`] one after the other over the whole row (into
+/// `scratch`, four times its width), so that all but the exponentials run
+/// in vectors.
+#[inline(always)]
+fn interleave_normalised(
+    planes: [&[f32]; NUM_CHANNELS],
+    norm: &ContrastNorm,
+    e2: &[f32],
+    r2: &[f32],
+    scratch: &mut Vec<f32>,
+    row: &mut [f32],
+) {
+    let w = e2.len();
+    scratch.resize(4 * w, 0.0);
+    let (c, f) = scratch.split_at_mut(2 * w);
+    let (ce, cr) = c.split_at_mut(w);
+    for (c, e) in [(ce, e2), (cr, r2)] {
+        for (c, &e) in c.iter_mut().zip(e) {
+            *c = e.max(0.0).sqrt();
+        }
+    }
+    for (f, &c) in f.iter_mut().zip(c.iter()) {
+        *f = norm.exponent(c);
+    }
+    for f in f.iter_mut() {
+        *f = f.exp();
+    }
+    for (f, &c) in f.iter_mut().zip(c.iter()) {
+        *f = ContrastNorm::factor_of(c, *f);
+    }
+    let (fe, fr) = f.split_at(w);
+    let [fx, fy, fxx, fxy, fyy, smooth] = planes.map(|p| &p[..w]);
+    let row = &mut row[..NUM_CHANNELS * w];
+    for x in 0..w {
+        let (e, r) = (fe[x], fr[x]);
+        row[NUM_CHANNELS * x..NUM_CHANNELS * x + NUM_CHANNELS].copy_from_slice(&[
+            fx[x] * e,
+            fy[x] * e,
+            fxx[x] * r,
+            fxy[x] * r,
+            fyy[x] * r,
+            smooth[x],
+        ]);
+    }
+}
+
+gauss::dispatched!(fn energies_isa = energies(fx: &[f32], fy: &[f32], fxx: &[f32], fxy: &[f32], fyy: &[f32], e: &mut [f32], r: &mut [f32]));
+gauss::dispatched!(fn interleave_isa = interleave(planes: [&[f32]; NUM_CHANNELS], row: &mut [f32]));
+gauss::dispatched!(fn interleave_normalised_isa = interleave_normalised(planes: [&[f32]; NUM_CHANNELS], norm: &ContrastNorm, e2: &[f32], r2: &[f32], scratch: &mut Vec<f32>, row: &mut [f32]));

@@ -22,5 +22,6 @@ mod params;
 mod sample;
 
 pub use bank::*;
+pub use gauss::Isa;
 pub use params::*;
 pub use sample::*;

@@ -51,9 +51,20 @@ impl Default for ContrastNorm {
 impl ContrastNorm {
     /// The factor a response is multiplied by where the local contrast is `c`.
     pub fn factor(&self, c: f32) -> f32 {
-        // (1 + tanh z)/2 = 1/(1 + e^(−2z)): the same function, one exp.
-        let z = self.slope * c - self.offset;
-        1.0 / ((1.0 + (-2.0 * z).exp()) * c.max(1e-6))
+        ContrastNorm::factor_of(c, self.exponent(c).exp())
+    }
+
+    /// The exponent of [`Self::factor`] at `c`: (1 + tanh z)/2 = 1/(1 +
+    /// e^(−2z)), the same function with one exponential.
+    #[inline(always)]
+    pub(crate) fn exponent(&self, c: f32) -> f32 {
+        -2.0 * (self.slope * c - self.offset)
+    }
+
+    /// [`Self::factor`] at `c` from `t`, the exponential of [`Self::exponent`].
+    #[inline(always)]
+    pub(crate) fn factor_of(c: f32, t: f32) -> f32 {
+        1.0 / ((1.0 + t) * c.max(1e-6))
     }
 }
 
