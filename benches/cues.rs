@@ -1,10 +1,12 @@
 //! The whole filter bank for one 640×480 frame at four scales (σ = 1, 2, 4,
 //! 8 px; exact separable kernels; contrast normalisation on), all cores.
 //! The frame is a real photograph (assets/images/coffee.png) resized. Also
-//! computed into the buffer of an old bank, as the tracker computes it.
+//! computed into the buffer of an old bank, as the tracker computes it,
+//! and of the channels alone that a tracker's cues read.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use sillywalk::cues::{CueParams, FrameCues, GrayImage};
+use sillywalk::cues::{CueParams, FrameCues, GrayImage, Isa};
+use sillywalk::likelihood::{CueSet, LikelihoodModel};
 use std::path::Path;
 
 fn frame() -> GrayImage {
@@ -24,6 +26,20 @@ fn bench(c: &mut Criterion) {
     c.bench_function("cues/640x480/4-scales-into-an-old-buffer", |b| {
         b.iter(|| {
             let f = FrameCues::compute_reusing(&img, &params, spare.take());
+            let n = f.data.len();
+            spare = Some(f);
+            n
+        })
+    });
+    // As a tracker with every cue computes it: the bundled model's filter
+    // bank, the channels its cues read (edges at two scales, the smoothed
+    // frame at one, ridges at all four), into an old buffer.
+    let model = LikelihoodModel::bundled().expect("the bundled model");
+    let needs = model.bank_needs(CueSet::ALL);
+    let mut spare = Some(FrameCues::compute(&img, &model.cues));
+    c.bench_function("cues/640x480/the-channels-every-cue-reads-into-an-old-buffer", |b| {
+        b.iter(|| {
+            let f = FrameCues::compute_with(&img, &model.cues, needs, spare.take(), Isa::best());
             let n = f.data.len();
             spare = Some(f);
             n

@@ -1,7 +1,7 @@
 //! The filter bank on images whose responses a reader can work out.
 
 mod common;
-use sillywalk::cues::{self, steer_edge, steer_ridge, Channel, CueParams, FrameCues, GrayImage, Isa};
+use sillywalk::cues::{self, steer_edge, steer_ridge, BankNeeds, Channel, CueParams, FrameCues, GrayImage, Isa};
 use std::f32::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
@@ -239,10 +239,39 @@ fn the_bank_is_the_same_to_the_bit_with_the_processors_widest_instructions_and_w
     }
     for params in [CueParams::default(), CueParams::unnormalised(vec![0.7, 3.0, 9.0])] {
         for img in [photo_crop(97), step_image(33, 12, 0.2, 0.9)] {
-            let a = FrameCues::compute_with(&img, &params, None, Isa::PORTABLE);
-            let b = FrameCues::compute_with(&img, &params, None, best);
+            let a = FrameCues::compute_with(&img, &params, BankNeeds::ALL, None, Isa::PORTABLE);
+            let b = FrameCues::compute_with(&img, &params, BankNeeds::ALL, None, best);
             assert_eq!(a.data.len(), b.data.len());
             assert!(a.data.iter().zip(&b.data).all(|(x, y)| x.to_bits() == y.to_bits()), "{params:?}");
+        }
+    }
+}
+
+#[test]
+fn a_bank_of_some_channels_is_the_full_banks_there_and_nan_elsewhere() {
+    let img = photo_crop(61);
+    for params in [CueParams::default(), CueParams::unnormalised(vec![1.0, 2.0, 4.0])] {
+        let full = FrameCues::compute(&img, &params);
+        for needs in [
+            BankNeeds { edge: 0b0110, ridge: 0b1111, smooth: 0b0010 },
+            BankNeeds { edge: 0b0001, ridge: 0, smooth: 0 },
+            BankNeeds { edge: 0, ridge: 0b0100, smooth: 0b0001 },
+            BankNeeds { edge: 0, ridge: 0, smooth: 0b0100 },
+            BankNeeds::NONE,
+        ] {
+            let some = FrameCues::compute_with(&img, &params, needs, None, Isa::best());
+            assert_eq!(some.needs, needs);
+            for s in 0..params.scales.len() {
+                for c in cues::CHANNELS {
+                    let (a, _) = some.plane(c, s);
+                    let (b, _) = full.plane(c, s);
+                    if needs.has(s, c) {
+                        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{needs:?}: {c:?} {s}");
+                    } else {
+                        assert!(a.iter().all(|x| x.is_nan()), "{needs:?}: {c:?} {s} left in");
+                    }
+                }
+            }
         }
     }
 }

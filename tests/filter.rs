@@ -4,9 +4,10 @@
 use glam::Vec3;
 use rand::{RngExt, SeedableRng};
 use sillywalk::body::{self, BodyShape, Dof, Pose};
+use sillywalk::cues::BankNeeds;
 use sillywalk::filter::{self, sequence as track, FilterOptions, Particle, ParticleFilter};
 use sillywalk::gpu::likelihood::GpuLikelihood;
-use sillywalk::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
+use sillywalk::likelihood::{CpuLikelihood, CueSet, FrameObs, Likelihood, LikelihoodModel};
 use sillywalk::synth::{self, SynthParams};
 use std::path::Path;
 use std::process::Command;
@@ -160,6 +161,53 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
         // Four frames from the true start: the estimate stays on the person.
         assert!(rep.err2d_px < 40.0, "{name}: 2D error {} px", rep.err2d_px);
         assert!(dir.join("track.bvh").exists() && dir.join("overlay/000003.png").exists());
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+/// A likelihood that has every channel of a frame's bank computed,
+/// whatever its cues read.
+struct EveryChannel(CpuLikelihood);
+impl Likelihood for EveryChannel {
+    fn log_likelihood(
+        &mut self,
+        frame: &FrameObs,
+        shape: &BodyShape,
+        poses: &[Pose],
+        prev: &[Pose],
+        out: &mut [f32],
+    ) -> sillywalk::Result<()> {
+        assert_eq!(frame.cues.needs, BankNeeds::ALL);
+        self.0.log_likelihood(frame, shape, poses, prev, out)
+    }
+    fn backend(&self) -> String {
+        self.0.backend()
+    }
+    fn cues(&self) -> CueSet {
+        self.0.cues()
+    }
+}
+
+#[test]
+fn a_track_computes_only_the_channels_its_cues_read_and_is_the_same_to_the_bit() {
+    // The channels left out are NaN, so that a read of one would show in
+    // the track (a build with debug assertions stops at it): the track is
+    // the one of a bank with every channel, to the bit.
+    let (out, _, setup, model) = short_sequence("needs", 5);
+    let prior = sillywalk::prior::MotionModels::bundled().unwrap().smooth;
+    let opts = FilterOptions { particles: 96, ..Default::default() };
+    for cues in [CueSet::IMAGE, CueSet::EDGE, CueSet::RIDGE, CueSet::MOTION] {
+        let needs = model.bank_needs(cues);
+        assert_ne!(needs, BankNeeds::ALL, "{cues:?} reads every channel");
+        let mut lean = CpuLikelihood { model: model.clone(), cues };
+        let a = track::track_sequence(&setup, &opts, &prior, Some(&mut lean), &mut |_, _| {}).unwrap();
+        let mut full = EveryChannel(CpuLikelihood { model: model.clone(), cues });
+        let b = track::track_sequence(&setup, &opts, &prior, Some(&mut full), &mut |_, _| {}).unwrap();
+        for (x, y) in a.estimates.iter().zip(&b.estimates) {
+            let bits = |e: &filter::FrameEstimate| e.mean.map(f32::to_bits);
+            assert_eq!(bits(x), bits(y), "{cues:?}");
+            assert_eq!(x.log_likelihood.to_bits(), y.log_likelihood.to_bits(), "{cues:?}");
+        }
     }
     std::fs::remove_dir_all(&out).ok();
 }

@@ -192,12 +192,13 @@ fn likelihood(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         last = (n, cpu, gpu);
     }
     p.line(format!(
-        "reads per particle {:.0}; memory bandwidth {:.1} GB/s; bound if every read missed cache: {:.0} particles/s; cue upload {} ms a frame; filter bank {:.1} ms a 640x480 frame",
+        "reads per particle {:.0}; memory bandwidth {:.1} GB/s; bound if every read missed cache: {:.0} particles/s; cue upload {} ms a frame; filter bank {:.1} ms a 640x480 frame (the channels every cue reads; {:.1} with every channel)",
         r.reads_per_particle,
         r.bandwidth_gb_s,
         r.bandwidth_bound_per_s,
         r.cue_upload_ms.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
-        r.cue_bank_ms
+        r.cue_bank_ms,
+        r.cue_bank_every_channel_ms
     ));
     if let Some(path) = &a.json {
         sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&r)?.as_bytes())?;

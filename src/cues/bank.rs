@@ -30,7 +30,57 @@ pub struct FrameCues {
     pub scales: Vec<f32>,
     /// `index[scale * NUM_CHANNELS + channel]`.
     pub index: Vec<PlaneIndex>,
+    /// The channels computed; NaN stands in the others' places.
+    pub needs: BankNeeds,
     pub data: Vec<f32>,
+}
+
+/// Which of a bank's channels are computed, by group (a cue reads a
+/// group's channels together) and scale: bit `s` of a mask for scale `s`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BankNeeds {
+    /// `fx`, `fy`: the edge cue's.
+    pub edge: u16,
+    /// `fxx`, `fxy`, `fyy`: the ridge cue's.
+    pub ridge: u16,
+    /// The smoothed frame: the motion cue's.
+    pub smooth: u16,
+}
+
+impl BankNeeds {
+    /// Every channel at every scale.
+    pub const ALL: BankNeeds = BankNeeds { edge: u16::MAX, ridge: u16::MAX, smooth: u16::MAX };
+    /// None.
+    pub const NONE: BankNeeds = BankNeeds { edge: 0, ridge: 0, smooth: 0 };
+
+    /// Whether channel `c` of scale `s` is computed.
+    #[inline(always)]
+    pub fn has(&self, scale: usize, c: Channel) -> bool {
+        let mask = match c {
+            Channel::Fx | Channel::Fy => self.edge,
+            Channel::Fxx | Channel::Fxy | Channel::Fyy => self.ridge,
+            Channel::Smooth => self.smooth,
+        };
+        scale < 16 && mask >> scale & 1 == 1
+    }
+
+    /// Both sets' channels.
+    pub fn union(self, other: BankNeeds) -> BankNeeds {
+        BankNeeds { edge: self.edge | other.edge, ridge: self.ridge | other.ridge, smooth: self.smooth | other.smooth }
+    }
+
+    fn scale(&self, s: usize) -> ScaleNeeds {
+        let on = |m: u16| m >> s & 1 == 1;
+        ScaleNeeds { edge: on(self.edge), ridge: on(self.ridge), smooth: on(self.smooth) }
+    }
+}
+
+/// Which channel groups of one scale are computed.
+#[derive(Debug, Clone, Copy)]
+struct ScaleNeeds {
+    edge: bool,
+    ridge: bool,
+    smooth: bool,
 }
 
 impl FrameCues {
@@ -45,12 +95,20 @@ impl FrameCues {
     /// zeroing and a page fault every 4 KiB. The responses are the same to
     /// the bit: every element is written.
     pub fn compute_reusing(img: &GrayImage, params: &CueParams, spare: Option<FrameCues>) -> FrameCues {
-        FrameCues::compute_with(img, params, spare, Isa::best())
+        FrameCues::compute_with(img, params, BankNeeds::ALL, spare, Isa::best())
     }
 
-    /// [`Self::compute_reusing`] with the instructions `isa` names (the
-    /// responses are the same to the bit with any).
-    pub fn compute_with(img: &GrayImage, params: &CueParams, spare: Option<FrameCues>, isa: Isa) -> FrameCues {
+    /// [`Self::compute_reusing`] of the channels `needs` names alone (NaN
+    /// in the others' places; those it computes are the same to the bit),
+    /// with the instructions `isa` names (the responses are the same to
+    /// the bit with any).
+    pub fn compute_with(
+        img: &GrayImage,
+        params: &CueParams,
+        needs: BankNeeds,
+        spare: Option<FrameCues>,
+        isa: Isa,
+    ) -> FrameCues {
         let (w, h) = (img.width as usize, img.height as usize);
         let plane = w * h;
         let n = params.scales.len() * NUM_CHANNELS;
@@ -58,11 +116,14 @@ impl FrameCues {
         if data.len() != n * plane {
             data = vec![0.0f32; n * plane];
         }
-        data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).for_each(|(out, &sigma)| {
-            scale_planes(isa, img, sigma, params, out);
-        });
+        data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).enumerate().for_each(
+            |(s, (out, &sigma))| {
+                scale_planes(isa, img, sigma, params, needs.scale(s), out);
+            },
+        );
         let index = layout(img.width, img.height, params.scales.len());
-        FrameCues { id: next_id(), width: img.width, height: img.height, scales: params.scales.clone(), index, data }
+        let scales = params.scales.clone();
+        FrameCues { id: next_id(), width: img.width, height: img.height, scales, index, needs, data }
     }
 
     /// A frame whose responses no cue reads: the layout of [`Self::compute`]'s
@@ -70,7 +131,15 @@ impl FrameCues {
     /// without the responses (`data` one zero), at no cost.
     pub fn unread(width: u32, height: u32, params: &CueParams) -> FrameCues {
         let index = layout(width, height, params.scales.len());
-        FrameCues { id: next_id(), width, height, scales: params.scales.clone(), index, data: vec![0.0] }
+        FrameCues {
+            id: next_id(),
+            width,
+            height,
+            scales: params.scales.clone(),
+            index,
+            needs: BankNeeds::NONE,
+            data: vec![0.0],
+        }
     }
 
     /// The image of one channel at one scale (by scale index), row by row.
@@ -98,6 +167,10 @@ impl FrameCues {
         u: f32,
         v: f32,
     ) -> Option<[f32; N]> {
+        debug_assert!(
+            channels.iter().all(|&c| self.needs.has(scale, c)),
+            "{channels:?} of scale {scale}: not computed"
+        );
         let first = self.index[scale * NUM_CHANNELS];
         let (i00, i01, i10, i11, fx, fy) = bilinear_weights(first.width, first.height, u, v)?;
         let s = first.stride as usize;
@@ -162,7 +235,7 @@ const SCRATCH_PLANES: usize = NUM_CHANNELS + 6;
 /// kernels (3 horizontal passes, 6 vertical, planar), then scale
 /// normalisation and contrast normalisation, the last pass writing them
 /// interleaved.
-fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, out: &mut [f32]) {
+fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, need: ScaleNeeds, out: &mut [f32]) {
     // The scratch planes: a thread's buffer kept from frame to frame (a
     // fresh one a frame cost its zeroing and a page fault every 4 KiB), a
     // fresh one where the thread's is in use (rayon may start another
@@ -174,16 +247,29 @@ fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, out: 
     SCRATCH.with(|cell| match cell.try_borrow_mut() {
         Ok(mut kept) => {
             kept.resize(n, 0.0);
-            scale_planes_in(isa, img, sigma, params, &mut kept, out)
+            scale_planes_in(isa, img, sigma, params, need, &mut kept, out)
         }
-        Err(_) => scale_planes_in(isa, img, sigma, params, &mut vec![0.0; n], out),
+        Err(_) => scale_planes_in(isa, img, sigma, params, need, &mut vec![0.0; n], out),
     })
 }
 
 /// [`scale_planes`] with its [`SCRATCH_PLANES`] planes of scratch (every
-/// element written before read).
-fn scale_planes_in(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, scratch: &mut [f32], out: &mut [f32]) {
+/// element written before read). The channel groups `need` leaves out
+/// are not computed: NaN stands in their place.
+fn scale_planes_in(
+    isa: Isa,
+    img: &GrayImage,
+    sigma: f32,
+    params: &CueParams,
+    need: ScaleNeeds,
+    scratch: &mut [f32],
+    out: &mut [f32],
+) {
     let (w, h) = (img.width as usize, img.height as usize);
+    if !(need.edge || need.ridge || need.smooth) {
+        out.par_chunks_mut(NUM_CHANNELS * w).for_each(|row| row.fill(f32::NAN));
+        return;
+    }
     let plane = w * h;
     let k = gauss::Kernels::new(sigma);
     let (planes, rest) = scratch.split_at_mut(NUM_CHANNELS * plane);
@@ -202,42 +288,101 @@ fn scale_planes_in(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, sc
     // as the vertical passes write them.
     let se = sigma.powf(params.edge_gamma);
     let sr = sigma.powf(2.0 * params.ridge_gamma);
-    gauss::vertical3(isa, hg, w, h, &k, [1.0, se, sr], [smooth, fy, fyy]);
-    gauss::vertical2(isa, hd, w, h, &k, [se, sr], [fx, fxy]);
-    gauss::vertical1(isa, hdd, w, h, &k.g, sr, fxx);
+    fn tap(k: &[f32], odd: bool, scale: f32) -> gauss::Tap<'_> {
+        gauss::Tap { k, odd, scale }
+    }
+    // Each horizontal pass's vertical passes, those of the channels needed.
+    type Output<'a> = (bool, gauss::Tap<'a>, &'a mut [f32]);
+    let passes: [(&[f32], [Output; 3]); 3] = [
+        (
+            hg,
+            [
+                (need.smooth, tap(&k.g, false, 1.0), smooth),
+                (need.edge, tap(&k.d, true, se), fy),
+                (need.ridge, tap(&k.dd, false, sr), fyy),
+            ],
+        ),
+        (
+            hd,
+            [
+                (need.edge, tap(&k.g, false, se), fx),
+                (need.ridge, tap(&k.d, true, sr), fxy),
+                (false, tap(&k.g, false, 1.0), &mut []),
+            ],
+        ),
+        (
+            hdd,
+            [
+                (need.ridge, tap(&k.g, false, sr), fxx),
+                (false, tap(&k.g, false, 1.0), &mut []),
+                (false, tap(&k.g, false, 1.0), &mut []),
+            ],
+        ),
+    ];
+    for (src, outs) in passes {
+        let (taps, outs): (Vec<gauss::Tap>, Vec<&mut [f32]>) =
+            outs.into_iter().filter(|(needed, ..)| *needed).map(|(_, t, o)| (t, o)).unzip();
+        if !taps.is_empty() {
+            gauss::vertical(isa, src, w, h, &taps, outs);
+        }
+    }
+    let (fx, fy, fxx, fxy, fyy, smooth) = (&*fx, &*fy, &*fxx, &*fxy, &*fyy, &*smooth);
     // The contrast normalisation's factors (edges, ridges) per pixel, or none.
     let factors = params.norm.map(|norm| {
         // Local contrast: windowed RMS of the gradient (edges) and of the
-        // Hessian's Frobenius norm (ridges), at this scale.
-        e2.par_chunks_mut(w).zip(r2.par_chunks_mut(w)).enumerate().for_each(|(y, (e, r))| {
-            let o = y * w;
-            energies_isa(isa, &fx[o..o + w], &fy[o..o + w], &fxx[o..o + w], &fxy[o..o + w], &fyy[o..o + w], e, r);
-        });
-        // The window is wide (2σ by default: 129 taps at σ = 8), so it is
-        // smoothed by three box passes, whose cost does not grow with σ.
-        gauss::box_smooth_isa(isa, e2, w, h, norm.window * sigma, tmp);
-        gauss::box_smooth_isa(isa, r2, w, h, norm.window * sigma, tmp);
-        (norm, &*e2, &*r2)
+        // Hessian's Frobenius norm (ridges), at this scale. The window is
+        // wide (2σ by default: 129 taps at σ = 8), so it is smoothed by
+        // three box passes, whose cost does not grow with σ.
+        let window = norm.window * sigma;
+        if need.edge {
+            e2.par_chunks_mut(w).enumerate().for_each(|(y, e)| {
+                let o = y * w;
+                edge_energy_isa(isa, &fx[o..o + w], &fy[o..o + w], e);
+            });
+            gauss::box_smooth_isa(isa, e2, w, h, window, tmp);
+        }
+        if need.ridge {
+            r2.par_chunks_mut(w).enumerate().for_each(|(y, r)| {
+                let o = y * w;
+                ridge_energy_isa(isa, &fxx[o..o + w], &fxy[o..o + w], &fyy[o..o + w], r);
+            });
+            gauss::box_smooth_isa(isa, r2, w, h, window, tmp);
+        }
+        (norm, need.edge.then_some(&*e2), need.ridge.then_some(&*r2))
     });
-    let (fx, fy, fxx, fxy, fyy, smooth) = (&*fx, &*fy, &*fxx, &*fxy, &*fyy, &*smooth);
+    let nan = vec![f32::NAN; w];
     out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each_init(Vec::new, |scratch, (y, row)| {
         let o = y * w;
-        let planes = [&fx[o..o + w], &fy[o..o + w], &fxx[o..o + w], &fxy[o..o + w], &fyy[o..o + w], &smooth[o..o + w]];
+        let planes = [
+            (fx, need.edge),
+            (fy, need.edge),
+            (fxx, need.ridge),
+            (fxy, need.ridge),
+            (fyy, need.ridge),
+            (smooth, need.smooth),
+        ]
+        .map(|(p, needed)| if needed { &p[o..o + w] } else { &nan[..] });
         match &factors {
             Some((norm, e2, r2)) => {
-                interleave_normalised_isa(isa, planes, norm, &e2[o..o + w], &r2[o..o + w], scratch, row)
+                let (e2, r2) = (e2.map(|e| &e[o..o + w]), r2.map(|r| &r[o..o + w]));
+                interleave_normalised_isa(isa, planes, norm, e2, r2, scratch, row)
             }
             None => interleave_isa(isa, planes, row),
         }
     });
 }
 
-/// One row's contrast energies: `e = fx² + fy²`, `r = fxx² + 2fxy² + fyy²`.
+/// One row's edge contrast energy `fx² + fy²`.
 #[inline(always)]
-fn energies(fx: &[f32], fy: &[f32], fxx: &[f32], fxy: &[f32], fyy: &[f32], e: &mut [f32], r: &mut [f32]) {
+fn edge_energy(fx: &[f32], fy: &[f32], e: &mut [f32]) {
     for (e, (&fx, &fy)) in e.iter_mut().zip(fx.iter().zip(fy)) {
         *e = fx * fx + fy * fy;
     }
+}
+
+/// One row's ridge contrast energy `fxx² + 2fxy² + fyy²`.
+#[inline(always)]
+fn ridge_energy(fxx: &[f32], fxy: &[f32], fyy: &[f32], r: &mut [f32]) {
     for (r, ((&fxx, &fxy), &fyy)) in r.iter_mut().zip(fxx.iter().zip(fxy).zip(fyy)) {
         *r = fxx * fxx + 2.0 * fxy * fxy + fyy * fyy;
     }
@@ -254,36 +399,39 @@ fn interleave(planes: [&[f32]; NUM_CHANNELS], row: &mut [f32]) {
 }
 
 /// [`interleave`] with the contrast normalisation's factors, from the
-/// row's smoothed energies `e2` (edges) and `r2` (ridges): the steps of
-/// [`ContrastNorm::factor`] one after the other over the whole row (into
-/// `scratch`, four times its width), so that all but the exponentials run
-/// in vectors.
+/// row's smoothed energies `e2` (edges) and `r2` (ridges), NaN where
+/// there is none: the steps of [`ContrastNorm::factor`] one after the
+/// other over the whole row (into `scratch`, four times its width), so
+/// that all but the exponentials run in vectors.
 #[inline(always)]
 fn interleave_normalised(
     planes: [&[f32]; NUM_CHANNELS],
     norm: &ContrastNorm,
-    e2: &[f32],
-    r2: &[f32],
+    e2: Option<&[f32]>,
+    r2: Option<&[f32]>,
     scratch: &mut Vec<f32>,
     row: &mut [f32],
 ) {
-    let w = e2.len();
+    let w = planes[0].len();
     scratch.resize(4 * w, 0.0);
     let (c, f) = scratch.split_at_mut(2 * w);
-    let (ce, cr) = c.split_at_mut(w);
-    for (c, e) in [(ce, e2), (cr, r2)] {
+    for ((c, f), e) in c.chunks_exact_mut(w).zip(f.chunks_exact_mut(w)).zip([e2, r2]) {
+        let Some(e) = e else {
+            f.fill(f32::NAN);
+            continue;
+        };
         for (c, &e) in c.iter_mut().zip(e) {
             *c = e.max(0.0).sqrt();
         }
-    }
-    for (f, &c) in f.iter_mut().zip(c.iter()) {
-        *f = norm.exponent(c);
-    }
-    for f in f.iter_mut() {
-        *f = f.exp();
-    }
-    for (f, &c) in f.iter_mut().zip(c.iter()) {
-        *f = ContrastNorm::factor_of(c, *f);
+        for (f, &c) in f.iter_mut().zip(c.iter()) {
+            *f = norm.exponent(c);
+        }
+        for f in f.iter_mut() {
+            *f = f.exp();
+        }
+        for (f, &c) in f.iter_mut().zip(c.iter()) {
+            *f = ContrastNorm::factor_of(c, *f);
+        }
     }
     let (fe, fr) = f.split_at(w);
     let [fx, fy, fxx, fxy, fyy, smooth] = planes.map(|p| &p[..w]);
@@ -301,6 +449,7 @@ fn interleave_normalised(
     }
 }
 
-gauss::dispatched!(fn energies_isa = energies(fx: &[f32], fy: &[f32], fxx: &[f32], fxy: &[f32], fyy: &[f32], e: &mut [f32], r: &mut [f32]));
+gauss::dispatched!(fn edge_energy_isa = edge_energy(fx: &[f32], fy: &[f32], e: &mut [f32]));
+gauss::dispatched!(fn ridge_energy_isa = ridge_energy(fxx: &[f32], fxy: &[f32], fyy: &[f32], r: &mut [f32]));
 gauss::dispatched!(fn interleave_isa = interleave(planes: [&[f32]; NUM_CHANNELS], row: &mut [f32]));
-gauss::dispatched!(fn interleave_normalised_isa = interleave_normalised(planes: [&[f32]; NUM_CHANNELS], norm: &ContrastNorm, e2: &[f32], r2: &[f32], scratch: &mut Vec<f32>, row: &mut [f32]));
+gauss::dispatched!(fn interleave_normalised_isa = interleave_normalised(planes: [&[f32]; NUM_CHANNELS], norm: &ContrastNorm, e2: Option<&[f32]>, r2: Option<&[f32]>, scratch: &mut Vec<f32>, row: &mut [f32]));

@@ -103,14 +103,15 @@ pub(crate) use dispatched;
 const LANES: usize = 16;
 
 /// Up to three correlations of one line of pixels with the half-kernels
-/// `ks` (the first and third even, the second odd), `out[m][x] =
-/// scale[m] · (k[0]·c[x] + Σ_j k[j]·(a ± b))` where `tap(j)` is the line
-/// `j` taps away (`a = tap(j)`, `b = tap(−j)`), block by block of
-/// [`LANES`] pixels. Each pixel's sum runs over the taps in order, as one
-/// pixel after another would.
+/// `ks` (even, or odd where `odd[m]`): `out[m][x] = scale[m] · (k[0]·c[x]
+/// plus Σ_j k[j]·(a ± b))`, an odd kernel's sum without its tap 0, where
+/// `tap(j)` is the line `j` taps away (`a = tap(j)`, `b = tap(−j)`), block
+/// by block of [`LANES`] pixels. Each pixel's sum runs over the taps in
+/// order, as one pixel after another would.
 #[inline(always)]
 fn correlate<'s, const M: usize>(
     tap: impl Fn(isize) -> &'s [f32],
+    odd: [bool; M],
     ks: [&[f32]; M],
     scale: [f32; M],
     out: [&mut [f32]; M],
@@ -121,9 +122,9 @@ fn correlate<'s, const M: usize>(
     while x0 < w {
         let n = LANES.min(w - x0);
         if n == LANES {
-            block(&tap, &ks, &scale, &mut out, x0, LANES);
+            block(&tap, &odd, &ks, &scale, &mut out, x0, LANES);
         } else {
-            block(&tap, &ks, &scale, &mut out, x0, n);
+            block(&tap, &odd, &ks, &scale, &mut out, x0, n);
         }
         x0 += LANES;
     }
@@ -132,6 +133,7 @@ fn correlate<'s, const M: usize>(
     #[inline(always)]
     fn block<'s, const M: usize>(
         tap: &impl Fn(isize) -> &'s [f32],
+        odd: &[bool; M],
         ks: &[&[f32]; M],
         scale: &[f32; M],
         out: &mut [&mut [f32]; M],
@@ -142,7 +144,7 @@ fn correlate<'s, const M: usize>(
         let mut acc = [[0.0f32; LANES]; M];
         let c = &tap(0)[x0..x0 + n];
         for m in 0..M {
-            if m != 1 {
+            if !odd[m] {
                 for (s, &v) in acc[m][..n].iter_mut().zip(c) {
                     *s = ks[m][0] * v;
                 }
@@ -154,7 +156,7 @@ fn correlate<'s, const M: usize>(
             for m in 0..M {
                 let kj = ks[m][j];
                 let s = &mut acc[m][..n];
-                if m == 1 {
+                if odd[m] {
                     for ((s, &a), &b) in s.iter_mut().zip(a).zip(b) {
                         *s += kj * (a - b);
                     }
@@ -182,54 +184,55 @@ fn padded_row(src: &[f32], r: usize, buf: &mut Vec<f32>) {
 }
 
 #[inline(always)]
-fn correlate_row<const M: usize>(p: &[f32], ks: [&[f32]; M], scale: [f32; M], out: [&mut [f32]; M]) {
+fn correlate_row<const M: usize>(p: &[f32], odd: [bool; M], ks: [&[f32]; M], scale: [f32; M], out: [&mut [f32]; M]) {
     let r = ks[0].len() - 1;
-    correlate(|j| &p[(r as isize + j) as usize..], ks, scale, out)
+    correlate(|j| &p[(r as isize + j) as usize..], odd, ks, scale, out)
+}
+
+/// One of a vertical pass's outputs: its half-kernel, whether it is odd,
+/// the factor its sums are multiplied by.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tap<'k> {
+    pub k: &'k [f32],
+    pub odd: bool,
+    pub scale: f32,
 }
 
 #[inline(always)]
-fn correlate_column<const M: usize>(
-    src: &[f32],
-    w: usize,
-    h: usize,
-    y: usize,
-    ks: [&[f32]; M],
-    scale: [f32; M],
-    out: [&mut [f32]; M],
-) {
-    correlate(|j| row(src, w, h, y as isize + j), ks, scale, out)
+fn column_row<const M: usize>(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; M], out: [&mut [f32]; M]) {
+    correlate(|j| row(src, w, h, y as isize + j), taps.map(|t| t.odd), taps.map(|t| t.k), taps.map(|t| t.scale), out)
 }
 
 #[inline(always)]
 fn h3_row(p: &[f32], k: &Kernels, g: &mut [f32], d: &mut [f32], dd: &mut [f32]) {
-    correlate_row(p, [&k.g, &k.d, &k.dd], [1.0; 3], [g, d, dd])
+    correlate_row(p, [false, true, false], [&k.g, &k.d, &k.dd], [1.0; 3], [g, d, dd])
 }
 
 #[inline(always)]
 fn h1_row(p: &[f32], k: &[f32], o: &mut [f32]) {
-    correlate_row(p, [k], [1.0], [o])
+    correlate_row(p, [false], [k], [1.0], [o])
 }
 
 #[inline(always)]
-fn v3_row(src: &[f32], w: usize, h: usize, y: usize, k: &Kernels, scale: [f32; 3], out: [&mut [f32]; 3]) {
-    correlate_column(src, w, h, y, [&k.g, &k.d, &k.dd], scale, out)
+fn column_row1(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; 1], out: [&mut [f32]; 1]) {
+    column_row(src, w, h, y, taps, out)
 }
 
 #[inline(always)]
-fn v2_row(src: &[f32], w: usize, h: usize, y: usize, k: &Kernels, scale: [f32; 2], out: [&mut [f32]; 2]) {
-    correlate_column(src, w, h, y, [&k.g, &k.d], scale, out)
+fn column_row2(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; 2], out: [&mut [f32]; 2]) {
+    column_row(src, w, h, y, taps, out)
 }
 
 #[inline(always)]
-fn v1_row(src: &[f32], w: usize, h: usize, y: usize, k: &[f32], scale: f32, o: &mut [f32]) {
-    correlate_column(src, w, h, y, [k], [scale], [o])
+fn column_row3(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; 3], out: [&mut [f32]; 3]) {
+    column_row(src, w, h, y, taps, out)
 }
 
 dispatched!(fn h3_row_isa = h3_row(p: &[f32], k: &Kernels, g: &mut [f32], d: &mut [f32], dd: &mut [f32]));
 dispatched!(fn h1_row_isa = h1_row(p: &[f32], k: &[f32], o: &mut [f32]));
-dispatched!(fn v3_row_isa = v3_row(src: &[f32], w: usize, h: usize, y: usize, k: &Kernels, scale: [f32; 3], out: [&mut [f32]; 3]));
-dispatched!(fn v2_row_isa = v2_row(src: &[f32], w: usize, h: usize, y: usize, k: &Kernels, scale: [f32; 2], out: [&mut [f32]; 2]));
-dispatched!(fn v1_row_isa = v1_row(src: &[f32], w: usize, h: usize, y: usize, k: &[f32], scale: f32, o: &mut [f32]));
+dispatched!(fn column_row1_isa = column_row1(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; 1], out: [&mut [f32]; 1]));
+dispatched!(fn column_row2_isa = column_row2(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; 2], out: [&mut [f32]; 2]));
+dispatched!(fn column_row3_isa = column_row3(src: &[f32], w: usize, h: usize, y: usize, taps: [Tap; 3], out: [&mut [f32]; 3]));
 
 /// Horizontal passes of G, G' and G'' over every row at once.
 #[allow(clippy::too_many_arguments)]
@@ -258,29 +261,34 @@ fn row(src: &[f32], w: usize, h: usize, y: isize) -> &[f32] {
     &src[y * w..(y + 1) * w]
 }
 
-/// Vertical passes of G, G' and G'' of one image, each output multiplied
-/// by its `scale`.
-pub(crate) fn vertical3(isa: Isa, src: &[f32], w: usize, h: usize, k: &Kernels, scale: [f32; 3], out: [&mut [f32]; 3]) {
-    let [og, od, odd] = out;
-    og.par_chunks_mut(w)
-        .zip(od.par_chunks_mut(w))
-        .zip(odd.par_chunks_mut(w))
-        .enumerate()
-        .for_each(|(y, ((g, d), dd))| v3_row_isa(isa, src, w, h, y, k, scale, [g, d, dd]));
-}
-
-/// Vertical passes of G and G' of one image, each output multiplied by its `scale`.
-pub(crate) fn vertical2(isa: Isa, src: &[f32], w: usize, h: usize, k: &Kernels, scale: [f32; 2], out: [&mut [f32]; 2]) {
-    let [og, od] = out;
-    og.par_chunks_mut(w)
-        .zip(od.par_chunks_mut(w))
-        .enumerate()
-        .for_each(|(y, (g, d))| v2_row_isa(isa, src, w, h, y, k, scale, [g, d]));
+/// Vertical passes of one image, one to three outputs (`taps` and `out`
+/// alike long), rows in parallel.
+pub(crate) fn vertical(isa: Isa, src: &[f32], w: usize, h: usize, taps: &[Tap], out: Vec<&mut [f32]>) {
+    fn rows<const M: usize>(out: Vec<&mut [f32]>, w: usize, h: usize) -> Vec<[&mut [f32]; M]> {
+        let mut planes: Vec<std::slice::ChunksMut<f32>> = out.into_iter().map(|o| o.chunks_mut(w)).collect();
+        (0..h).map(|_| std::array::from_fn(|m| planes[m].next().expect("a row"))).collect()
+    }
+    assert_eq!(taps.len(), out.len(), "one output a tap");
+    match *taps {
+        [a] => rows::<1>(out, w, h)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(y, o)| column_row1_isa(isa, src, w, h, y, [a], o)),
+        [a, b] => rows::<2>(out, w, h)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(y, o)| column_row2_isa(isa, src, w, h, y, [a, b], o)),
+        [a, b, c] => rows::<3>(out, w, h)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(y, o)| column_row3_isa(isa, src, w, h, y, [a, b, c], o)),
+        _ => panic!("one to three outputs"),
+    }
 }
 
 /// Vertical pass of one even kernel, multiplied by `scale`.
 pub(crate) fn vertical1(isa: Isa, src: &[f32], w: usize, h: usize, k: &[f32], scale: f32, out: &mut [f32]) {
-    out.par_chunks_mut(w).enumerate().for_each(|(y, o)| v1_row_isa(isa, src, w, h, y, k, scale, o));
+    vertical(isa, src, w, h, &[Tap { k, odd: false, scale }], vec![out])
 }
 
 /// Horizontal pass of one even kernel.
@@ -463,7 +471,12 @@ mod tests {
                 let mut vt = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
                 let scale = [1.0, 0.5, 3.0];
                 let [g, d, dd] = &mut vt;
-                vertical3(isa, &img, w, h, &k, scale, [g, d, dd]);
+                let taps: Vec<Tap> = [(&k.g, false), (&k.d, true), (&k.dd, false)]
+                    .iter()
+                    .zip(scale)
+                    .map(|(&(k, odd), scale)| Tap { k, odd, scale })
+                    .collect();
+                vertical(isa, &img, w, h, &taps, vec![g, d, dd]);
                 for (m, &(kern, odd)) in kernels.iter().enumerate() {
                     let want_h: Vec<f32> =
                         (0..w * h).map(|i| reference(kern, odd, |j| at(i % w, i / w, j, 0))).collect();

@@ -97,6 +97,7 @@ pub fn track_sequence<'l>(
     // by the next frame's motion cue where that one's are: elsewhere it is
     // not computed (the keypoints carry those frames).
     let set = likelihood.as_ref().map(|l| l.cues());
+    let needs = likelihood.as_ref().map_or(cues::BankNeeds::ALL, |l| l.bank_needs());
     let reads_bank = |k: usize| {
         set.is_some_and(|c| {
             (weighs_image(k) && c.any_image()) || (k + 1 < setup.frames.len() && weighs_image(k + 1) && c.motion)
@@ -113,7 +114,7 @@ pub fn track_sequence<'l>(
         let now = if likelihood.is_none() {
             empty_cues(&img)
         } else if reads_bank(k) {
-            FrameCues::compute_reusing(&img, &setup.cue_params, spare.take())
+            FrameCues::compute_with(&img, &setup.cue_params, needs, spare.take(), cues::Isa::best())
         } else {
             FrameCues::unread(img.width, img.height, &setup.cue_params)
         };
@@ -225,7 +226,15 @@ pub fn sign_flips(joints: &[[Vec3; NUM_JOINTS]]) -> usize {
 }
 
 fn empty_cues(img: &cues::GrayImage) -> FrameCues {
-    FrameCues { id: cues::next_id(), width: img.width, height: img.height, scales: vec![], index: vec![], data: vec![] }
+    FrameCues {
+        id: cues::next_id(),
+        width: img.width,
+        height: img.height,
+        scales: vec![],
+        index: vec![],
+        needs: cues::BankNeeds::NONE,
+        data: vec![],
+    }
 }
 
 /// The `poses.json` of a track.

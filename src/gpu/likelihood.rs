@@ -398,4 +398,8 @@ impl Likelihood for GpuLikelihood {
     fn cues(&self) -> CueSet {
         self.cues
     }
+
+    fn bank_needs(&self) -> crate::cues::BankNeeds {
+        self.model.bank_needs(self.cues)
+    }
 }

@@ -89,6 +89,10 @@ impl Likelihood for Paired<'_> {
     fn cues(&self) -> CueSet {
         self.primary.cues().union(self.other.cues())
     }
+
+    fn bank_needs(&self) -> crate::cues::BankNeeds {
+        self.primary.bank_needs().union(self.other.bank_needs())
+    }
 }
 
 /// A likelihood whose every finite value is multiplied by `1 + rel·z`,
@@ -131,6 +135,10 @@ impl Likelihood for Perturbed<'_> {
 
     fn cues(&self) -> CueSet {
         self.inner.cues()
+    }
+
+    fn bank_needs(&self) -> crate::cues::BankNeeds {
+        self.inner.bank_needs()
     }
 }
 

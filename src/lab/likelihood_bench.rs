@@ -3,7 +3,7 @@
 //! up to the device's completion), on a real rendered frame.
 
 use crate::body::{BodyShape, Pose};
-use crate::cues::{self, FrameCues};
+use crate::cues::{self, BankNeeds, FrameCues, Isa};
 use crate::error::Result;
 use crate::gpu::likelihood::{Decomposition, GpuLikelihood};
 use crate::gpu::GpuContext;
@@ -32,9 +32,12 @@ pub struct BenchReport {
     pub cpu_threads: usize,
     /// A row per device and particle count.
     pub rows: Vec<BenchRow>,
-    /// The filter bank on the bench's 640×480 frame (every scale, all
-    /// cores, into the last one's buffer as a tracker computes it), ms: the median of 5.
+    /// The filter bank on the bench's 640×480 frame as a tracker with
+    /// every cue computes it (the channels the cues read, all cores, into
+    /// the last one's buffer), ms: the median of 5.
     pub cue_bank_ms: f64,
+    /// The same with every channel (as the probe and the training compute it), ms.
+    pub cue_bank_every_channel_ms: f64,
     /// Mean bilinear reads per particle (all cues).
     pub reads_per_particle: f64,
     /// Measured memory bandwidth of this machine (all cores), GB/s.
@@ -188,23 +191,28 @@ pub fn bench_likelihood(
     }
     // As a tracker computes it: into the buffer of a bank no longer needed.
     let mut spare = None;
-    let mut bank_ms: Vec<f64> = (0..5)
-        .map(|_| {
-            let t = Instant::now();
-            let f = std::hint::black_box(FrameCues::compute_reusing(&now_img, &model.cues, spare.take()));
-            let ms = t.elapsed().as_secs_f64() * 1000.0;
-            spare = Some(f);
-            ms
-        })
-        .collect();
-    bank_ms.sort_by(f64::total_cmp);
+    let mut bank_ms = |needs: BankNeeds| {
+        let mut ms: Vec<f64> = (0..5)
+            .map(|_| {
+                let t = Instant::now();
+                let f = FrameCues::compute_with(&now_img, &model.cues, needs, spare.take(), Isa::best());
+                let ms = t.elapsed().as_secs_f64() * 1000.0;
+                spare = Some(std::hint::black_box(f));
+                ms
+            })
+            .collect();
+        ms.sort_by(f64::total_cmp);
+        ms[2]
+    };
+    let (cue_bank_ms, cue_bank_every_channel_ms) = (bank_ms(cpu.bank_needs()), bank_ms(BankNeeds::ALL));
     let bandwidth_gb_s = measure_bandwidth();
     Ok(BenchReport {
         adapter,
         gpu_error,
         cpu_threads: rayon::current_num_threads(),
         rows,
-        cue_bank_ms: bank_ms[2],
+        cue_bank_ms,
+        cue_bank_every_channel_ms,
         reads_per_particle: reads,
         bandwidth_gb_s,
         bandwidth_bound_per_s: bandwidth_gb_s * 1e9 / (reads * 128.0),

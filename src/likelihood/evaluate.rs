@@ -6,7 +6,7 @@ use super::{
 };
 use crate::body::{self, BodyShape, Pose, NUM_JOINTS, NUM_LIMBS};
 use crate::camera::PinholeCamera;
-use crate::cues::{steer_edge_dir, steer_ridge_dir, Channel};
+use crate::cues::{steer_edge_dir, steer_ridge_dir, BankNeeds, Channel};
 use crate::error::{Error, Result};
 use glam::Vec2;
 use rayon::prelude::*;
@@ -319,6 +319,11 @@ pub trait Likelihood {
     fn cues(&self) -> CueSet {
         CueSet::ALL
     }
+    /// The channels of a frame's filter bank it reads: those left out
+    /// need not be computed. By default every one.
+    fn bank_needs(&self) -> BankNeeds {
+        BankNeeds::ALL
+    }
 }
 
 /// At most this many particles a CPU task scores together, limb by limb
@@ -372,5 +377,9 @@ impl Likelihood for CpuLikelihood {
 
     fn cues(&self) -> CueSet {
         self.cues
+    }
+
+    fn bank_needs(&self) -> BankNeeds {
+        self.model.bank_needs(self.cues)
     }
 }

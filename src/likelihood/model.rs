@@ -1,6 +1,6 @@
 //! The learned model: log-ratio tables per cue, the cue set, and the model file (read, validated, written).
 
-use crate::cues::CueParams;
+use crate::cues::{BankNeeds, CueParams};
 use crate::error::{read_text, write_atomic, Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -156,6 +156,20 @@ pub const KEYPOINT_WEIGHT: f32 = 30.0;
 pub const KEYPOINT_FAR_PX: f32 = 10_000.0;
 
 impl LikelihoodModel {
+    /// The channels of a frame's filter bank that `cues` read through this
+    /// model: the edges at its edge scales, the smoothed frame at its
+    /// motion scale, the ridges at every scale (a limb's width chooses
+    /// them). The keypoints read none.
+    pub fn bank_needs(&self, cues: CueSet) -> BankNeeds {
+        let mask =
+            |on: bool, scales: &mut dyn Iterator<Item = u32>| if on { scales.fold(0u16, |m, s| m | 1 << s) } else { 0 };
+        BankNeeds {
+            edge: mask(cues.edge, &mut self.edge_scales.iter().copied()),
+            ridge: mask(cues.ridge, &mut (0..self.cues.scales.len() as u32)),
+            smooth: mask(cues.motion, &mut std::iter::once(self.motion_scale)),
+        }
+    }
+
     /// Reads a model, checking its version.
     pub fn read(path: &Path) -> Result<LikelihoodModel> {
         let text = read_text(path)?;

@@ -73,6 +73,7 @@ pub fn likelihood(
         height: p.height,
         scales: scales.clone(),
         index: index.clone(),
+        needs: crate::cues::BankNeeds::ALL,
         data: data.to_vec(),
     };
     let now = frame(cues_now);
