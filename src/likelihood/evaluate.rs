@@ -242,10 +242,15 @@ pub(crate) fn limb_terms(
             }
         }
         for p in &sc.at {
-            let b0 = frame.cues.ridge_basis(s0, p.x, p.y).expect("inside");
-            let b1 = frame.cues.ridge_basis(s1, p.x, p.y).expect("inside");
-            sc.lr.push(steer_ridge_dir(&b0, dc, ds));
-            sc.lr.push(steer_ridge_dir(&b1, dc, ds));
+            let r0 = steer_ridge_dir(&frame.cues.ridge_basis(s0, p.x, p.y).expect("inside"), dc, ds);
+            // A limb past the bank's outer scales reads one scale twice: once here.
+            let r1 = if s1 == s0 {
+                r0
+            } else {
+                steer_ridge_dir(&frame.cues.ridge_basis(s1, p.x, p.y).expect("inside"), dc, ds)
+            };
+            sc.lr.push(r0);
+            sc.lr.push(r1);
         }
         for f in sc.lr.chunks_exact_mut(2) {
             let (lr0, lr1) = (model.ridge[s0].lookup(f[0]), model.ridge[s1].lookup(f[1]));
