@@ -360,17 +360,25 @@ impl WalkingModel {
         let mut b = [0.0f64; 2 * MAX_HARMONICS + 1];
         fourier_svd::basis_at(psi as f64, self.harmonics, self.phases, &mut b[..h]);
         let d = POSE_DIM;
-        let mut out = [0.0f32; POSE_DIM];
-        for k in 0..d {
-            let mut s = 0.0f32;
-            for r in 0..h {
-                let mut coef = self.mean[r * d + k];
-                for (v, a) in self.components.iter().zip(c) {
-                    coef += a * v[r * d + k];
+        // Each entry's sums in the order of one entry after another (over
+        // the harmonics, each coefficient over the components), the entries
+        // side by side so that the loops run in vectors.
+        let mut s = [0.0f32; POSE_DIM];
+        let mut coef = [0.0f32; POSE_DIM];
+        for (r, &br) in b[..h].iter().enumerate() {
+            coef.copy_from_slice(&self.mean[r * d..(r + 1) * d]);
+            for (v, &a) in self.components.iter().zip(c) {
+                for (cf, &vk) in coef.iter_mut().zip(&v[r * d..(r + 1) * d]) {
+                    *cf += a * vk;
                 }
-                s += b[r] as f32 * coef;
             }
-            out[k] = s / self.weight[k];
+            for (sk, &cf) in s.iter_mut().zip(&coef) {
+                *sk += br as f32 * cf;
+            }
+        }
+        let mut out = [0.0f32; POSE_DIM];
+        for ((o, &sk), &wk) in out.iter_mut().zip(&s).zip(&self.weight) {
+            *o = sk / wk;
         }
         out
     }
