@@ -1,4 +1,4 @@
-//! One frame's filter bank: every channel at every scale in one buffer, computed row-parallel.
+//! One frame's filter bank: its channels at every scale in one buffer (those a tracker's cues read, or all), computed row-parallel.
 
 use super::{bilinear_weights, gauss, Channel, ContrastNorm, CueParams, GrayImage, Isa, CHANNELS, NUM_CHANNELS};
 use rayon::prelude::*;
@@ -232,9 +232,9 @@ const SCRATCH_PLANES: usize = NUM_CHANNELS + 6;
 
 /// The six channels of one scale, interleaved pixel by pixel into `out`:
 /// derivatives by separable convolution with sampled Gaussian-derivative
-/// kernels (3 horizontal passes, 6 vertical, planar), then scale
-/// normalisation and contrast normalisation, the last pass writing them
-/// interleaved.
+/// kernels (3 horizontal passes, up to 6 vertical: those of the channels
+/// `need` names, planar), then scale normalisation and contrast
+/// normalisation, the last pass writing them interleaved.
 fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, need: ScaleNeeds, out: &mut [f32]) {
     // The scratch planes: a thread's buffer kept from frame to frame (a
     // fresh one a frame cost its zeroing and a page fault every 4 KiB), a
