@@ -165,29 +165,6 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
     std::fs::remove_dir_all(&out).ok();
 }
 
-/// A likelihood that has every channel of a frame's bank computed,
-/// whatever its cues read.
-struct EveryChannel(CpuLikelihood);
-impl Likelihood for EveryChannel {
-    fn log_likelihood(
-        &mut self,
-        frame: &FrameObs,
-        shape: &BodyShape,
-        poses: &[Pose],
-        prev: &[Pose],
-        out: &mut [f32],
-    ) -> sillywalk::Result<()> {
-        assert_eq!(frame.cues.needs, BankNeeds::ALL);
-        self.0.log_likelihood(frame, shape, poses, prev, out)
-    }
-    fn backend(&self) -> String {
-        self.0.backend()
-    }
-    fn cues(&self) -> CueSet {
-        self.0.cues()
-    }
-}
-
 #[test]
 fn a_track_computes_only_the_channels_its_cues_read_and_is_the_same_to_the_bit() {
     // The channels left out are NaN, so that a read of one would show in
@@ -201,8 +178,11 @@ fn a_track_computes_only_the_channels_its_cues_read_and_is_the_same_to_the_bit()
         assert_ne!(needs, BankNeeds::ALL, "{cues:?} reads every channel");
         let mut lean = CpuLikelihood { model: model.clone(), cues };
         let a = track::track_sequence(&setup, &opts, &prior, Some(&mut lean), &mut |_, _| {}).unwrap();
-        let mut full = EveryChannel(CpuLikelihood { model: model.clone(), cues });
+        // The witness leaves the bank's channels at the default: every one.
+        let mut inner = CpuLikelihood { model: model.clone(), cues };
+        let mut full = BankWitness { inner: &mut inner, seen: Vec::new(), needs: Vec::new() };
         let b = track::track_sequence(&setup, &opts, &prior, Some(&mut full), &mut |_, _| {}).unwrap();
+        assert!(!full.needs.is_empty() && full.needs.iter().all(|&n| n == BankNeeds::ALL));
         for (x, y) in a.estimates.iter().zip(&b.estimates) {
             let bits = |e: &filter::FrameEstimate| e.mean.map(f32::to_bits);
             assert_eq!(bits(x), bits(y), "{cues:?}");
@@ -446,11 +426,13 @@ fn the_image_cues_carry_only_the_frames_the_keypoints_leave() {
 
 /// A likelihood that records, for each frame it weighs, whether the frame
 /// weighed its image cues and whether its filter bank and its previous
-/// frame's were computed (an unread bank holds one number), then weighs it
-/// as `inner` does.
+/// frame's were computed (an unread bank holds one number), and which of
+/// the bank's channels were, then weighs it as `inner` does. It asks for
+/// every channel (the default of `bank_needs`).
 struct BankWitness<'a> {
     inner: &'a mut dyn Likelihood,
     seen: Vec<(bool, bool, Option<bool>)>,
+    needs: Vec<BankNeeds>,
 }
 
 impl Likelihood for BankWitness<'_> {
@@ -464,6 +446,7 @@ impl Likelihood for BankWitness<'_> {
     ) -> sillywalk::Result<()> {
         let computed = |c: &sillywalk::cues::FrameCues| c.data.len() > 1;
         self.seen.push((frame.image_cues, computed(frame.cues), frame.prev.map(computed)));
+        self.needs.push(frame.cues.needs);
         self.inner.log_likelihood(frame, shape, poses, prev, out)
     }
     fn backend(&self) -> String {
@@ -489,7 +472,7 @@ fn a_frame_bank_is_computed_only_where_a_cue_reads_it() {
     let opts = FilterOptions { particles: 100, ..Default::default() };
     let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
     let mut lk = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
-    let mut w = BankWitness { inner: &mut lk, seen: Vec::new() };
+    let mut w = BankWitness { inner: &mut lk, seen: Vec::new(), needs: Vec::new() };
     track::track_sequence(&setup, &opts, &prior, Some(&mut w), &mut |_, _| {}).unwrap();
     let image: Vec<bool> = w.seen.iter().map(|s| s.0).collect();
     let banks: Vec<bool> = w.seen.iter().map(|s| s.1).collect();
@@ -497,7 +480,7 @@ fn a_frame_bank_is_computed_only_where_a_cue_reads_it() {
     assert_eq!(banks, [false, false, true, true], "only the frames a cue reads");
     assert_eq!(w.seen[3].2, Some(true), "the motion cue compares with a computed frame");
     let mut kp_only = CpuLikelihood { model, cues: CueSet::KEYPOINTS };
-    let mut w = BankWitness { inner: &mut kp_only, seen: Vec::new() };
+    let mut w = BankWitness { inner: &mut kp_only, seen: Vec::new(), needs: Vec::new() };
     setup.image_cues = track::ImageCues::Every;
     track::track_sequence(&setup, &opts, &prior, Some(&mut w), &mut |_, _| {}).unwrap();
     assert!(w.seen.iter().all(|s| !s.1), "no bank for the keypoints alone: {:?}", w.seen);
