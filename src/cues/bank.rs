@@ -36,20 +36,21 @@ pub struct FrameCues {
 }
 
 /// Which of a bank's channels are computed, by group (a cue reads a
-/// group's channels together) and scale: bit `s` of a mask for scale `s`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// group's channels together) and scale: bit `s` of a mask for scale `s`,
+/// a mask of every bit for every scale however many.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BankNeeds {
     /// `fx`, `fy`: the edge cue's.
-    pub edge: u16,
+    pub edge: u64,
     /// `fxx`, `fxy`, `fyy`: the ridge cue's.
-    pub ridge: u16,
+    pub ridge: u64,
     /// The smoothed frame: the motion cue's.
-    pub smooth: u16,
+    pub smooth: u64,
 }
 
 impl BankNeeds {
     /// Every channel at every scale.
-    pub const ALL: BankNeeds = BankNeeds { edge: u16::MAX, ridge: u16::MAX, smooth: u16::MAX };
+    pub const ALL: BankNeeds = BankNeeds { edge: u64::MAX, ridge: u64::MAX, smooth: u64::MAX };
     /// None.
     pub const NONE: BankNeeds = BankNeeds { edge: 0, ridge: 0, smooth: 0 };
 
@@ -61,7 +62,7 @@ impl BankNeeds {
             Channel::Fxx | Channel::Fxy | Channel::Fyy => self.ridge,
             Channel::Smooth => self.smooth,
         };
-        scale < 16 && mask >> scale & 1 == 1
+        on(mask, scale)
     }
 
     /// Both sets' channels.
@@ -70,8 +71,15 @@ impl BankNeeds {
     }
 
     fn scale(&self, s: usize) -> ScaleNeeds {
-        let on = |m: u16| m >> s & 1 == 1;
-        ScaleNeeds { edge: on(self.edge), ridge: on(self.ridge), smooth: on(self.smooth) }
+        ScaleNeeds { edge: on(self.edge, s), ridge: on(self.ridge, s), smooth: on(self.smooth, s) }
+    }
+}
+
+/// Whether bit `scale` of `mask` is set (past the last bit: whether all are).
+fn on(mask: u64, scale: usize) -> bool {
+    match u32::try_from(scale).ok().and_then(|s| mask.checked_shr(s)) {
+        Some(m) => m & 1 == 1,
+        None => mask == u64::MAX,
     }
 }
 
@@ -293,31 +301,17 @@ fn scale_planes_in(
     }
     // Each horizontal pass's vertical passes, those of the channels needed.
     type Output<'a> = (bool, gauss::Tap<'a>, &'a mut [f32]);
-    let passes: [(&[f32], [Output; 3]); 3] = [
+    let passes: [(&[f32], Vec<Output>); 3] = [
         (
             hg,
-            [
+            vec![
                 (need.smooth, tap(&k.g, false, 1.0), smooth),
                 (need.edge, tap(&k.d, true, se), fy),
                 (need.ridge, tap(&k.dd, false, sr), fyy),
             ],
         ),
-        (
-            hd,
-            [
-                (need.edge, tap(&k.g, false, se), fx),
-                (need.ridge, tap(&k.d, true, sr), fxy),
-                (false, tap(&k.g, false, 1.0), &mut []),
-            ],
-        ),
-        (
-            hdd,
-            [
-                (need.ridge, tap(&k.g, false, sr), fxx),
-                (false, tap(&k.g, false, 1.0), &mut []),
-                (false, tap(&k.g, false, 1.0), &mut []),
-            ],
-        ),
+        (hd, vec![(need.edge, tap(&k.g, false, se), fx), (need.ridge, tap(&k.d, true, sr), fxy)]),
+        (hdd, vec![(need.ridge, tap(&k.g, false, sr), fxx)]),
     ];
     for (src, outs) in passes {
         let (taps, outs): (Vec<gauss::Tap>, Vec<&mut [f32]>) =

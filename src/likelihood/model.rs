@@ -162,7 +162,7 @@ impl LikelihoodModel {
     /// them). The keypoints read none.
     pub fn bank_needs(&self, cues: CueSet) -> BankNeeds {
         let mask =
-            |on: bool, scales: &mut dyn Iterator<Item = u32>| if on { scales.fold(0u16, |m, s| m | 1 << s) } else { 0 };
+            |on: bool, scales: &mut dyn Iterator<Item = u32>| if on { scales.fold(0u64, |m, s| m | 1 << s) } else { 0 };
         BankNeeds {
             edge: mask(cues.edge, &mut self.edge_scales.iter().copied()),
             ridge: mask(cues.ridge, &mut (0..self.cues.scales.len() as u32)),
