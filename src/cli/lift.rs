@@ -64,6 +64,12 @@ pub struct Args {
     /// Rounds of adapting the pose prior to the sequence's own clear frames (0: the learned prior as it is)
     #[arg(long, default_value_t = 5)]
     adapt_rounds: usize,
+    /// With --method fit: the smoothing's pull of each joint towards its neighbours along the camera's ray (its depth), pixels per metre at a focal length of 1000 px
+    #[arg(long, default_value_t = sillywalk::lift::FitOptions::default().smooth_px_per_m)]
+    smooth_depth_px_per_m: f32,
+    /// With --method fit: the same pull across the ray, where the keypoints see the motion
+    #[arg(long, default_value_t = sillywalk::lift::SMOOTH_ACROSS_PX_PER_M)]
+    smooth_across_px_per_m: f32,
 }
 
 /// How `lift` lifts.
@@ -80,6 +86,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_count("keyframe-step", a.keyframe_step, 1..=10_000)?;
     check_count("smooth", a.smooth, 0..=sillywalk::lift::MAX_SMOOTH)?;
     check_count("adapt-rounds", a.adapt_rounds, 0..=100)?;
+    check_range("smooth-depth-px-per-m", a.smooth_depth_px_per_m, 0.0..=1e5)?;
+    check_range("smooth-across-px-per-m", a.smooth_across_px_per_m, 0.0..=1e5)?;
     let calib = a.camera_args.calibration()?;
     let kp = a.keypoints.read(calib.as_ref(), 1.0, p)?.ok_or_else(|| anyhow::anyhow!("give --keypoints PATH"))?;
     let frames = &kp.frames;
@@ -156,6 +164,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
                 pose_parts: parts.map(std::sync::Arc::new),
                 ground: sillywalk::lift::Ground::where_seen(!a.no_ground, frames, cams, opts.shape.stature()),
                 depth_hints,
+                smooth_px_per_m: a.smooth_depth_px_per_m,
+                smooth_across_px_per_m: a.smooth_across_px_per_m,
                 ..sillywalk::lift::FitOptions::at_fps(a.fps)
             },
         );

@@ -24,8 +24,13 @@ pub struct FitOptions {
     pub robust_px: f32,
     /// The cost of moving between frames, pixels per metre of each joint's motion.
     pub motion_px_per_m: f32,
-    /// The smoothing's pull of every joint towards its neighbours' mean, pixels per metre.
+    /// The smoothing's pull of every joint towards its neighbours' mean
+    /// along the camera's ray through the joint (its depth, which the
+    /// keypoints do not see), pixels per metre.
     pub smooth_px_per_m: f32,
+    /// The same pull across the ray, where the keypoints see the motion
+    /// (see [`SMOOTH_ACROSS_PX_PER_M`]).
+    pub smooth_across_px_per_m: f32,
     /// Rounds of smoothing (each frame refined once a round; 8 chosen on the
     /// real camera 1: its jitter 22 → 17 mm/frame² from 3 rounds, the same accuracy).
     pub smooth_rounds: usize,
@@ -313,6 +318,17 @@ impl FitOptions {
     }
 }
 
+/// The smoothing's pull across the camera's rays, pixels per metre (at
+/// [`REFERENCE_FOCAL_PX`]): half the pull along them (300). Across a ray a
+/// joint's motion is seen by its keypoints, and a pull as strong as the
+/// depth's cut the peaks off fast motion (a dancer's arm raised overhead
+/// held 40 px below its keypoints, which were within 5 px of the truth).
+/// Chosen on a tuning set of 15 rendered sequences of the walker, turn,
+/// run and CMU clips (not the suite's; `assets/tuning-set.sh`) among 300,
+/// 150, 75 and 30 with the pull along the rays 150–1200: lifting 54.0 →
+/// 51.2 mm root-aligned on average.
+pub const SMOOTH_ACROSS_PX_PER_M: f32 = 150.0;
+
 /// The focal length the pixels of [`FitOptions`] are measured at.
 pub const REFERENCE_FOCAL_PX: f32 = 1000.0;
 
@@ -324,6 +340,7 @@ impl FitOptions {
             robust_px: self.robust_px * k,
             motion_px_per_m: self.motion_px_per_m * k,
             smooth_px_per_m: self.smooth_px_per_m * k,
+            smooth_across_px_per_m: self.smooth_across_px_per_m * k,
             ..self.clone()
         }
     }
@@ -335,6 +352,7 @@ impl Default for FitOptions {
             robust_px: 8.0,
             motion_px_per_m: 10.0,
             smooth_px_per_m: 300.0,
+            smooth_across_px_per_m: SMOOTH_ACROSS_PX_PER_M,
             smooth_rounds: 8,
             smooth_sigma_frames: 0.0,
             face_feet_weight: 0.5,
@@ -484,16 +502,19 @@ impl<'a> FrameFit<'a> {
         Candidate { pose, cost, joints }
     }
 
-    /// Refines `start` on the frame, with an optional pull of every joint towards `target` (pixels per metre).
-    fn refine(&self, start: &Pose, target: Option<(&[Vec3; NUM_JOINTS], f32)>) -> Pose {
+    /// Refines `start` on the frame, with an optional pull of every joint
+    /// towards `target` (pixels per metre along the camera's ray through
+    /// the joint, then across it).
+    fn refine(&self, start: &Pose, target: Option<(&[Vec3; NUM_JOINTS], f32, f32)>) -> Pose {
+        let eye = self.cam.center();
         levenberg_marquardt(
             start,
             |p| {
                 let mut r = Vec::with_capacity(2 * NUM_JOINTS + POSE_DIM + 3 * NUM_JOINTS);
                 let j = self.residuals(p, &mut r);
-                if let Some((t, w)) = target {
+                if let Some((t, along, across)) = target {
                     for (a, b) in j.iter().zip(t) {
-                        let d = (*a - *b) * w;
+                        let d = pull(*a, *b, eye, along, across);
                         r.extend([d.x as f64, d.y as f64, d.z as f64]);
                     }
                 }
@@ -502,6 +523,16 @@ impl<'a> FrameFit<'a> {
             self.o.iterations,
         )
     }
+}
+
+/// The smoothing's residual of a joint at `joint` pulled towards `target`
+/// as seen from `eye`: the offset's part along the ray from the eye through
+/// the joint × `along`, its part across the ray × `across`.
+fn pull(joint: Vec3, target: Vec3, eye: Vec3, along: f32, across: f32) -> Vec3 {
+    let ray = (joint - eye).normalize_or_zero();
+    let d = joint - target;
+    let depth = ray * d.dot(ray);
+    depth * along + (d - depth) * across
 }
 
 /// The fewest keypoints a frame is fitted from (fewer: it carries the previous frame's hypotheses).
@@ -667,7 +698,7 @@ fn smooth(
                 let lo = t.saturating_sub(1);
                 let hi = (t + 1).min(n - 1);
                 let target: [Vec3; NUM_JOINTS] = std::array::from_fn(|q| 0.5 * (joints[lo][q] + joints[hi][q]));
-                at(t).refine(&poses[t], Some((&target, o.smooth_px_per_m)))
+                at(t).refine(&poses[t], Some((&target, o.smooth_px_per_m, o.smooth_across_px_per_m)))
             })
             .collect();
         poses[..n].copy_from_slice(&next);
@@ -931,6 +962,25 @@ mod tests {
         let (a, b, c) = (contact_nats(0.05), contact_nats(0.1), contact_nats(0.6));
         assert!(a < b && b <= c + 1e-6 && b > 3.0, "{a} {b} {c}");
         assert!(c <= bound + 1e-4 && c > bound - 0.05, "{c} against {bound}");
+    }
+
+    #[test]
+    fn the_smoothings_pull_weighs_depth_along_the_ray_and_motion_across_it_apart() {
+        let eye = Vec3::new(1.0, 1.5, -4.0);
+        let joint = Vec3::new(0.2, 1.0, 0.5);
+        let ray = (joint - eye).normalize();
+        let across = ray.cross(Vec3::Y).normalize();
+        // An offset wholly in depth is weighed by the pull along the ray, one across it by the other.
+        let r = pull(joint, joint - 0.1 * ray, eye, 300.0, 150.0);
+        assert!((r - 30.0 * ray).length() < 1e-3, "{r}");
+        let r = pull(joint, joint - 0.1 * across, eye, 300.0, 150.0);
+        assert!((r - 15.0 * across).length() < 1e-3, "{r}");
+        // Both at once: each part by its own weight, the parts at right angles.
+        let r = pull(joint, joint - 0.1 * ray - 0.2 * across, eye, 300.0, 150.0);
+        assert!((r.dot(ray) - 30.0).abs() < 1e-3 && (r.dot(across) - 30.0).abs() < 1e-3, "{r}");
+        // Equal weights: the plain pull of the offset.
+        let d = Vec3::new(0.03, -0.02, 0.05);
+        assert!((pull(joint, joint - d, eye, 300.0, 300.0) - 300.0 * d).length() < 1e-3);
     }
 
     #[test]
