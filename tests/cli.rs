@@ -165,3 +165,41 @@ fn bench_writes_a_row_per_device_and_the_filter_banks_time() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("--particles") && err.trim().lines().count() == 1, "{err}");
 }
+
+/// `lift --smooth-depth-px-per-m / --smooth-across-px-per-m` reach the fit
+/// (a different pull, different poses; the defaults spelt out, the same
+/// ones) and a weight out of range is refused in one line naming it, with
+/// nothing written.
+#[test]
+fn lifts_smoothing_weights_reach_the_fit_and_bad_ones_are_refused() {
+    let d = tmpdir("lift-smoothing");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let seq = d.join("seq");
+    let walk = asset("deepmimic/humanoid3d_walk.txt");
+    summary_line(&sillywalk(&["synth", "--motion", &walk, "--out", &s(&seq), "--frames", "8"]), "synth");
+    let lift = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let kp = s(&seq.join("keypoints.json"));
+        let truth = s(&seq.join("truth.json"));
+        let mut args = vec!["lift", "--keypoints", &kp, "--camera", &truth, "--no-depth-hints"];
+        args.extend_from_slice(extra);
+        let o = out.to_str().unwrap().to_string();
+        args.extend(["--out", &o]);
+        (sillywalk(&args), out)
+    };
+    let poses =
+        |p: &Path| sillywalk::formats::poses::read(p).unwrap().frames.into_iter().map(|f| f.pose).collect::<Vec<_>>();
+    let (o, default) = lift("default.json", &[]);
+    summary_line(&o, "lift");
+    let (o, spelt) = lift("spelt.json", &["--smooth-depth-px-per-m", "300", "--smooth-across-px-per-m", "150"]);
+    summary_line(&o, "lift");
+    let (o, isotropic) = lift("isotropic.json", &["--smooth-across-px-per-m", "300"]);
+    summary_line(&o, "lift");
+    assert_eq!(poses(&default), poses(&spelt));
+    assert_ne!(poses(&default), poses(&isotropic));
+    let (bad, out) = lift("bad.json", &["--smooth-across-px-per-m=-1"]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("smooth-across-px-per-m") && err.trim().lines().count() == 1, "{err}");
+    assert!(!out.exists());
+}
