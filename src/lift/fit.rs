@@ -325,8 +325,8 @@ impl FitOptions {
 /// held 40 px below its keypoints, which were within 5 px of the truth).
 /// Chosen on a tuning set of 15 rendered sequences of the walker, turn,
 /// run and CMU clips (not the suite's; `assets/tuning-set.sh`) among 300,
-/// 150, 75 and 30 with the pull along the rays 150–1200: lifting 54.0 →
-/// 51.2 mm root-aligned on average.
+/// 150, 90 and 30 (and 150 and 75 with the pull along the rays at 600 and
+/// 1200): lifting 52.0 → 50.8 mm root-aligned on average, the worst 92.7 → 90.8.
 pub const SMOOTH_ACROSS_PX_PER_M: f32 = 150.0;
 
 /// The focal length the pixels of [`FitOptions`] are measured at.
