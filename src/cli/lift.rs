@@ -68,7 +68,7 @@ pub struct Args {
     #[arg(long, default_value_t = sillywalk::lift::FitOptions::default().smooth_px_per_m)]
     smooth_depth_px_per_m: f32,
     /// With --method fit: the same pull across the ray, where the keypoints see the motion
-    #[arg(long, default_value_t = sillywalk::lift::SMOOTH_ACROSS_PX_PER_M)]
+    #[arg(long, default_value_t = sillywalk::lift::FitOptions::default().smooth_across_px_per_m)]
     smooth_across_px_per_m: f32,
 }
 
