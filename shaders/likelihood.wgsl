@@ -59,7 +59,8 @@ struct LkParams {
     prev_r: array<vec4<f32>, 3>,
     prev_c: vec4<f32>,
     // Tables: edge per scale (0..7), ridge per scale (8..15), motion (16):
-    // (lo, hi) and (bins, offset into `tables`).
+    // (lo, hi) and (bins, offset into `tables`, 1 where every bin holds one
+    // value: likelihood::Table::constant, a response not read).
     table_range: array<vec4<f32>, 17>,
     table_at: array<vec4<u32>, 17>,
     // Planes of the cue buffers: (offset, width, height, stride) per scale ×
@@ -92,6 +93,16 @@ fn table_lookup(t: u32, f: f32) -> f32 {
     let a = tables[base + i0];
     let b = tables[base + min(i0 + 1u, n - 1u)];
     return a + w * (b - a);
+}
+
+// The ridge log-ratio of scale s at a point: its table's one value without
+// a read where the table is constant (its planes are not computed).
+fn ridge_lr(s: u32, p: vec2<f32>, dir: vec2<f32>) -> f32 {
+    let t = 8u + s;
+    if (params.table_at[t].z != 0u) {
+        return tables[params.table_at[t].y];
+    }
+    return table_lookup(t, ridge_response(s, p.x, p.y, dir));
 }
 
 fn cue_at(which: u32, i: u32) -> f32 {
@@ -545,8 +556,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     let z = v.a.z + tw.x * (v.b.z - v.a.z);
                     let hidden = occlusion(&views, l, pt, z, fx);
                     if (use_ridge) {
-                        let lr0 = table_lookup(8u + rs.s0, ridge_response(rs.s0, pt.x, pt.y, dir));
-                        let lr1 = table_lookup(8u + rs.s1, ridge_response(rs.s1, pt.x, pt.y, dir));
+                        let lr0 = ridge_lr(rs.s0, pt, dir);
+                        let lr1 = ridge_lr(rs.s1, pt, dir);
                         racc += tw.y * fade * mix_term(lr0 + rs.w * (lr1 - lr0), hidden);
                     }
                     if (use_motion) {

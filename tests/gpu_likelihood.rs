@@ -55,7 +55,11 @@ fn gpu_and_cpu_likelihoods_agree() {
     let (tables, _, _) = flatten_tables(&model);
     let mut worst = 0.0f32;
     for k in [1usize, 3, 5] {
-        let now = FrameCues::compute(&cues::load_gray(&frames[k]).unwrap(), &model.cues);
+        let img = cues::load_gray(&frames[k]).unwrap();
+        let now = FrameCues::compute(&img, &model.cues);
+        // (And the bank a tracker computes: the channels the cues read, the
+        // ridges not where their table is one value.)
+        let lean = FrameCues::compute_with(&img, &model.cues, model.bank_needs(CueSet::ALL), None, cues::Isa::best());
         let prev = FrameCues::compute(&cues::load_gray(&frames[k - 1]).unwrap(), &model.cues);
         // Keypoints as a detector gives them: the truth's joints moved a few
         // pixels, one missing, one on the wrong side of the body.
@@ -80,6 +84,7 @@ fn gpu_and_cpu_likelihoods_agree() {
             FrameCues::unread(now.width, now.height, &model.cues),
         );
         let unread = FrameObs { cues: &unread_now, prev: Some(&unread_prev), ..left };
+        let tracked = FrameObs { cues: &lean, ..obs };
         for (name, cueset, obs) in [
             ("edge", CueSet::EDGE, &obs),
             ("ridge", CueSet::RIDGE, &obs),
@@ -88,11 +93,13 @@ fn gpu_and_cpu_likelihoods_agree() {
             ("all", CueSet::ALL, &obs),
             ("all, the image left out", CueSet::ALL, &left),
             ("all, the image left out, its banks not computed", CueSet::ALL, &unread),
+            ("all, the bank's channels the cues read", CueSet::ALL, &tracked),
         ] {
             lk.cues = cueset;
             let (g_total, g_limb) = lk.run(obs, shape, &poses, &before, true).unwrap();
             let p = params_for(&model, cueset, obs, poses.len(), true).unwrap();
-            let (c_total, c_limb) = mirror::likelihood::likelihood(&p, &body, &tables, &now.data, &prev.data, &both);
+            let (c_total, c_limb) =
+                mirror::likelihood::likelihood(&p, &body, &tables, &obs.cues.data, &prev.data, &both);
             for i in 0..poses.len() {
                 let tol = std::env::var("LK_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-3f32)
                     * (1.0 + c_total[i].abs());

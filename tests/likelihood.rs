@@ -318,3 +318,48 @@ fn the_cpu_path_in_batches_is_the_reference_to_the_bit() {
         }
     }
 }
+
+#[test]
+fn a_ridge_scale_whose_table_is_one_value_is_neither_computed_nor_read() {
+    use sillywalk::cues::{BankNeeds, Isa};
+    let m = model();
+    let shape = BodyShape::default();
+    let cam = camera();
+    // The bundled model learned nothing of ridges at σ = 1 and 2 (no limb
+    // that thin in its training): those tables are one value, left out.
+    let constant: Vec<bool> = m.ridge.iter().map(|t| t.constant().is_some()).collect();
+    assert_eq!(constant, [true, true, false, false]);
+    let lean = m.bank_needs(CueSet::ALL);
+    assert_eq!(lean.ridge & 0b1111, 0b1100);
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
+    let noise = |rng: &mut rand::rngs::StdRng| {
+        use rand::RngExt;
+        let mut img = GrayImage::filled(cam.width, cam.height, 0.0);
+        img.data.iter_mut().for_each(|v| *v = rng.random::<f32>());
+        img
+    };
+    let (img, before) = (noise(&mut rng), FrameCues::compute(&noise(&mut rng), &m.cues));
+    let full = FrameCues::compute_with(&img, &m.cues, BankNeeds::ALL, None, Isa::best());
+    let part = FrameCues::compute_with(&img, &m.cues, lean, None, Isa::best());
+    assert!(part.plane(sillywalk::cues::Channel::Fxx, 0).0.iter().all(|v| v.is_nan()), "not computed");
+    let obs =
+        |c| FrameObs { cues: c, keypoints: None, prev: Some(&before), camera: cam, prev_camera: cam, image_cues: true };
+    // Poses near and far (up to 20 m: limbs under 5 px wide read σ = 1 and 2).
+    let mut poses = random_poses(200, 8);
+    for (i, p) in poses.iter_mut().enumerate().skip(100) {
+        p[Dof::RootTz as usize] = -2.0 - 0.14 * (i - 100) as f32;
+    }
+    let prev: Vec<Pose> = poses.iter().rev().copied().collect();
+    for (i, (p, q)) in poses.iter().zip(&prev).enumerate() {
+        let (x, y) = (
+            evaluate(&m, &obs(&full), &shape, p, q, CueSet::ALL),
+            evaluate(&m, &obs(&part), &shape, p, q, CueSet::ALL),
+        );
+        assert_eq!(x.total().to_bits(), y.total().to_bits(), "pose {i}: {} against {}", x.total(), y.total());
+    }
+    // A table that varies is read, and its planes computed.
+    let mut other = m.clone();
+    other.ridge[1].log_ratio[0] = 0.5;
+    assert_eq!(other.bank_needs(CueSet::ALL).ridge & 0b1111, 0b1110);
+    assert_eq!(other.ridge[1].constant(), None);
+}

@@ -70,7 +70,7 @@ pub fn flatten_tables(model: &LikelihoodModel) -> (Vec<f32>, [[f32; 4]; 17], [[u
     let mut at = [[0u32; 4]; 17];
     let mut put = |slot: usize, t: &crate::likelihood::Table, data: &mut Vec<f32>| {
         range[slot] = [t.lo, t.hi, 0.0, 0.0];
-        at[slot] = [t.log_ratio.len() as u32, data.len() as u32, 0, 0];
+        at[slot] = [t.log_ratio.len() as u32, data.len() as u32, t.constant().is_some() as u32, 0];
         data.extend_from_slice(&t.log_ratio);
     };
     for (k, t) in model.edge.iter().enumerate() {

@@ -49,18 +49,23 @@ pub struct BenchReport {
 }
 
 /// Bilinear reads one particle makes with all cues (edge: 2 channels × edge
-/// scales; ridge: 3 channels × 2 blended scales; motion: 2).
+/// scales; ridge: 3 channels × each of the 2 blended scales whose table is
+/// not one value; motion: 2).
 pub fn reads_per_particle(model: &LikelihoodModel, obs: &FrameObs, shape: &BodyShape, pose: &Pose) -> usize {
     let views = limb_views(shape, pose, &obs.camera);
     let mut pts = Vec::new();
     let mut reads = 0;
+    let read = |s: usize| model.ridge[s].constant().is_none() as usize;
     for v in views.iter().filter(|v| v.valid) {
         for (p0, p1) in v.lines {
             line_samples((p1 - p0).length(), model.spacing_px, model.max_points, &mut pts);
             reads += pts.len() * 2 * model.edge_scales.len();
         }
         line_samples((v.pb - v.pa).length(), model.spacing_px, model.max_points, &mut pts);
-        reads += pts.len() * (6 + 2);
+        let w_px = (v.ra + v.rb) * obs.camera.fx / (0.5 * (v.a.z + v.b.z));
+        let (s0, s1, _) = crate::likelihood::ridge_scales(&obs.cues.scales, w_px);
+        let ridge = if s0 == s1 { read(s0) } else { read(s0) + read(s1) };
+        reads += pts.len() * (3 * ridge + 2);
     }
     reads
 }

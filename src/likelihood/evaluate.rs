@@ -119,12 +119,14 @@ pub(crate) struct Scratch {
     mwf: Vec<f32>,
     mhidden: Vec<f32>,
     mlr: Vec<f32>,
+    /// The model's ridge tables' [`Table::constant`](super::Table::constant)s, once a scratch.
+    ridge_constant: Option<Vec<Option<f32>>>,
 }
 
 impl Scratch {
     /// Empties everything but the sample points.
     fn clear_points(&mut self) {
-        let Scratch { pts: _, at, wf, hidden, lr, mat, mwf, mhidden, mlr } = self;
+        let Scratch { pts: _, at, wf, hidden, lr, mat, mwf, mhidden, mlr, ridge_constant: _ } = self;
         at.clear();
         mat.clear();
         for v in [wf, hidden, lr, mwf, mhidden, mlr] {
@@ -241,19 +243,26 @@ pub(crate) fn limb_terms(
                 sc.mhidden.push(hidden);
             }
         }
-        for p in &sc.at {
-            let r0 = steer_ridge_dir(&frame.cues.ridge_basis(s0, p.x, p.y).expect("inside"), dc, ds);
+        // A scale whose table is one value is not read (nor computed: `bank_needs`).
+        let constant = sc.ridge_constant.get_or_insert_with(|| model.ridge.iter().map(|t| t.constant()).collect());
+        let (c0, c1) = (constant[s0], constant[s1]);
+        let read = |s: usize, p: Vec2| steer_ridge_dir(&frame.cues.ridge_basis(s, p.x, p.y).expect("inside"), dc, ds);
+        for &p in &sc.at {
+            let r0 = if c0.is_some() { 0.0 } else { read(s0, p) };
             // A limb past the bank's outer scales reads one scale twice: once here.
             let r1 = if s1 == s0 {
                 r0
+            } else if c1.is_some() {
+                0.0
             } else {
-                steer_ridge_dir(&frame.cues.ridge_basis(s1, p.x, p.y).expect("inside"), dc, ds)
+                read(s1, p)
             };
             sc.lr.push(r0);
             sc.lr.push(r1);
         }
         for f in sc.lr.chunks_exact_mut(2) {
-            let (lr0, lr1) = (model.ridge[s0].lookup(f[0]), model.ridge[s1].lookup(f[1]));
+            let lr0 = c0.unwrap_or_else(|| model.ridge[s0].lookup(f[0]));
+            let lr1 = c1.unwrap_or_else(|| model.ridge[s1].lookup(f[1]));
             f[0] = lr0 + bw * (lr1 - lr0);
         }
         if let Some((_, prev_cues)) = motion_of {

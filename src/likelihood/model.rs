@@ -28,6 +28,15 @@ impl Table {
         let b = self.log_ratio[(i0 + 1).min(n - 1)];
         a + t * (b - a)
     }
+
+    /// The table's one value where every bin has it (a cue that tells
+    /// nothing at this scale, as where training saw no limb this fine):
+    /// [`Self::lookup`] of any finite response is then that value, to the
+    /// bit, and the response need not be read.
+    pub fn constant(&self) -> Option<f32> {
+        let first = *self.log_ratio.first()?;
+        (first.is_finite() && self.log_ratio.iter().all(|v| v.to_bits() == first.to_bits())).then_some(first)
+    }
 }
 
 /// Which cues take part.
@@ -158,14 +167,17 @@ pub const KEYPOINT_FAR_PX: f32 = 10_000.0;
 impl LikelihoodModel {
     /// The channels of a frame's filter bank that `cues` read through this
     /// model: the edges at its edge scales, the smoothed frame at its
-    /// motion scale, the ridges at every scale (a limb's width chooses
-    /// them). The keypoints read none.
+    /// motion scale, the ridges at every scale a limb's width may choose
+    /// but those whose table is [`Table::constant`] (the bundled model's
+    /// at σ = 1 and 2: its training saw no limb that thin). The keypoints read none.
     pub fn bank_needs(&self, cues: CueSet) -> BankNeeds {
         let mask =
             |on: bool, scales: &mut dyn Iterator<Item = u32>| if on { scales.fold(0u64, |m, s| m | 1 << s) } else { 0 };
+        let informative = (0..self.cues.scales.len() as u32)
+            .filter(|&s| self.ridge.get(s as usize).is_none_or(|t| t.constant().is_none()));
         BankNeeds {
             edge: mask(cues.edge, &mut self.edge_scales.iter().copied()),
-            ridge: mask(cues.ridge, &mut (0..self.cues.scales.len() as u32)),
+            ridge: mask(cues.ridge, &mut informative.into_iter()),
             smooth: mask(cues.motion, &mut std::iter::once(self.motion_scale)),
         }
     }
