@@ -248,7 +248,7 @@ fn the_bank_is_the_same_to_the_bit_with_the_processors_widest_instructions_and_w
 }
 
 #[test]
-fn a_bank_of_some_channels_is_the_full_banks_there_and_nan_elsewhere() {
+fn a_bank_of_some_channels_is_the_full_banks_there_and_holds_nothing_else() {
     let img = photo_crop(61);
     for params in [CueParams::default(), CueParams::unnormalised(vec![1.0, 2.0, 4.0])] {
         let full = FrameCues::compute(&img, &params);
@@ -261,17 +261,21 @@ fn a_bank_of_some_channels_is_the_full_banks_there_and_nan_elsewhere() {
         ] {
             let some = FrameCues::compute_with(&img, &params, needs, None, Isa::best());
             assert_eq!(some.needs, needs);
+            let mut places = 0;
             for s in 0..params.scales.len() {
-                for c in cues::CHANNELS {
-                    let (a, _) = some.plane(c, s);
+                for c in cues::CHANNELS.into_iter().filter(|&c| needs.has(s, c)) {
+                    let (a, ix) = some.plane(c, s);
                     let (b, _) = full.plane(c, s);
-                    if needs.has(s, c) {
-                        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{needs:?}: {c:?} {s}");
-                    } else {
-                        assert!(a.iter().all(|x| x.is_nan()), "{needs:?}: {c:?} {s} left in");
-                    }
+                    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{needs:?}: {c:?} {s}");
+                    places += 1;
+                    // A scale's computed channels, and they alone, interleaved.
+                    let here = cues::CHANNELS.iter().filter(|&&d| needs.has(s, d)).count();
+                    assert_eq!(ix.stride as usize, here);
                 }
             }
+            // The channels left out take no room (nor a buffer the others
+            // would have to be interleaved past).
+            assert_eq!(some.data.len(), places * (img.width * img.height) as usize, "{needs:?}");
         }
     }
 }

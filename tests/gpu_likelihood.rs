@@ -57,10 +57,13 @@ fn gpu_and_cpu_likelihoods_agree() {
     for k in [1usize, 3, 5] {
         let img = cues::load_gray(&frames[k]).unwrap();
         let now = FrameCues::compute(&img, &model.cues);
-        // (And the bank a tracker computes: the channels the cues read, the
-        // ridges not where their table is one value.)
+        // (And the banks a tracker computes: the channels the cues read, the
+        // ridges not where their table is one value, in their compact layout.)
         let lean = FrameCues::compute_with(&img, &model.cues, model.bank_needs(CueSet::ALL), None, cues::Isa::best());
-        let prev = FrameCues::compute(&cues::load_gray(&frames[k - 1]).unwrap(), &model.cues);
+        let prev_img = cues::load_gray(&frames[k - 1]).unwrap();
+        let prev = FrameCues::compute(&prev_img, &model.cues);
+        let lean_prev =
+            FrameCues::compute_with(&prev_img, &model.cues, model.bank_needs(CueSet::ALL), None, cues::Isa::best());
         // Keypoints as a detector gives them: the truth's joints moved a few
         // pixels, one missing, one on the wrong side of the body.
         let kp = keypoints_of(&truth.frames[k].joints2d_px, k);
@@ -80,11 +83,11 @@ fn gpu_and_cpu_likelihoods_agree() {
         let left = FrameObs { image_cues: false, ..obs };
         // (And the same where the tracker did not compute the banks no cue reads.)
         let (unread_now, unread_prev) = (
-            FrameCues::unread(now.width, now.height, &model.cues),
-            FrameCues::unread(now.width, now.height, &model.cues),
+            FrameCues::unread(now.width, now.height, &model.cues, cues::BankNeeds::ALL),
+            FrameCues::unread(now.width, now.height, &model.cues, cues::BankNeeds::ALL),
         );
         let unread = FrameObs { cues: &unread_now, prev: Some(&unread_prev), ..left };
-        let tracked = FrameObs { cues: &lean, ..obs };
+        let tracked = FrameObs { cues: &lean, prev: Some(&lean_prev), ..obs };
         for (name, cueset, obs) in [
             ("edge", CueSet::EDGE, &obs),
             ("ridge", CueSet::RIDGE, &obs),
@@ -98,8 +101,14 @@ fn gpu_and_cpu_likelihoods_agree() {
             lk.cues = cueset;
             let (g_total, g_limb) = lk.run(obs, shape, &poses, &before, true).unwrap();
             let p = params_for(&model, cueset, obs, poses.len(), true).unwrap();
-            let (c_total, c_limb) =
-                mirror::likelihood::likelihood(&p, &body, &tables, &obs.cues.data, &prev.data, &both);
+            let (c_total, c_limb) = mirror::likelihood::likelihood(
+                &p,
+                &body,
+                &tables,
+                &obs.cues.data,
+                &obs.prev.expect("a previous frame").data,
+                &both,
+            );
             for i in 0..poses.len() {
                 let tol = std::env::var("LK_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-3f32)
                     * (1.0 + c_total[i].abs());

@@ -18,9 +18,11 @@ pub struct PlaneIndex {
 
 /// One frame's responses in one contiguous f32 buffer, with an index of
 /// (channel, scale) → offset, width, height, stride. A scale's channels are
-/// interleaved pixel by pixel (its `NUM_CHANNELS` values of a pixel side by
-/// side), so that a read of several channels at a point touches the same
-/// few cache lines. These bytes are what the GPU samples.
+/// interleaved pixel by pixel (the values of a pixel side by side), so that
+/// a read of several channels at a point touches the same few cache lines;
+/// only the channels computed ([`BankNeeds`]) have places (a scale's
+/// others share its first one's: reading them is a bug that a build with
+/// debug assertions stops at). These bytes are what the GPU samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameCues {
     /// Unique per computed frame (so a GPU upload can be reused while the frame stays).
@@ -30,7 +32,7 @@ pub struct FrameCues {
     pub scales: Vec<f32>,
     /// `index[scale * NUM_CHANNELS + channel]`.
     pub index: Vec<PlaneIndex>,
-    /// The channels computed; NaN stands in the others' places.
+    /// The channels computed: the others have no places of their own.
     pub needs: BankNeeds,
     pub data: Vec<f32>,
 }
@@ -91,6 +93,18 @@ struct ScaleNeeds {
     smooth: bool,
 }
 
+impl ScaleNeeds {
+    /// The channels computed, in channel order: a pixel's places.
+    fn channels(self) -> Vec<Channel> {
+        let on = |c: &Channel| match c {
+            Channel::Fx | Channel::Fy => self.edge,
+            Channel::Fxx | Channel::Fxy | Channel::Fyy => self.ridge,
+            Channel::Smooth => self.smooth,
+        };
+        CHANNELS.into_iter().filter(on).collect()
+    }
+}
+
 impl FrameCues {
     /// Runs the filter bank on a grayscale frame (grey levels 0..1), using all cores.
     pub fn compute(img: &GrayImage, params: &CueParams) -> FrameCues {
@@ -119,26 +133,31 @@ impl FrameCues {
     ) -> FrameCues {
         let (w, h) = (img.width as usize, img.height as usize);
         let plane = w * h;
-        let n = params.scales.len() * NUM_CHANNELS;
+        let (index, len) = layout(img.width, img.height, params.scales.len(), needs);
         let mut data = spare.map(|f| f.data).unwrap_or_default();
-        if data.len() != n * plane {
-            data = vec![0.0f32; n * plane];
+        if data.len() != len {
+            data = vec![0.0f32; len];
         }
-        data.par_chunks_mut(NUM_CHANNELS * plane).zip(params.scales.par_iter()).enumerate().for_each(
-            |(s, (out, &sigma))| {
-                scale_planes(isa, img, sigma, params, needs.scale(s), out);
-            },
-        );
-        let index = layout(img.width, img.height, params.scales.len());
+        // Each scale's part of the buffer: its channels' places, interleaved.
+        let mut parts = Vec::with_capacity(params.scales.len());
+        let mut rest = &mut data[..];
+        for s in 0..params.scales.len() {
+            let (part, tail) = rest.split_at_mut(needs.scale(s).channels().len() * plane);
+            parts.push(part);
+            rest = tail;
+        }
+        parts.into_par_iter().zip(params.scales.par_iter()).enumerate().for_each(|(s, (out, &sigma))| {
+            scale_planes(isa, img, sigma, params, needs.scale(s), out);
+        });
         let scales = params.scales.clone();
         FrameCues { id: next_id(), width: img.width, height: img.height, scales, index, needs, data }
     }
 
-    /// A frame whose responses no cue reads: the layout of [`Self::compute`]'s
-    /// (its scales and index, so that it stands beside computed frames)
-    /// without the responses (`data` one zero), at no cost.
-    pub fn unread(width: u32, height: u32, params: &CueParams) -> FrameCues {
-        let index = layout(width, height, params.scales.len());
+    /// A frame whose responses no cue reads: the layout of [`Self::compute_with`]'s
+    /// of `needs` (its scales and index, so that it stands beside frames
+    /// computed with them) without the responses (`data` one zero), at no cost.
+    pub fn unread(width: u32, height: u32, params: &CueParams, needs: BankNeeds) -> FrameCues {
+        let (index, _) = layout(width, height, params.scales.len(), needs);
         FrameCues {
             id: next_id(),
             width,
@@ -215,16 +234,24 @@ impl FrameCues {
     }
 }
 
-/// The index of a frame's planes: scale after scale, each scale's channels
-/// interleaved pixel by pixel.
-fn layout(width: u32, height: u32, scales: usize) -> Vec<PlaneIndex> {
-    let scale_len = width * height * NUM_CHANNELS as u32;
-    (0..scales * NUM_CHANNELS)
-        .map(|i| {
-            let (s, c) = ((i / NUM_CHANNELS) as u32, (i % NUM_CHANNELS) as u32);
-            PlaneIndex { offset: s * scale_len + c, width, height, stride: NUM_CHANNELS as u32 }
-        })
-        .collect()
+/// The index of a frame's planes and the buffer's length: scale after
+/// scale, each scale's computed channels (in channel order) interleaved
+/// pixel by pixel; a channel not computed shares the place of its scale's
+/// first (every channel of a scale carries its size and stride).
+fn layout(width: u32, height: u32, scales: usize, needs: BankNeeds) -> (Vec<PlaneIndex>, usize) {
+    let plane = width * height;
+    let mut index = Vec::with_capacity(scales * NUM_CHANNELS);
+    let mut base = 0u32;
+    for s in 0..scales {
+        let present = needs.scale(s).channels();
+        let stride = present.len() as u32;
+        for c in CHANNELS {
+            let at = present.iter().position(|&p| p == c).unwrap_or(0) as u32;
+            index.push(PlaneIndex { offset: base + at, width, height, stride });
+        }
+        base += stride * plane;
+    }
+    (index, base as usize)
 }
 
 /// A fresh frame id (never 0).
@@ -263,7 +290,7 @@ fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, need:
 
 /// [`scale_planes`] with its [`SCRATCH_PLANES`] planes of scratch (every
 /// element written before read). The channel groups `need` leaves out
-/// are not computed: NaN stands in their place.
+/// are not computed, nor have places in `out`.
 fn scale_planes_in(
     isa: Isa,
     img: &GrayImage,
@@ -274,8 +301,8 @@ fn scale_planes_in(
     out: &mut [f32],
 ) {
     let (w, h) = (img.width as usize, img.height as usize);
-    if !(need.edge || need.ridge || need.smooth) {
-        out.par_chunks_mut(NUM_CHANNELS * w).for_each(|row| row.fill(f32::NAN));
+    let present = need.channels();
+    if present.is_empty() {
         return;
     }
     let plane = w * h;
@@ -344,18 +371,27 @@ fn scale_planes_in(
         }
         (norm, need.edge.then_some(&*e2), need.ridge.then_some(&*r2))
     });
-    let nan = vec![f32::NAN; w];
-    out.par_chunks_mut(NUM_CHANNELS * w).enumerate().for_each_init(Vec::new, |scratch, (y, row)| {
+    let plane_of = |c: Channel| match c {
+        Channel::Fx => fx,
+        Channel::Fy => fy,
+        Channel::Fxx => fxx,
+        Channel::Fxy => fxy,
+        Channel::Fyy => fyy,
+        Channel::Smooth => smooth,
+    };
+    let n = present.len();
+    out.par_chunks_mut(n * w).enumerate().for_each_init(Vec::new, |scratch, (y, row)| {
         let o = y * w;
-        let planes = [
-            (fx, need.edge),
-            (fy, need.edge),
-            (fxx, need.ridge),
-            (fxy, need.ridge),
-            (fyy, need.ridge),
-            (smooth, need.smooth),
-        ]
-        .map(|(p, needed)| if needed { &p[o..o + w] } else { &nan[..] });
+        let mut planes: [(&[f32], Factor); NUM_CHANNELS] = [(&[], Factor::One); NUM_CHANNELS];
+        for (slot, &c) in planes.iter_mut().zip(&present) {
+            let factor = match c {
+                Channel::Fx | Channel::Fy => Factor::Edge,
+                Channel::Fxx | Channel::Fxy | Channel::Fyy => Factor::Ridge,
+                Channel::Smooth => Factor::One,
+            };
+            *slot = (&plane_of(c)[o..o + w], factor);
+        }
+        let planes = &planes[..n];
         match &factors {
             Some((norm, e2, r2)) => {
                 let (e2, r2) = (e2.map(|e| &e[o..o + w]), r2.map(|r| &r[o..o + w]));
@@ -364,6 +400,15 @@ fn scale_planes_in(
             None => interleave_isa(isa, planes, row),
         }
     });
+}
+
+/// Which contrast normalisation factor a channel takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Factor {
+    Edge,
+    Ridge,
+    /// None: the smoothed frame.
+    One,
 }
 
 /// One row's edge contrast energy `fx² + fy²`.
@@ -382,32 +427,32 @@ fn ridge_energy(fxx: &[f32], fxy: &[f32], fyy: &[f32], r: &mut [f32]) {
     }
 }
 
-/// One row's six planar channels interleaved pixel by pixel into `row`.
+/// One row's planar channels interleaved pixel by pixel into `row`.
 #[inline(always)]
-fn interleave(planes: [&[f32]; NUM_CHANNELS], row: &mut [f32]) {
-    for (x, o) in row.chunks_exact_mut(NUM_CHANNELS).enumerate() {
-        for (o, p) in o.iter_mut().zip(planes) {
+fn interleave(planes: &[(&[f32], Factor)], row: &mut [f32]) {
+    for (x, o) in row.chunks_exact_mut(planes.len()).enumerate() {
+        for (o, (p, _)) in o.iter_mut().zip(planes) {
             *o = p[x];
         }
     }
 }
 
 /// [`interleave`] with the contrast normalisation's factors, from the
-/// row's smoothed energies `e2` (edges) and `r2` (ridges), NaN where
-/// there is none: the steps of [`ContrastNorm::factor`] one after the
-/// other over the whole row (into `scratch`, four times its width), so
+/// row's smoothed energies `e2` (edges) and `r2` (ridges), where the
+/// planes take them: the steps of [`ContrastNorm::factor`] one after the
+/// other over the whole row (into `scratch`, five times its width), so
 /// that all but the exponentials run in vectors.
 #[inline(always)]
 fn interleave_normalised(
-    planes: [&[f32]; NUM_CHANNELS],
+    planes: &[(&[f32], Factor)],
     norm: &ContrastNorm,
     e2: Option<&[f32]>,
     r2: Option<&[f32]>,
     scratch: &mut Vec<f32>,
     row: &mut [f32],
 ) {
-    let w = planes[0].len();
-    scratch.resize(4 * w, 0.0);
+    let w = planes[0].0.len();
+    scratch.resize(5 * w, 0.0);
     let (c, f) = scratch.split_at_mut(2 * w);
     for ((c, f), e) in c.chunks_exact_mut(w).zip(f.chunks_exact_mut(w)).zip([e2, r2]) {
         let Some(e) = e else {
@@ -427,23 +472,49 @@ fn interleave_normalised(
             *f = ContrastNorm::factor_of(c, *f);
         }
     }
-    let (fe, fr) = f.split_at(w);
-    let [fx, fy, fxx, fxy, fyy, smooth] = planes.map(|p| &p[..w]);
-    let row = &mut row[..NUM_CHANNELS * w];
-    for x in 0..w {
-        let (e, r) = (fe[x], fr[x]);
-        row[NUM_CHANNELS * x..NUM_CHANNELS * x + NUM_CHANNELS].copy_from_slice(&[
-            fx[x] * e,
-            fy[x] * e,
-            fxx[x] * r,
-            fxy[x] * r,
-            fyy[x] * r,
-            smooth[x],
-        ]);
+    let (fe, rest) = f.split_at_mut(w);
+    let (fr, ones) = rest.split_at_mut(w);
+    ones.fill(1.0);
+    let mut by = [(&[][..], &[][..]); NUM_CHANNELS];
+    for (b, &(p, factor)) in by.iter_mut().zip(planes) {
+        *b = (
+            p,
+            match factor {
+                Factor::Edge => &*fe,
+                Factor::Ridge => &*fr,
+                // (v·1 is v, to the bit.)
+                Factor::One => &*ones,
+            },
+        );
+    }
+    scaled(&by[..planes.len()], row);
+}
+
+/// `row[n·x + k] = p_k[x] · m_k[x]` for the `n` pairs `(p_k, m_k)`.
+#[inline(always)]
+fn scaled(by: &[(&[f32], &[f32])], row: &mut [f32]) {
+    #[inline(always)]
+    fn of<const N: usize>(by: &[(&[f32], &[f32])], row: &mut [f32]) {
+        let by: [(&[f32], &[f32]); N] = std::array::from_fn(|k| by[k]);
+        let w = row.len() / N;
+        let by = by.map(|(p, m)| (&p[..w], &m[..w]));
+        for (x, o) in row.chunks_exact_mut(N).enumerate() {
+            for k in 0..N {
+                o[k] = by[k].0[x] * by[k].1[x];
+            }
+        }
+    }
+    match by.len() {
+        1 => of::<1>(by, row),
+        2 => of::<2>(by, row),
+        3 => of::<3>(by, row),
+        4 => of::<4>(by, row),
+        5 => of::<5>(by, row),
+        _ => of::<6>(by, row),
     }
 }
 
 gauss::dispatched!(fn edge_energy_isa = edge_energy(fx: &[f32], fy: &[f32], e: &mut [f32]));
 gauss::dispatched!(fn ridge_energy_isa = ridge_energy(fxx: &[f32], fxy: &[f32], fyy: &[f32], r: &mut [f32]));
-gauss::dispatched!(fn interleave_isa = interleave(planes: [&[f32]; NUM_CHANNELS], row: &mut [f32]));
-gauss::dispatched!(fn interleave_normalised_isa = interleave_normalised(planes: [&[f32]; NUM_CHANNELS], norm: &ContrastNorm, e2: Option<&[f32]>, r2: Option<&[f32]>, scratch: &mut Vec<f32>, row: &mut [f32]));
+gauss::dispatched!(fn interleave_isa = interleave(planes: &[(&[f32], Factor)], row: &mut [f32]));
+gauss::dispatched!(fn interleave_normalised_isa = interleave_normalised(planes: &[(&[f32], Factor)], norm: &ContrastNorm, e2: Option<&[f32]>, r2: Option<&[f32]>, scratch: &mut Vec<f32>, row: &mut [f32]));

@@ -116,7 +116,7 @@ pub fn track_sequence<'l>(
         } else if reads_bank(k) {
             FrameCues::compute_with(&img, &setup.cue_params, needs, spare.take(), cues::Isa::best())
         } else {
-            FrameCues::unread(img.width, img.height, &setup.cue_params)
+            FrameCues::unread(img.width, img.height, &setup.cue_params, needs)
         };
         let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
         let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];

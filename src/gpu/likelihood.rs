@@ -177,11 +177,15 @@ pub struct GpuLikelihood {
     params: wgpu::Buffer,
     body: wgpu::Buffer,
     tables: wgpu::Buffer,
-    cue_bufs: Option<(wgpu::Buffer, wgpu::Buffer, usize)>,
-    frame_ids: (u64, u64),
+    /// Two cue buffers (and the floats each holds), used in turn: a frame's
+    /// bank, uploaded as "now", is the next frame's "previous" where it stays.
+    cue_bufs: Option<([wgpu::Buffer; 2], usize)>,
+    /// The id of the frame each cue buffer holds (0: none).
+    held: [u64; 2],
     buffers: Option<Buffers>,
-    /// Built once the buffers exist, rebuilt only when one is reallocated.
-    bind: Option<wgpu::BindGroup>,
+    /// Built once the buffers exist, rebuilt only when one is reallocated:
+    /// `binds[i]` reads cue buffer i as this frame's, the other as the previous.
+    binds: [Option<wgpu::BindGroup>; 2],
 }
 
 fn storage(dev: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -234,36 +238,47 @@ impl GpuLikelihood {
             body,
             tables,
             cue_bufs: None,
-            frame_ids: (0, 0),
+            held: [0, 0],
             buffers: None,
-            bind: None,
+            binds: [None, None],
         })
     }
 
-    fn upload_frame(&mut self, frame: &FrameObs) {
+    /// Uploads the frame's banks where the cue buffers do not hold them
+    /// already, and says which buffer holds this frame's (the other the
+    /// previous frame's): in a track, the previous frame's bank is the one
+    /// uploaded a frame before, so each frame uploads one bank.
+    fn upload_frame(&mut self, frame: &FrameObs) -> usize {
         let dev = &self.ctx.device;
         let n = frame.cues.data.len();
-        if self.cue_bufs.as_ref().is_none_or(|c| c.2 < n) {
-            let size = (n * 4) as u64;
-            self.cue_bufs = Some((
-                storage(dev, "cues now", size, wgpu::BufferUsages::COPY_DST),
-                storage(dev, "cues prev", size, wgpu::BufferUsages::COPY_DST),
-                n,
-            ));
-            self.frame_ids = (0, 0);
-            self.bind = None;
+        if self.cue_bufs.as_ref().is_none_or(|c| c.1 < n) {
+            let size = (n.max(1) * 4) as u64;
+            let buf = |label| storage(dev, label, size, wgpu::BufferUsages::COPY_DST);
+            self.cue_bufs = Some(([buf("cues a"), buf("cues b")], n));
+            self.held = [0, 0];
+            self.binds = [None, None];
         }
-        let (now, prev, _) = self.cue_bufs.as_ref().expect("made above");
-        let prev_id = frame.prev.map(|p| p.id).unwrap_or(0);
-        if self.frame_ids.0 != frame.cues.id {
-            self.ctx.queue.write_buffer(now, 0, bytemuck::cast_slice(&frame.cues.data));
+        let (bufs, _) = self.cue_bufs.as_ref().expect("made above");
+        let (now_id, prev_id) = (frame.cues.id, frame.prev.map_or(0, |p| p.id));
+        let held = self.held;
+        let i = if held[0] == now_id || (prev_id != 0 && held[1] == prev_id) {
+            0
+        } else if held[1] == now_id || (prev_id != 0 && held[0] == prev_id) {
+            1
+        } else {
+            0
+        };
+        if held[i] != now_id {
+            self.ctx.queue.write_buffer(&bufs[i], 0, bytemuck::cast_slice(&frame.cues.data));
+            self.held[i] = now_id;
         }
         if let Some(p) = frame.prev {
-            if self.frame_ids.1 != prev_id && p.data.len() <= n {
-                self.ctx.queue.write_buffer(prev, 0, bytemuck::cast_slice(&p.data));
+            if held[1 - i] != prev_id && p.data.len() <= n {
+                self.ctx.queue.write_buffer(&bufs[1 - i], 0, bytemuck::cast_slice(&p.data));
+                self.held[1 - i] = prev_id;
             }
         }
-        self.frame_ids = (frame.cues.id, prev_id);
+        i
     }
 
     fn ensure(&mut self, n: usize) {
@@ -282,7 +297,7 @@ impl GpuLikelihood {
                 mapped_at_creation: false,
             })
         };
-        self.bind = None;
+        self.binds = [None, None];
         self.buffers = Some(Buffers {
             capacity: cap,
             poses: storage(dev, "lk poses", (2 * cap * POSE_DIM * 4) as u64, cd),
@@ -319,16 +334,17 @@ impl GpuLikelihood {
         let device = self.ctx.device.clone();
         let queue = self.ctx.queue.clone();
         super::scoped_on(&device, "likelihood dispatch", || {
-            self.upload_frame(frame);
+            let i = self.upload_frame(frame);
             self.ensure(n);
             let b = self.buffers.as_ref().expect("ensured");
-            let (now, prev_buf, _) = self.cue_bufs.as_ref().expect("uploaded");
+            let (bufs, _) = self.cue_bufs.as_ref().expect("uploaded");
+            let (now, prev_buf) = (&bufs[i], &bufs[1 - i]);
             let q = &queue;
             q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
             q.write_buffer(&self.body, 0, bytemuck::bytes_of(&GpuBody::from_shape(shape)));
             q.write_buffer(&b.poses, 0, bytemuck::cast_slice(poses));
             q.write_buffer(&b.poses, (n * POSE_DIM * 4) as u64, bytemuck::cast_slice(prev));
-            let bind = self.bind.get_or_insert_with(|| {
+            let bind = self.binds[i].get_or_insert_with(|| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("likelihood"),
                     layout: &self.layout,

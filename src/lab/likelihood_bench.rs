@@ -110,8 +110,10 @@ pub fn bench_likelihood(
     let truth = synth::synthesize(&walk, &out, &SynthParams { frames: Some(2), ..Default::default() }, &mut |_, _| {})?;
     let frames = cues::read_frame_dir(&out.join("frames"))?;
     let now_img = cues::load_gray(&frames[1])?;
-    let now = FrameCues::compute(&now_img, &model.cues);
-    let prev = FrameCues::compute(&cues::load_gray(&frames[0])?, &model.cues);
+    // The banks as a tracker with every cue computes them: the channels they read.
+    let needs = model.bank_needs(CueSet::ALL);
+    let now = FrameCues::compute_with(&now_img, &model.cues, needs, None, Isa::best());
+    let prev = FrameCues::compute_with(&cues::load_gray(&frames[0])?, &model.cues, needs, None, Isa::best());
     let _ = std::fs::remove_dir_all(&out);
     let obs = FrameObs {
         cues: &now,
@@ -156,14 +158,14 @@ pub fn bench_likelihood(
     let cue_upload_ms = match gpu.as_mut() {
         Some(g) => {
             // Warm up (lavapipe compiles the kernel at its first dispatch),
-            // then time a fresh frame's upload, which happens once per frame.
+            // then time a fresh frame's upload as a track makes it once per
+            // frame: its previous frame the one uploaded a frame before.
             g.run(&obs, &shape, &poses[..1], &before[..1], false)?;
             let fresh = FrameCues { id: cues::next_id(), ..now.clone() };
-            let fresh_prev = FrameCues { id: cues::next_id(), ..prev.clone() };
             let o = FrameObs {
                 cues: &fresh,
                 keypoints: None,
-                prev: Some(&fresh_prev),
+                prev: Some(&now),
                 camera: obs.camera,
                 prev_camera: obs.prev_camera,
                 image_cues: true,
