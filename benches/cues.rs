@@ -33,7 +33,8 @@ fn bench(c: &mut Criterion) {
     });
     // As a tracker with every cue computes it: the bundled model's filter
     // bank, the channels its cues read (edges at two scales, the smoothed
-    // frame at one, ridges at all four), into an old buffer.
+    // frame at one, ridges at the two whose tables are not one value), into
+    // an old buffer.
     let model = LikelihoodModel::bundled().expect("the bundled model");
     let needs = model.bank_needs(CueSet::ALL);
     let mut spare = Some(FrameCues::compute(&img, &model.cues));
