@@ -686,6 +686,7 @@ fn smooth(
     o: &FitOptions,
 ) {
     let n = poses.len().min(frames.len());
+    bridge_gaps(&mut poses[..n], &frames[..n]);
     let at = |t: usize| FrameFit::at(t, frames, face_feet, shape, cams, o);
     for _ in 0..o.smooth_rounds {
         if n < 3 {
@@ -704,6 +705,29 @@ fn smooth(
         poses[..n].copy_from_slice(&next);
     }
     gaussian_smooth_poses(poses, o.smooth_sigma_frames);
+}
+
+/// Each run of frames with too few keypoints to fit, with frames that
+/// have them on both sides, bridged by the poses interpolated between
+/// those two (the root's yaw the short way round): there the smoothing's
+/// rounds have no data to pull towards and reach only a few frames in.
+fn bridge_gaps(poses: &mut [Pose], frames: &[Frame2d]) {
+    let yaw = crate::body::Dof::RootYaw as usize;
+    let seen: Vec<usize> = (0..poses.len()).filter(|&t| enough_keypoints(&frames[t])).collect();
+    for w in seen.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if b - a < 2 {
+            continue;
+        }
+        let (pa, pb) = (poses[a], poses[b]);
+        for t in a + 1..b {
+            let s = (t - a) as f32 / (b - a) as f32;
+            let mut q: Pose = std::array::from_fn(|k| pa[k] + s * (pb[k] - pa[k]));
+            q[yaw] = crate::math::wrap_angle(pa[yaw] + s * crate::math::wrap_angle(pb[yaw] - pa[yaw]));
+            crate::body::enforce_limits(&mut q);
+            poses[t] = q;
+        }
+    }
 }
 
 /// Each frame's posterior over its hypotheses (forward–backward), the
@@ -946,6 +970,38 @@ pub fn gaussian_smooth_poses(poses: &mut [Pose], sigma_frames: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_of_frames_without_keypoints_is_bridged_from_the_frames_on_both_sides() {
+        use crate::body::{Dof, POSE_DIM};
+        let (x, yaw) = (Dof::RootTx as usize, Dof::RootYaw as usize);
+        let seen = Frame2d { joints: [glam::Vec2::ZERO; NUM_JOINTS], confidence: [1.0; NUM_JOINTS] };
+        let none = Frame2d { confidence: [0.0; NUM_JOINTS], ..seen.clone() };
+        // Keypoints on frames 0–2 and 6–7, none on 3–5 and 8–9 (no frame after).
+        let frames: Vec<Frame2d> =
+            (0..10).map(|t| if t <= 2 || t == 6 || t == 7 { seen.clone() } else { none.clone() }).collect();
+        let mut poses: Vec<Pose> = (0..10)
+            .map(|t| {
+                let mut p = crate::body::rest_pose(Vec3::new(10.0 + t as f32, 1.0, 0.0));
+                p[yaw] = 0.1 * t as f32;
+                p
+            })
+            .collect();
+        (poses[2][x], poses[6][x]) = (1.0, 3.0);
+        // The yaw across ±π: the short way round, through π, not through 0.
+        (poses[2][yaw], poses[6][yaw]) = (3.0, -3.0);
+        let before = poses.clone();
+        bridge_gaps(&mut poses, &frames);
+        for t in [0, 1, 2, 6, 7, 8, 9] {
+            assert_eq!(poses[t], before[t], "frame {t} is not in a bounded run");
+        }
+        for (t, want) in [(3, 1.5), (4, 2.0), (5, 2.5)] {
+            assert!((poses[t][x] - want).abs() < 1e-6, "frame {t}: {}", poses[t][x]);
+            assert!(poses[t][yaw].abs() > 3.0, "frame {t}'s yaw {} went the long way", poses[t][yaw]);
+        }
+        assert!((poses[4][yaw].abs() - std::f32::consts::PI).abs() < 1e-5);
+        assert_eq!(poses[4].len(), POSE_DIM);
+    }
 
     #[test]
     fn standing_costs_nothing_a_jump_a_few_nats_at_most() {
