@@ -167,9 +167,10 @@ fn a_short_sequence_tracks_end_to_end_on_the_gpu() {
 
 #[test]
 fn a_track_computes_only_the_channels_its_cues_read_and_is_the_same_to_the_bit() {
-    // The channels left out are NaN, so that a read of one would show in
-    // the track (a build with debug assertions stops at it): the track is
-    // the one of a bank with every channel, to the bit.
+    // The channels left out have no places (a read of one would read
+    // another channel's value, and show in the track; a build with debug
+    // assertions stops at it): the track is the one of a bank with every
+    // channel, to the bit.
     let (out, _, setup, model) = short_sequence("needs", 5);
     let prior = sillywalk::prior::MotionModels::bundled().unwrap().smooth;
     let opts = FilterOptions { particles: 96, ..Default::default() };

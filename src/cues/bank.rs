@@ -120,8 +120,8 @@ impl FrameCues {
         FrameCues::compute_with(img, params, BankNeeds::ALL, spare, Isa::best())
     }
 
-    /// [`Self::compute_reusing`] of the channels `needs` names alone (NaN
-    /// in the others' places; those it computes are the same to the bit),
+    /// [`Self::compute_reusing`] of the channels `needs` names alone (the
+    /// others have no places; those it computes are the same to the bit),
     /// with the instructions `isa` names (the responses are the same to
     /// the bit with any).
     pub fn compute_with(
