@@ -142,7 +142,7 @@ impl FrameCues {
         let mut parts = Vec::with_capacity(params.scales.len());
         let mut rest = &mut data[..];
         for s in 0..params.scales.len() {
-            let (part, tail) = rest.split_at_mut(needs.scale(s).channels().len() * plane);
+            let (part, tail) = rest.split_at_mut(index[s * NUM_CHANNELS].stride as usize * plane);
             parts.push(part);
             rest = tail;
         }

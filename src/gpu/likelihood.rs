@@ -261,13 +261,9 @@ impl GpuLikelihood {
         let (bufs, _) = self.cue_bufs.as_ref().expect("made above");
         let (now_id, prev_id) = (frame.cues.id, frame.prev.map_or(0, |p| p.id));
         let held = self.held;
-        let i = if held[0] == now_id || (prev_id != 0 && held[1] == prev_id) {
-            0
-        } else if held[1] == now_id || (prev_id != 0 && held[0] == prev_id) {
-            1
-        } else {
-            0
-        };
+        // Buffer 1 is this frame's where it holds it or the other holds the
+        // previous frame's (ids are unique, so the two never conflict).
+        let i = usize::from(held[1] == now_id || (prev_id != 0 && held[0] == prev_id));
         if held[i] != now_id {
             self.ctx.queue.write_buffer(&bufs[i], 0, bytemuck::cast_slice(&frame.cues.data));
             self.held[i] = now_id;
