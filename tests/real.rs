@@ -392,6 +392,24 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     ]);
     let l = summary_line(&o, "probe");
     assert!(field(&l, "pairs") > 0.0 && (0.0..=1.0).contains(&field(&l, "true_wins")), "{l}");
+    // The one-joint pairs, joint by joint: every group of the pose listed,
+    // their wins and pairs adding up to the summary's fraction.
+    let text = String::from_utf8_lossy(&o.stdout);
+    let per: Vec<(f64, f64)> = text
+        .lines()
+        .filter_map(|t| t.strip_prefix("one joint moved, "))
+        .map(|t| {
+            let (wins, rest) = t.split_once(": the truth wins ").unwrap().1.split_once(" of ").unwrap();
+            let (pairs, unseen) = rest.split_once(" (").unwrap();
+            let unseen: f64 = unseen.strip_suffix(" move no joint a pixel)").unwrap().parse().unwrap();
+            assert!(unseen <= pairs.parse::<f64>().unwrap(), "{t}");
+            (wins.parse().unwrap(), pairs.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(per.len(), 11, "{text}");
+    let (wins, pairs) = per.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    assert!(pairs > 0.0 && per.iter().all(|p| p.0 <= p.1), "{text}");
+    assert!((wins / pairs - field(&l, "true_wins_per_joint")).abs() < 6e-4, "{text}\n{l}");
     let plot = d.join("error.svg");
     let o = sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&out.join("poses.json")), "--plot", &s(&plot)]);
     let l = summary_line(&o, "eval");

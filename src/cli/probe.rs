@@ -40,6 +40,12 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     for (name, m) in &r.per_dof {
         p.line(format!("peak |offset| {name}: {m:.0} deg"));
     }
+    for j in &r.per_joint {
+        p.line(format!(
+            "one joint moved, {}: the truth wins {} of {} ({} move no joint a pixel)",
+            j.name, j.wins, j.pairs, j.unseen
+        ));
+    }
     Ok(Summary::new("probe")
         .val("cues", cue_names(&a.cues))
         .val("pairs", r.pairs)

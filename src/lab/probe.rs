@@ -43,12 +43,36 @@ pub struct ProbeReport {
     pub peak_offset_deg_median: f32,
     /// Median |peak offset| per angle name.
     pub per_dof: Vec<(String, f32)>,
+    /// Of the one-joint pairs, per joint group of [`GROUPS`]: its name, the
+    /// truth's wins, the pairs, and how many of those pairs move no joint
+    /// of the body a pixel in the image (a limb's twist about its own axis:
+    /// its cones are round, so no image cue can tell such a pair apart).
+    pub per_joint: Vec<JointPairs>,
     /// The truth against each of its limbs' depth mirrors (not in `pairs`).
     pub mirror_pairs: usize,
     /// Fraction of those where the truth scored higher (0.5: the image cannot tell).
     pub true_wins_mirrors: f32,
     pub evals: usize,
     pub evals_per_s: f64,
+}
+
+/// The one-joint pairs of a joint group ([`ProbeReport::per_joint`]).
+#[derive(Debug, Clone, Copy)]
+pub struct JointPairs {
+    pub name: &'static str,
+    pub wins: usize,
+    pub pairs: usize,
+    pub unseen: usize,
+}
+
+/// The most any joint of the body moves in the image between two poses,
+/// pixels (a joint behind the camera counts as moved far).
+fn joints_moved_px(shape: &BodyShape, a: &Pose, b: &Pose, cam: &crate::camera::PinholeCamera) -> f32 {
+    let (ja, jb) = (crate::body::forward_kinematics(shape, a).joints, crate::body::forward_kinematics(shape, b).joints);
+    ja.iter().zip(&jb).fold(0.0f32, |m, (&p, &q)| match (cam.project(p), cam.project(q)) {
+        (Some(u), Some(v)) => m.max(u.distance(v)),
+        _ => f32::INFINITY,
+    })
 }
 
 /// The poses that differ from `pose` in one limb chain's depth signs (an
@@ -107,6 +131,8 @@ pub fn probe(
     let (mut wins_all, mut pairs_all, mut wins_one, mut pairs_one) = (0usize, 0usize, 0usize, 0usize);
     let (mut wins_mirror, mut pairs_mirror) = (0usize, 0usize);
     let mut offsets: Vec<Vec<f32>> = vec![Vec::new(); POSE_DIM];
+    let mut per_joint: Vec<JointPairs> =
+        GROUPS.iter().map(|g| JointPairs { name: g.0, wins: 0, pairs: 0, unseen: 0 }).collect();
     let mut evals = 0usize;
     let t0 = std::time::Instant::now();
     // Frames 1, 1 + step, … (frame 0 too when there is only one), each with the one before it.
@@ -156,7 +182,7 @@ pub fn probe(
             pairs_all += 1;
             evals += 1;
         }
-        for &(_, first, count) in &GROUPS {
+        for (g, &(_, first, count)) in GROUPS.iter().enumerate() {
             for _ in 0..3 {
                 // One joint: its angles moved 10° in a random direction.
                 let mut q = pose;
@@ -169,8 +195,13 @@ pub fn probe(
                 if q == pose {
                     continue;
                 }
-                wins_one += (truth_score > score(&q)) as usize;
+                let won = (truth_score > score(&q)) as usize;
+                wins_one += won;
                 pairs_one += 1;
+                let j = &mut per_joint[g];
+                j.wins += won;
+                j.pairs += 1;
+                j.unseen += (joints_moved_px(shape, &pose, &q, &tf.camera) < 1.0) as usize;
                 evals += 1;
             }
         }
@@ -226,6 +257,7 @@ pub fn probe(
         true_wins_per_joint: wins_one as f32 / pairs_one.max(1) as f32,
         peak_offset_deg_median: median(&mut medians),
         per_dof,
+        per_joint,
         mirror_pairs: pairs_mirror,
         true_wins_mirrors: wins_mirror as f32 / pairs_mirror.max(1) as f32,
         evals,
