@@ -509,3 +509,64 @@ fn standing_the_feet_on_the_ground_brings_the_fit_nearer_the_truth() {
     }
     eprintln!("{}", report.join("; "));
 }
+
+#[test]
+fn a_camera_known_only_by_its_intrinsics_is_placed_from_the_keypoints() {
+    // The DeepMimic walk at 45°, seen from 2 m up looking down at it, its
+    // noisy keypoints given with the camera's intrinsics alone (at the
+    // origin, upright: what a calibration without extrinsics gives). The
+    // placement finds the camera's tilt within 5° and its height within a
+    // fifth (its scale is the generic body's, taller than the actor), and
+    // the fit in the placed camera — the own body, the feet on the ground —
+    // comes nearer the truth (PA-MPJPE) than the fit in the unplaced one.
+    let p = sillywalk::synth::SynthParams {
+        width: 320,
+        height: 240,
+        frames: Some(38),
+        view_deg: 45.0,
+        camera_height: 2.0,
+        ..Default::default()
+    };
+    let truth = render_walk("place", &p);
+    let frames = sillywalk::synth::noisy_keypoints(&truth, &sillywalk::synth::KeypointNoise::default(), 41);
+    let seen = truth.frames[0].camera;
+    let unplaced = sillywalk::camera::PinholeCamera {
+        rotation: [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+        center: [0.0; 3],
+        ..seen
+    };
+    let generic = BodyShape::from_stature(1.75);
+    let o = lift::FitOptions { pose_parts: Some(bundled_parts()), ..lift::FitOptions::at_fps(30.0) };
+    let placed = lift::place_camera(&frames, &[], &generic, &unplaced, &o).expect("placed");
+    let forward = Vec3::from_array(seen.rotation[2]);
+    let tilt = (-forward.y).asin().to_degrees();
+    let report = format!(
+        "placed {:.2} m up, {:.1}° down, rolled {:.1}°; the camera {:.2} m, {tilt:.1}°",
+        placed.height_m, placed.tilt_deg, placed.roll_deg, seen.center[1]
+    );
+    assert!((placed.tilt_deg - tilt).abs() < 5.0 && placed.roll_deg.abs() < 5.0, "{report}");
+    assert!((placed.height_m / seen.center[1] - 1.0).abs() < 0.2, "{report}");
+    let pa = |fit: &lift::Fit| {
+        fit.joints
+            .iter()
+            .zip(&truth.frames)
+            .map(|(a, t)| sillywalk::math::procrustes_mpjpe(a, &t.joints3d_m()))
+            .sum::<f32>()
+            * 1000.0
+            / frames.len() as f32
+    };
+    let cams = [placed.camera];
+    assert!(lift::ground_in_view(&frames, &cams, generic.stature()), "{report}");
+    let own = lift::own_body(&frames, &cams, &generic).expect("the ankles are seen");
+    let on = lift::fit_sequence(
+        &frames,
+        &[],
+        &own,
+        &cams,
+        &lift::FitOptions { ground: lift::Ground::Estimated, ..o.clone() },
+    );
+    let off = lift::fit_sequence(&frames, &[], &generic, &[unplaced], &o);
+    let (e_on, e_off) = (pa(&on), pa(&off));
+    eprintln!("{report}; PA-MPJPE {e_on:.1} mm placed, {e_off:.1} unplaced");
+    assert!(e_on < e_off, "{report}; PA-MPJPE {e_on:.1} mm placed, {e_off:.1} unplaced");
+}

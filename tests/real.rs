@@ -559,6 +559,36 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
             * 1000.0
             / 100.0;
         assert!(pa < 0.85 * flat, "{cam}: fitted {pa:.1} mm PA against the flat skeleton's {flat:.1}");
+        // That camera placed from the keypoints (the calibration's
+        // intrinsics alone): near the calibration's height and tilt, and
+        // the fit there on its ground with the own body measured there
+        // beats the flat skeleton as well.
+        let o = sillywalk::lift::FitOptions::default();
+        let placed = sillywalk::lift::place_camera(&kp.frames, &kp.face_feet, &generic, &unplaced, &o).expect("placed");
+        let tilt = (-cam_.rotation[2][1]).asin().to_degrees();
+        let report = format!(
+            "{cam}: placed {:.2} m up, {:.1}° down; the calibration {:.2} m, {tilt:.1}°",
+            placed.height_m, placed.tilt_deg, cam_.center[1]
+        );
+        assert!((placed.height_m - cam_.center[1]).abs() < 0.35 && (placed.tilt_deg - tilt).abs() < 5.0, "{report}");
+        let shape = sillywalk::lift::own_body(&kp.frames, &[placed.camera], &generic).expect("the own body");
+        let fit = sillywalk::lift::fit_sequence(
+            &kp.frames,
+            &kp.face_feet,
+            &shape,
+            &[placed.camera],
+            &sillywalk::lift::FitOptions { ground: sillywalk::lift::Ground::Estimated, ..o },
+        );
+        let pa = fit
+            .joints
+            .iter()
+            .zip(&truth.frames)
+            .map(|(j, t)| sillywalk::math::procrustes_mpjpe(j, &t.joints3d_m()))
+            .sum::<f32>()
+            * 1000.0
+            / 100.0;
+        eprintln!("{report}; fitted {pa:.1} mm PA, the flat skeleton {flat:.1}");
+        assert!(pa < 0.85 * flat, "{report}; fitted {pa:.1} mm PA against the flat skeleton's {flat:.1}");
     }
 }
 

@@ -102,7 +102,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         ..Default::default()
     };
     // The cameras: the calibration's, or a truth's (one per keypoint frame, matched by index).
-    let cams: Option<Vec<sillywalk::camera::PinholeCamera>> = match (&calib, &a.camera) {
+    let mut cams: Option<Vec<sillywalk::camera::PinholeCamera>> = match (&calib, &a.camera) {
         (Some(c), _) => Some(vec![c.camera(c.width, c.height, 1.0)]),
         (None, Some(t)) => {
             let truth = sillywalk::formats::truth::read(t)?;
@@ -124,6 +124,35 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     }
     let mut opts = opts;
     let mut body = "generic";
+    // A calibration without extrinsics leaves the camera's place in the
+    // world unknown: the fit places it from the keypoints, for the ground
+    // and the own body.
+    let unplaced = calib.as_ref().is_some_and(|c| c.extrinsics.is_none());
+    let mut camera = match (unplaced, calib.is_some() || a.camera.is_some()) {
+        (true, _) => "unplaced",
+        (false, true) => "given",
+        (false, false) => "none",
+    };
+    let mut placement = None;
+    if method == Method::Fit && unplaced && !(a.no_ground && a.generic_body) {
+        let cam = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?[0];
+        let parts = super::inputs::pose_parts_path(&a.pose_parts, a.no_pose_parts)
+            .map(|f| sillywalk::prior::PoseParts::read(&f))
+            .transpose()?
+            .map(std::sync::Arc::new);
+        let fit_opts = sillywalk::lift::FitOptions { pose_parts: parts, ..sillywalk::lift::FitOptions::at_fps(a.fps) };
+        if let Some(pl) = sillywalk::lift::place_camera(frames, &kp.face_feet, &opts.shape, &cam, &fit_opts) {
+            p.note(format!(
+                "lift: the camera placed from the keypoints: {:.2} m above the ground, looking {:.1}° down, rolled {:.1}°",
+                pl.height_m, pl.tilt_deg, pl.roll_deg
+            ));
+            cams = Some(vec![pl.camera]);
+            camera = "placed";
+            placement = Some(pl);
+        } else {
+            p.note("lift: the camera's place in the world is unknown and the keypoints could not place it: no ground, the generic body");
+        }
+    }
     if method == Method::Fit && !a.generic_body {
         let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
         if let Some(own) = sillywalk::lift::own_body(frames, cams, &opts.shape) {
@@ -191,6 +220,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         return Ok(Summary::new("lift")
             .val("frames", fit.poses.len())
             .val("method", "fit")
+            .val("camera", camera)
+            .val("camera_height_m", placement.map_or("none".to_string(), |c| format!("{:.2}", c.height_m)))
             .val("body", body)
             .val("stature_m", format!("{:.2}", opts.shape.stature()))
             .val("ground_m", sillywalk::lift::Ground::describe(fit.ground))

@@ -254,13 +254,20 @@ impl Args {
                 // The camera first: a set-up that does not fit fails before anything else is said.
                 let camera = match &self.camera {
                     Some(t) => CameraSource::Truth(t.clone()),
-                    None => CameraSource::Fixed(self.camera_args.camera(
-                        calib.as_ref(),
-                        &frames.origin(0),
-                        frames.size(),
-                        frames.scale(),
-                        p,
-                    )?),
+                    None => {
+                        let cam = self.camera_args.camera(
+                            calib.as_ref(),
+                            &frames.origin(0),
+                            frames.size(),
+                            frames.scale(),
+                            p,
+                        )?;
+                        if calib.as_ref().is_some_and(|c| c.extrinsics.is_some()) {
+                            CameraSource::Fixed(cam)
+                        } else {
+                            CameraSource::Unplaced(cam)
+                        }
+                    }
                 };
                 let keypoints = self
                     .keypoints
@@ -305,6 +312,17 @@ impl Args {
             proposal_fraction: self.proposals,
             ..Default::default()
         }
+    }
+}
+
+/// Where the track's camera stands in the world, as the summary says it:
+/// `given` (a calibration's extrinsics, a truth's cameras), `placed` from
+/// the keypoints, or `unplaced` (at the origin, upright).
+fn camera_place(prepared: &sillywalk::filter::sequence::Prepared) -> &'static str {
+    match (prepared.unplaced, prepared.placement.is_some()) {
+        (false, _) => "given",
+        (true, true) => "placed",
+        (true, false) => "unplaced",
     }
 }
 
@@ -378,6 +396,14 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         (false, None) => Some(&mut cpu),
     };
     let setup = &prepared.setup;
+    if let Some(c) = &prepared.placement {
+        p.note(format!(
+            "track: the camera placed from the keypoints: {:.2} m above the ground, looking {:.1}° down, rolled {:.1}°",
+            c.height_m, c.tilt_deg, c.roll_deg
+        ));
+    } else if prepared.unplaced {
+        p.note("track: the camera's place in the world is unknown and the keypoints could not place it: no ground, the generic body");
+    }
     if prepared.own_body {
         let b = &setup.shape;
         p.note(format!(
@@ -413,6 +439,8 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("backend", &backend)
         .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&cue_args) })
         .val("adapter", &adapter)
+        .val("camera", camera_place(&prepared))
+        .val("camera_height_m", prepared.placement.map_or("none".to_string(), |c| format!("{:.2}", c.height_m)))
         .val("body", if prepared.own_body { "own" } else { "generic" })
         .val("ground_m", sillywalk::lift::Ground::describe(prepared.setup.ground))
         .val(

@@ -385,8 +385,13 @@ pub enum Start {
 /// Where the camera of a track from keypoints comes from.
 #[derive(Debug, Clone)]
 pub enum CameraSource {
-    /// A calibrated (or assumed) camera, still.
+    /// A calibrated camera placed in the world, still.
     Fixed(PinholeCamera),
+    /// A still camera whose place in the world is not known (a calibration
+    /// without extrinsics, or an assumed focal length): at the origin,
+    /// upright, until placed from the keypoints ([`crate::lift::place_camera`])
+    /// where the own body or the ground want a place.
+    Unplaced(PinholeCamera),
     /// The cameras and frame rate of a truth.json (a rendered sequence's).
     Truth(PathBuf),
 }
@@ -420,6 +425,10 @@ pub struct Prepared {
     pub prior_fps: f32,
     /// The body was measured from the keypoints ([`crate::lift::own_body`]).
     pub own_body: bool,
+    /// The camera came without its place in the world ([`CameraSource::Unplaced`]).
+    pub unplaced: bool,
+    /// Where that place was then estimated from the keypoints, the placement.
+    pub placement: Option<crate::lift::Placement>,
 }
 
 /// A truth's camera per frame taken (matched by video frame index; a truth
@@ -453,6 +462,8 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
     let first = frames.indices()[0];
     let every = frames.indices().get(1).map_or(1, |i| i - first) as f32;
     let mut measured = false;
+    let mut placement = None;
+    let mut unplaced = false;
     let (cameras, shape, init, truth_fps, keypoints) = match spec.start {
         Start::Truth(t) => {
             let truth = crate::formats::truth::read(&t)?;
@@ -464,20 +475,6 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         Start::Keypoints { keypoints, camera, stature, own_body, pose_parts, ground, depth_hints, depth_hint_nats } => {
             measured = false;
             let mut shape = BodyShape::from_stature(stature);
-            let (cams, fps) = match camera {
-                CameraSource::Truth(c) => {
-                    let truth = crate::formats::truth::read(&c)?;
-                    (truth_cameras(&c, &truth, frames.indices())?, Some(truth.fps / every))
-                }
-                CameraSource::Fixed(cam) => (vec![cam], None),
-            };
-            if own_body {
-                let taken: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
-                if let Some(own) = crate::lift::own_body(&taken, &cams, &shape) {
-                    shape = own;
-                    measured = true;
-                }
-            }
             let k0 = keypoints.at(first);
             if k0.confidence.iter().filter(|c| **c > 0.0).count() < 6 {
                 return Err(Error::Invalid(format!(
@@ -487,15 +484,38 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
             let face_feet: Vec<_> = frames.indices().iter().map(|i| keypoints.face_feet_at(*i)).collect();
             let parts = pose_parts.as_deref().map(crate::prior::PoseParts::read).transpose()?.map(std::sync::Arc::new);
-            let ground = crate::lift::Ground::where_seen(ground, &per_frame, &cams, shape.stature());
             let hints = depth_hints.map(|h| {
                 std::sync::Arc::new(crate::lift::DepthHints::at(&h, frames.indices(), &per_frame, depth_hint_nats))
             });
             let fit_opts = crate::lift::FitOptions {
                 pose_parts: parts.clone(),
-                ground,
+                ground: crate::lift::Ground::None,
                 depth_hints: hints.clone(),
                 ..Default::default()
+            };
+            let (cams, fps) = match camera {
+                CameraSource::Truth(c) => {
+                    let truth = crate::formats::truth::read(&c)?;
+                    (truth_cameras(&c, &truth, frames.indices())?, Some(truth.fps / every))
+                }
+                CameraSource::Fixed(cam) => (vec![cam], None),
+                CameraSource::Unplaced(cam) => {
+                    unplaced = true;
+                    placement = (own_body || ground)
+                        .then(|| crate::lift::place_camera(&per_frame, &face_feet, &shape, &cam, &fit_opts))
+                        .flatten();
+                    (vec![placement.map_or(cam, |p| p.camera)], None)
+                }
+            };
+            if own_body {
+                if let Some(own) = crate::lift::own_body(&per_frame, &cams, &shape) {
+                    shape = own;
+                    measured = true;
+                }
+            }
+            let fit_opts = crate::lift::FitOptions {
+                ground: crate::lift::Ground::where_seen(ground, &per_frame, &cams, shape.stature()),
+                ..fit_opts
             };
             let fit = crate::lift::fit_sequence(&per_frame, &face_feet, &shape, &cams, &fit_opts);
             // Proposals only where the frame's own keypoints were fitted (a
@@ -545,5 +565,5 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         ground,
         depth_hints,
     };
-    Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured })
+    Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured, unplaced, placement })
 }

@@ -16,7 +16,7 @@ use crate::camera::PinholeCamera;
 use glam::{Vec2, Vec3};
 
 /// A standing ankle's height above the ground, as a fraction of stature.
-const ANKLE_HEIGHT_PER_STATURE: f32 = 0.045;
+pub(crate) const ANKLE_HEIGHT_PER_STATURE: f32 = 0.045;
 /// Which percentile of a segment's per-frame bound is taken as its length.
 const LENGTH_PERCENTILE: f32 = 0.9;
 /// The standard normal's quantile at [`LENGTH_PERCENTILE`]: how many σ of
@@ -29,7 +29,7 @@ const LENGTH_SMOOTH_FRAMES: usize = 3;
 /// The frames either side of a frame whose ground points give its standing foot (their median).
 const FOOT_WINDOW: usize = 15;
 /// Frames needed with both ends of a segment seen.
-const MIN_FRAMES: usize = 5;
+pub(crate) const MIN_FRAMES: usize = 5;
 
 /// The standing ankle in a frame, in the world: the lower ankle's ray met
 /// with the plane `ankle_height` above the ground; `None` when no ankle is
