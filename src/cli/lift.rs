@@ -58,7 +58,7 @@ pub struct Args {
     /// How: `lao` (scaled orthographic, Lao et al.), `rays` (lao's signs and scale, then each joint on its pixel's ray; needs --calib), `fit` (the sequence fitted in the camera; needs --calib). Default: fit with --calib, else lao
     #[arg(long)]
     method: Option<Method>,
-    /// The generic body of --stature instead of the subject's own (which `fit` measures from the keypoints and the ground, where the calibration places the camera in the world)
+    /// The generic body of --stature instead of the subject's own (which `fit` measures from the keypoints and the ground, where the calibration places the camera in the world or, without extrinsics, the keypoints place it)
     #[arg(long)]
     generic_body: bool,
     /// Rounds of adapting the pose prior to the sequence's own clear frames (0: the learned prior as it is)
@@ -222,6 +222,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .val("method", "fit")
             .val("camera", camera)
             .val("camera_height_m", placement.map_or("none".to_string(), |c| format!("{:.2}", c.height_m)))
+            .val("camera_tilt_deg", placement.map_or("none".to_string(), |c| format!("{:.1}", c.tilt_deg)))
             .val("body", body)
             .val("stature_m", format!("{:.2}", opts.shape.stature()))
             .val("ground_m", sillywalk::lift::Ground::describe(fit.ground))

@@ -83,7 +83,7 @@ pub struct Args {
     /// Stature of the generic body with --init, metres
     #[arg(long, default_value_t = 1.75)]
     pub stature: f32,
-    /// With --keypoints: the generic body of --stature instead of the subject's own (measured from the keypoints and the ground where the camera's place in the world is known)
+    /// With --keypoints: the generic body of --stature instead of the subject's own (measured from the keypoints and the ground where the camera's place in the world is known or placed from the keypoints)
     #[arg(long)]
     pub generic_body: bool,
     /// Frame rate of the frames (default: the truth's, else 30)
@@ -441,6 +441,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("adapter", &adapter)
         .val("camera", camera_place(&prepared))
         .val("camera_height_m", prepared.placement.map_or("none".to_string(), |c| format!("{:.2}", c.height_m)))
+        .val("camera_tilt_deg", prepared.placement.map_or("none".to_string(), |c| format!("{:.1}", c.tilt_deg)))
         .val("body", if prepared.own_body { "own" } else { "generic" })
         .val("ground_m", sillywalk::lift::Ground::describe(prepared.setup.ground))
         .val(

@@ -70,6 +70,7 @@ pub fn place_camera(
         v.sort_by(f32::total_cmp);
         v[v.len() / 2]
     };
+    // Each frame's body axis in the fit, from the ankles' midpoint to the pelvis.
     let axes: Vec<Vec3> = used
         .iter()
         .map(|&t| {
@@ -83,8 +84,11 @@ pub fn place_camera(
         median(axes.iter().map(|a| a.z).collect()),
     )
     .normalize_or_zero();
+    if up == Vec3::ZERO {
+        return None;
+    }
     let cam_up = -Vec3::from_array(cam.rotation[1]);
-    if up == Vec3::ZERO || up.dot(cam_up) < MAX_PLACE_LEAN_DEG.to_radians().cos() {
+    if up.dot(cam_up) < MAX_PLACE_LEAN_DEG.to_radians().cos() {
         return None;
     }
     let eye = cam.center();
