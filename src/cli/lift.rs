@@ -133,14 +133,40 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         (false, true) => "given",
         (false, false) => "none",
     };
+    // The fit's options but the ground: its body parts, depth hints and smoothing.
+    let fit_opts = if method == Method::Fit {
+        let parts = super::inputs::pose_parts_path(&a.pose_parts, a.no_pose_parts)
+            .map(|f| sillywalk::prior::PoseParts::read(&f))
+            .transpose()?;
+        super::check_range("depth-hint-nats", a.depth_hint_nats, 0.0..=100.0)?;
+        let hints = if a.no_depth_hints {
+            None
+        } else if let Some(f) = &a.depth_hints {
+            Some(sillywalk::detect::file::read_depth_hints(f)?)
+        } else {
+            a.keypoints
+                .keypoints
+                .as_ref()
+                .filter(|k| k.is_file())
+                .and_then(|k| sillywalk::detect::file::read_world_joints(k).ok().flatten())
+        };
+        let depth_hints = hints.map(|h| {
+            let indices: Vec<usize> = (0..frames.len()).map(|k| k + kp.first_index).collect();
+            std::sync::Arc::new(sillywalk::lift::DepthHints::at(&h, &indices, frames, a.depth_hint_nats))
+        });
+        sillywalk::lift::FitOptions {
+            pose_parts: parts.map(std::sync::Arc::new),
+            depth_hints,
+            smooth_px_per_m: a.smooth_depth_px_per_m,
+            smooth_across_px_per_m: a.smooth_across_px_per_m,
+            ..sillywalk::lift::FitOptions::at_fps(a.fps)
+        }
+    } else {
+        sillywalk::lift::FitOptions::at_fps(a.fps)
+    };
     let mut placement = None;
     if method == Method::Fit && unplaced && !(a.no_ground && a.generic_body) {
         let cam = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?[0];
-        let parts = super::inputs::pose_parts_path(&a.pose_parts, a.no_pose_parts)
-            .map(|f| sillywalk::prior::PoseParts::read(&f))
-            .transpose()?
-            .map(std::sync::Arc::new);
-        let fit_opts = sillywalk::lift::FitOptions { pose_parts: parts, ..sillywalk::lift::FitOptions::at_fps(a.fps) };
         if let Some(pl) = sillywalk::lift::place_camera(frames, &kp.face_feet, &opts.shape, &cam, &fit_opts) {
             p.note(format!(
                 "lift: the camera placed from the keypoints: {:.2} m above the ground, looking {:.1}° down, rolled {:.1}°",
@@ -165,37 +191,14 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if method == Method::Fit {
         let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
         let cam = |k: usize| cams[k.min(cams.len() - 1)];
-        let parts = super::inputs::pose_parts_path(&a.pose_parts, a.no_pose_parts)
-            .map(|f| sillywalk::prior::PoseParts::read(&f))
-            .transpose()?;
-        super::check_range("depth-hint-nats", a.depth_hint_nats, 0.0..=100.0)?;
-        let hints = if a.no_depth_hints {
-            None
-        } else if let Some(f) = &a.depth_hints {
-            Some(sillywalk::detect::file::read_depth_hints(f)?)
-        } else {
-            a.keypoints
-                .keypoints
-                .as_ref()
-                .filter(|k| k.is_file())
-                .and_then(|k| sillywalk::detect::file::read_world_joints(k).ok().flatten())
-        };
-        let depth_hints = hints.map(|h| {
-            let indices: Vec<usize> = (0..frames.len()).map(|k| k + kp.first_index).collect();
-            std::sync::Arc::new(sillywalk::lift::DepthHints::at(&h, &indices, frames, a.depth_hint_nats))
-        });
         let fit = sillywalk::lift::fit_sequence(
             frames,
             &kp.face_feet,
             &opts.shape,
             cams,
             &sillywalk::lift::FitOptions {
-                pose_parts: parts.map(std::sync::Arc::new),
                 ground: sillywalk::lift::Ground::where_seen(!a.no_ground, frames, cams, opts.shape.stature()),
-                depth_hints,
-                smooth_px_per_m: a.smooth_depth_px_per_m,
-                smooth_across_px_per_m: a.smooth_across_px_per_m,
-                ..sillywalk::lift::FitOptions::at_fps(a.fps)
+                ..fit_opts
             },
         );
         let file = sillywalk::formats::PosesFile {
