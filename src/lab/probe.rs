@@ -43,7 +43,7 @@ pub struct ProbeReport {
     pub peak_offset_deg_median: f32,
     /// Median |peak offset| per angle name.
     pub per_dof: Vec<(String, f32)>,
-    /// Of the one-joint pairs, per joint group of [`GROUPS`]: its name, the
+    /// Of the one-joint pairs, per joint group of the pose (the root's rotation, the torso, …): its name, the
     /// truth's wins, the pairs, and how many of those pairs move no joint
     /// of the body a pixel in the image (a limb's twist about its own axis:
     /// its cones are round, so no image cue can tell such a pair apart).
