@@ -6,12 +6,13 @@
 # bundled real footage (Pose2Sim cameras 1 and 2, the OpenPose keypoints,
 # every second frame at half size, 2000 particles, the default cues, each
 # limb's depth signs weighed by the built-in detector's 3D, CPU path):
-# with the full calibration, with its intrinsics alone, and with no
-# calibration at all (the focal length assumed, 1.25 × the width);
+# with the full calibration, with its intrinsics alone, with no
+# calibration at all (the focal length assumed, 1.25 × the width), and
+# with neither a calibration nor keypoints (the bare video);
 # PA-MPJPE against the imported triangulation (the mean of seeds 1–3 and
 # the worst), and the lifting's. Then the suite's 12 rendered sequences
 # (from `assets/suite.sh`'s renders in cache/suite/: run that first)
-# lifted with their cameras' intrinsics alone, placed and not. About 6
+# lifted with their cameras' intrinsics alone, placed and not. About 8
 # minutes on 2 cores. Needs python3 (to write the intrinsics' JSON).
 #   usage: bash assets/camera-figures.sh [path/to/sillywalk]
 set -euo pipefail
@@ -59,19 +60,24 @@ c = json.load(open('$c/truth${cam}_full.json'))['camera']
 print('%.2f / %.1f' % (c['center'][1], math.degrees(math.asin(-c['rotation'][2][1]))))")
   # The depth hints the default track runs the built-in detector for, once.
   "$bin" detect --quiet --mode image --video "$r/videos/cam$cam.mp4" --out "$c/hints$cam.json" >/dev/null
-  for given in full intrinsics none; do
+  for given in full intrinsics none bare; do
+    # The OpenPose keypoints and the detector's depth hints; or (bare) the
+    # video alone, the built-in detector finding the keypoints as `track`
+    # does without --keypoints (video mode, its own 3D the depth hints).
+    source=(--keypoints "$r/pose/cam$cam" --depth-hints "$c/hints$cam.json")
     case $given in
       full) calib=("${full[@]}") label="the full calibration" ;;
       intrinsics) calib=(--calib "$c/intrinsics$cam.json") label="its intrinsics alone" ;;
       none) calib=() label="none (the focal length assumed)" ;;
+      bare) calib=() source=() label="none, and no keypoints (the bare video: the built-in detector's)" ;;
     esac
     for place in default origin; do
       opts=()
       [ "$place" = origin ] && opts=(--no-ground --generic-body)
       acc="" t=""
       for seed in 1 2 3; do
-        t=$("$bin" track --quiet --video "$r/videos/cam$cam.mp4" "${calib[@]}" --keypoints "$r/pose/cam$cam" \
-          --depth-hints "$c/hints$cam.json" --every 2 --scale 0.5 "${opts[@]}" --backend cpu --seed "$seed" --out "$c/out")
+        t=$("$bin" track --quiet --video "$r/videos/cam$cam.mp4" "${calib[@]}" "${source[@]}" \
+          --every 2 --scale 0.5 "${opts[@]}" --backend cpu --seed "$seed" --out "$c/out")
         e=$("$bin" eval --quiet --truth "$c/truth$cam.json" --poses "$c/out/poses.json")
         acc+="$(get "$e" pa_mpjpe_mm)"$'\n'
       done
