@@ -569,4 +569,32 @@ fn a_camera_known_only_by_its_intrinsics_is_placed_from_the_keypoints() {
     let (e_on, e_off) = (pa(&on), pa(&off));
     eprintln!("{report}; PA-MPJPE {e_on:.1} mm placed, {e_off:.1} unplaced");
     assert!(e_on < e_off, "{report}; PA-MPJPE {e_on:.1} mm placed, {e_off:.1} unplaced");
+    // `eval` scores the placed fit in the image by its own pixels: its
+    // world is not the truth's (the truth's camera would see its joints
+    // elsewhere, or behind it), its image is.
+    let poses = sillywalk::formats::PosesFile {
+        fps: 30.0,
+        joint_names: sillywalk::body::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        backend: "lift".into(),
+        particles: 0,
+        shape: Some(own.clone()),
+        frames: on
+            .poses
+            .iter()
+            .zip(&truth.frames)
+            .map(|(pose, t)| {
+                sillywalk::formats::PoseFrame::of_pose(t.index, &own, pose, |j| {
+                    placed.camera.project(j).map(|p| [p.x, p.y])
+                })
+            })
+            .collect(),
+    };
+    let rep = sillywalk::eval::evaluate(&truth, &poses).unwrap();
+    assert!(
+        rep.err2d_px < 6.0 && rep.off_person_frames == 0,
+        "2D error {} px, {} off",
+        rep.err2d_px,
+        rep.off_person_frames
+    );
+    assert!((rep.pa_mpjpe_mm - e_on).abs() < 0.5, "eval's PA-MPJPE {} against {e_on}", rep.pa_mpjpe_mm);
 }

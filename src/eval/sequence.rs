@@ -106,18 +106,24 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
             joint_rel[j] += ((est[j] + d).distance(tru[j]) * 1000.0) as f64;
             joint_pa[j] += (aligned[j].distance(tru[j]) * 1000.0) as f64;
         }
-        let cam = &tf.camera;
+        // In the image: the estimate's own pixels (its joints as the camera
+        // it was made in sees them), which are the truth camera's where the
+        // estimate is in the truth's world, and still the image's where its
+        // camera was placed in a world of its own (a calibration without
+        // extrinsics); a joint behind that camera is no pixel.
+        let est2d: [Option<glam::Vec2>; NUM_JOINTS] =
+            std::array::from_fn(|j| poses.frames[k].joints2d_px.get(j).copied().flatten().map(glam::Vec2::from));
         let mut err2 = 0.0;
         for j in 0..NUM_JOINTS {
             let t2 = tf.joints2d_px[j];
-            let q = cam.project(est[j]).map(|q| [q.x, q.y]).unwrap_or([f32::NAN; 2]);
+            let q = est2d[j].map(|q| [q.x, q.y]).unwrap_or([f32::NAN; 2]);
             err2 += ((q[0] - t2[0]).powi(2) + (q[1] - t2[1]).powi(2)).sqrt();
         }
         let truth2d = crate::formats::Frame2d {
             joints: std::array::from_fn(|j| glam::Vec2::new(tf.joints2d_px[j][0], tf.joints2d_px[j][1])),
             confidence: [1.0; NUM_JOINTS],
         };
-        let miss = crate::filter::loss::keypoint_miss(&truth2d, &est.map(|p| cam.project(p)));
+        let miss = crate::filter::loss::keypoint_miss(&truth2d, &est2d);
         off += miss.is_some_and(|m| !(m <= crate::filter::loss::LOST_FRACTION)) as usize;
         e2 += (err2 / NUM_JOINTS as f32) as f64;
     }
