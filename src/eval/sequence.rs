@@ -110,14 +110,15 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         // it was made in sees them), which are the truth camera's where the
         // estimate is in the truth's world, and still the image's where its
         // camera was placed in a world of its own (a calibration without
-        // extrinsics); a joint behind that camera is no pixel.
+        // extrinsics); a joint behind that camera is no pixel, and counts
+        // as far off as the likelihood counts it (the most a joint counts).
         let est2d: [Option<glam::Vec2>; NUM_JOINTS] =
             std::array::from_fn(|j| poses.frames[k].joints2d_px.get(j).copied().flatten().map(glam::Vec2::from));
         let mut err2 = 0.0;
         for j in 0..NUM_JOINTS {
-            let t2 = tf.joints2d_px[j];
-            let q = est2d[j].map(|q| [q.x, q.y]).unwrap_or([f32::NAN; 2]);
-            err2 += ((q[0] - t2[0]).powi(2) + (q[1] - t2[1]).powi(2)).sqrt();
+            let t2 = glam::Vec2::from(tf.joints2d_px[j]);
+            let far = crate::likelihood::KEYPOINT_FAR_PX;
+            err2 += est2d[j].map_or(far, |q| q.distance(t2).min(far));
         }
         let truth2d = crate::formats::Frame2d {
             joints: std::array::from_fn(|j| glam::Vec2::new(tf.joints2d_px[j][0], tf.joints2d_px[j][1])),
