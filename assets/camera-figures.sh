@@ -11,9 +11,10 @@
 # with neither a calibration nor keypoints (the bare video);
 # PA-MPJPE against the imported triangulation (the mean of seeds 1–3 and
 # the worst), and the lifting's. Then the suite's 12 rendered sequences
-# (from `assets/suite.sh`'s renders in cache/suite/: run that first)
-# lifted with their cameras' intrinsics alone, placed and not. About 8
-# minutes on 2 cores. Needs python3 (to write the intrinsics' JSON).
+# (from `assets/suite.sh`'s renders in cache/suite/) and the tuning set's
+# 15 (`assets/tuning-set.sh`'s in cache/tuning/: run both first) lifted
+# with their cameras' intrinsics alone, placed and not. About 9 minutes
+# on 2 cores. Needs python3 (to write the intrinsics' JSON).
 #   usage: bash assets/camera-figures.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -26,6 +27,10 @@ get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
 names=(walk-front walk-side dance-30 dance-60 jump-15 jump-75 kick-45 kick-90 punch-0 punch-60 spin-30 spin-80)
 for n in "${names[@]}"; do
   [[ -f $s/$n/truth.json && -f $s/$n/keypoints.json ]] || { echo "camera-figures.sh: no $s/$n: run bash assets/suite.sh first" >&2; exit 1; }
+done
+tu="$root/cache/tuning"
+for n in $(seq 1 15); do
+  [[ -f $tu/t$n/truth.json && -f $tu/parts-t$n.json ]] || { echo "camera-figures.sh: no $tu/t$n: run bash assets/tuning-set.sh first" >&2; exit 1; }
 done
 # A camera's intrinsics alone, as sillywalk's calibration JSON: from the
 # Pose2Sim TOML's camera (python3's tomllib), or from a truth.json's first camera.
@@ -96,29 +101,35 @@ print('%.2f / %.1f' % (c['center'][1], math.degrees(math.asin(-c['rotation'][2][
     done
   done
 done
-echo
-echo "| suite sequence | lifted, placed: PA-MPJPE mm | placed: height m / tilt ° (the camera's) | lifted at the origin (no ground, the generic body): PA-MPJPE mm |"
-echo "| --- | ---: | ---: | ---: |"
-declare -A clip=([walk-front]=walk [walk-side]=walk [dance-30]=dance_a [dance-60]=dance_a [jump-15]=jump [jump-75]=jump
-  [kick-45]=kick [kick-90]=kick [punch-0]=punch [punch-60]=punch [spin-30]=spin [spin-80]=spin)
-acc=""
-for n in "${names[@]}"; do
-  d="$s/$n"
-  intrinsics "$d/truth.json" "$c/intrinsics-$n.json"
-  place=$(python3 -c "
+# Rendered sequences lifted with their cameras' intrinsics alone, placed
+# and not: NAME DIR PARTS-FILE per line on stdin.
+lifted() {
+  echo
+  echo "| $1 | lifted, placed: PA-MPJPE mm | placed: height m / tilt ° (the camera's) | lifted at the origin (no ground, the generic body): PA-MPJPE mm |"
+  echo "| --- | ---: | ---: | ---: |"
+  local acc="" n d parts place row o opts
+  while read -r n d parts; do
+    intrinsics "$d/truth.json" "$c/intrinsics-$n.json"
+    place=$(python3 -c "
 import json, math
 c = json.load(open('$d/truth.json'))['camera']
-print('%.2f / %.1f' % (c['center'][1], math.degrees(math.asin(-c['rotation'][2][1]))))")
-  row=()
-  for opts in "" "--no-ground --generic-body"; do
-    # shellcheck disable=SC2086
-    o=$("$bin" lift --quiet --keypoints "$d/keypoints.json" --calib "$c/intrinsics-$n.json" --fps 30 \
-      --pose-parts "$s/parts-humanoid3d_${clip[$n]}.json" $opts --out "$c/lift.json")
-    row+=("$(get "$("$bin" eval --quiet --truth "$d/truth.json" --poses "$c/lift.json")" pa_mpjpe_mm)")
-    [ -z "$opts" ] && row+=("$(get "$o" camera_height_m) / $(get "$o" camera_tilt_deg) ($place)")
+print('%.2f / %.1f' % (c['center'][1], math.degrees(math.asin(-c['rotation'][2][1]))))" </dev/null)
+    row=()
+    for opts in "" "--no-ground --generic-body"; do
+      # shellcheck disable=SC2086
+      o=$("$bin" lift --quiet --keypoints "$d/keypoints.json" --calib "$c/intrinsics-$n.json" --fps 30 \
+        --pose-parts "$parts" $opts --out "$c/lift.json" </dev/null)
+      row+=("$(get "$("$bin" eval --quiet --truth "$d/truth.json" --poses "$c/lift.json" </dev/null)" pa_mpjpe_mm)")
+      [ -z "$opts" ] && row+=("$(get "$o" camera_height_m) / $(get "$o" camera_tilt_deg) ($place)")
+    done
+    echo "| $n | ${row[0]} | ${row[1]} | ${row[2]} |"
+    acc+="${row[0]} ${row[2]}"$'\n'
   done
-  echo "| $n | ${row[0]} | ${row[1]} | ${row[2]} |"
-  acc+="${row[0]} ${row[2]}"$'\n'
-done
-awk 'NF==2 { a+=$1; b+=$2; n++; if ($1>xa) xa=$1; if ($2>xb) xb=$2 }
-  END { printf "| **mean** | %.1f | | %.1f |\n| **worst** | %.1f | | %.1f |\n", a/n, b/n, xa, xb }' <<<"$acc"
+  awk 'NF==2 { a+=$1; b+=$2; n++; if ($1>xa) xa=$1; if ($2>xb) xb=$2; if ($1<$2) w++ }
+    END { printf "| **mean** (placed nearer on %d of %d) | %.1f | | %.1f |\n| **worst** | %.1f | | %.1f |\n", w, n, a/n, b/n, xa, xb }' <<<"$acc"
+}
+declare -A clip=([walk-front]=walk [walk-side]=walk [dance-30]=dance_a [dance-60]=dance_a [jump-15]=jump [jump-75]=jump
+  [kick-45]=kick [kick-90]=kick [punch-0]=punch [punch-60]=punch [spin-30]=spin [spin-80]=spin)
+for n in "${names[@]}"; do echo "$n $s/$n $s/parts-humanoid3d_${clip[$n]}.json"; done | lifted "suite sequence"
+# The tuning set (assets/tuning-set.sh: the walker's walks and turns, the run, the CMU clip).
+for n in $(seq 1 15); do echo "t$n $tu/t$n $tu/parts-t$n.json"; done | lifted "tuning-set sequence"
