@@ -168,10 +168,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if method == Method::Fit && unplaced && !(a.no_ground && a.generic_body) {
         let cam = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?[0];
         if let Some(pl) = sillywalk::lift::place_camera(frames, &kp.face_feet, &opts.shape, &cam, &fit_opts) {
-            p.note(format!(
-                "lift: the camera placed from the keypoints: {:.2} m above the ground, looking {:.1}° down, rolled {:.1}°",
-                pl.height_m, pl.tilt_deg, pl.roll_deg
-            ));
+            p.note(format!("lift: {}", pl.describe()));
             cams = Some(vec![pl.camera]);
             camera = "placed";
             placement = Some(pl);

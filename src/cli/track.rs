@@ -397,10 +397,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
     };
     let setup = &prepared.setup;
     if let Some(c) = &prepared.placement {
-        p.note(format!(
-            "track: the camera placed from the keypoints: {:.2} m above the ground, looking {:.1}° down, rolled {:.1}°",
-            c.height_m, c.tilt_deg, c.roll_deg
-        ));
+        p.note(format!("track: {}", c.describe()));
     } else if prepared.unplaced {
         p.note("track: the camera's place in the world is unknown and the keypoints could not place it: no ground, the generic body");
     }

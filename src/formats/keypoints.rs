@@ -16,6 +16,7 @@
 use super::joints2d::{self, Frame2d, MAX_COORD_PX, MIN_CONFIDENCE};
 use crate::body::NUM_JOINTS;
 use crate::error::{read_text, Error, Result};
+use crate::math::median;
 use glam::Vec2;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -251,14 +252,6 @@ fn misfit(format: KeypointFormat, k: &Raw) -> Option<f32> {
         }
         _ => None,
     }
-}
-
-fn median(mut v: Vec<f32>) -> Option<f32> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f32::total_cmp);
-    Some(v[v.len() / 2])
 }
 
 /// BODY_25 or BODY_25B from the layout, or an error saying it cannot tell.

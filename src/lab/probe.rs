@@ -7,7 +7,7 @@
 //! the truth against its limbs' depth mirrors ([`depth_mirrors`]): poses
 //! with the same joints in the image, which keypoints cannot tell apart.
 
-use crate::body::{BodyShape, Pose, POSE_DIM, POSE_TABLE};
+use crate::body::{BodyShape, Pose, NUM_JOINTS, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
 use crate::error::{Error, Result};
 use crate::formats::Truth;
@@ -65,12 +65,16 @@ pub struct JointPairs {
     pub unseen: usize,
 }
 
-/// The most any joint of the body moves in the image between two poses,
-/// pixels (a joint behind the camera counts as moved far).
-fn joints_moved_px(shape: &BodyShape, a: &Pose, b: &Pose, cam: &crate::camera::PinholeCamera) -> f32 {
-    let (ja, jb) = (crate::body::forward_kinematics(shape, a).joints, crate::body::forward_kinematics(shape, b).joints);
-    ja.iter().zip(&jb).fold(0.0f32, |m, (&p, &q)| match (cam.project(p), cam.project(q)) {
-        (Some(u), Some(v)) => m.max(u.distance(v)),
+/// A pose's joints in the image (`None` behind the camera).
+fn joints_px(shape: &BodyShape, pose: &Pose, cam: &crate::camera::PinholeCamera) -> [Option<glam::Vec2>; NUM_JOINTS] {
+    crate::body::forward_kinematics(shape, pose).joints.map(|j| cam.project(j))
+}
+
+/// The most any joint moves between two poses' pixels ([`joints_px`]); a
+/// joint behind the camera in either counts as moved far.
+fn moved_px(a: &[Option<glam::Vec2>; NUM_JOINTS], b: &[Option<glam::Vec2>; NUM_JOINTS]) -> f32 {
+    a.iter().zip(b).fold(0.0f32, |m, (p, q)| match (p, q) {
+        (Some(u), Some(v)) => m.max(u.distance(*v)),
         _ => f32::INFINITY,
     })
 }
@@ -161,6 +165,7 @@ pub fn probe(
         let before = tp.pose();
         let score = |p: &Pose| evaluate(model, &obs, shape, p, &before, cueset).total();
         let truth_score = score(&pose);
+        let truth_px = joints_px(shape, &pose, &tf.camera);
         evals += 1;
         for q in depth_mirrors(shape, &pose, &tf.camera) {
             wins_mirror += (truth_score > score(&q)) as usize;
@@ -201,7 +206,7 @@ pub fn probe(
                 let j = &mut per_joint[g];
                 j.wins += won;
                 j.pairs += 1;
-                j.unseen += (joints_moved_px(shape, &pose, &q, &tf.camera) < 1.0) as usize;
+                j.unseen += (moved_px(&truth_px, &joints_px(shape, &q, &tf.camera)) < 1.0) as usize;
                 evals += 1;
             }
         }

@@ -150,11 +150,6 @@ fn chain_segments(chain: usize) -> [(usize, usize); 2] {
     [(crate::body::JOINT_PARENT[mid].unwrap_or(0), mid), (mid, end)]
 }
 
-fn median(mut v: Vec<f32>) -> Option<f32> {
-    v.sort_by(f32::total_cmp);
-    (!v.is_empty()).then(|| v[v.len() / 2])
-}
-
 impl DepthHints {
     /// The hints of the frames `indices` (video frame indices) from a
     /// detector's joints by frame, taken `nats` surely; `keypoints[k]` the
@@ -173,9 +168,10 @@ impl DepthHints {
             .map(|(i, k)| joints.get(i).map(|d| (d, k, d.image.as_ref().and_then(|image| centroid_spread(image, k)))))
             .collect();
         let spreads: Vec<_> = pairs.iter().flatten().filter_map(|(_, _, cs)| *cs).collect();
-        let scale = median(spreads.iter().map(|(d, k)| k.1 / d.1).collect());
+        let scale = crate::math::median(spreads.iter().map(|(d, k)| k.1 / d.1).collect());
         let offset = scale.and_then(|s| {
-            let along = |axis: usize| median(spreads.iter().map(|(d, k)| k.0[axis] - s * d.0[axis]).collect());
+            let along =
+                |axis: usize| crate::math::median(spreads.iter().map(|(d, k)| k.0[axis] - s * d.0[axis]).collect());
             Some(glam::Vec2::new(along(0)?, along(1)?))
         });
         let frames = pairs

@@ -42,6 +42,16 @@ pub struct Placement {
     pub roll_deg: f32,
 }
 
+impl Placement {
+    /// The placement in a line, as `track` and `lift` report it.
+    pub fn describe(&self) -> String {
+        format!(
+            "the camera placed from the keypoints: {:.2} m above the ground, looking {:.1}° down, rolled {:.1}°",
+            self.height_m, self.tilt_deg, self.roll_deg
+        )
+    }
+}
+
 /// `cam` (its place in the world unknown: what a calibration without
 /// extrinsics gives) placed from the keypoints `frames` of a sequence, or
 /// `None` where too few frames show the pelvis and both ankles or the
@@ -66,10 +76,8 @@ pub fn place_camera(
     if used.len() < MIN_PLACE_FRAMES {
         return None;
     }
-    let median = |mut v: Vec<f32>| {
-        v.sort_by(f32::total_cmp);
-        v[v.len() / 2]
-    };
+    // `used` is not empty: every median has values.
+    let median = |v: Vec<f32>| crate::math::median(v).expect("frames used");
     // Each frame's body axis in the fit, from the ankles' midpoint to the pelvis.
     let axes: Vec<Vec3> = used
         .iter()

@@ -62,3 +62,10 @@ pub fn procrustes_align(a: &[Vec3], b: &[Vec3]) -> Vec<Vec3> {
 pub fn procrustes_mpjpe(a: &[Vec3], b: &[Vec3]) -> f32 {
     mpjpe(&procrustes_align(a, b), b)
 }
+
+/// The upper median (the middle value, the upper of the two middle ones
+/// for an even count), `None` of no values.
+pub fn median(mut v: Vec<f32>) -> Option<f32> {
+    v.sort_by(f32::total_cmp);
+    (!v.is_empty()).then(|| v[v.len() / 2])
+}

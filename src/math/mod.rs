@@ -6,4 +6,4 @@ mod metrics;
 
 pub use angles::wrap_angle;
 pub use linalg::{solve_spd, sym_eigen};
-pub use metrics::{mpjpe, procrustes_align, procrustes_mpjpe, root_aligned_mpjpe};
+pub use metrics::{median, mpjpe, procrustes_align, procrustes_mpjpe, root_aligned_mpjpe};
