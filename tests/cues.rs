@@ -134,10 +134,18 @@ fn planes_index_and_bilinear_borders() {
     let cues = FrameCues::compute(&img, &CueParams::unnormalised(vec![1.0, 2.0]));
     assert_eq!(cues.index.len(), 2 * cues::NUM_CHANNELS);
     let nc = cues::NUM_CHANNELS;
+    // Scale after scale, each scale's groups (the edge's two channels, the
+    // ridge's three, the smoothed frame) after each other, each group
+    // interleaved pixel by pixel.
+    let groups: [&[Channel]; 3] =
+        [&[Channel::Fx, Channel::Fy], &[Channel::Fxx, Channel::Fxy, Channel::Fyy], &[Channel::Smooth]];
     for (i, ix) in cues.index.iter().enumerate() {
-        let (s, c) = (i / nc, i % nc);
-        assert_eq!(ix.offset as usize, s * nc * 48 + c, "a scale's channels interleaved pixel by pixel");
-        assert_eq!((ix.width, ix.height, ix.stride as usize), (8, 6, nc));
+        let (s, c) = (i / nc, cues::CHANNELS[i % nc]);
+        let g = groups.iter().position(|g| g.contains(&c)).unwrap();
+        let before: usize = groups[..g].iter().map(|g| g.len()).sum();
+        let k = groups[g].iter().position(|&d| d == c).unwrap();
+        assert_eq!(ix.offset as usize, s * nc * 48 + before * 48 + k, "{c:?} of scale {s}");
+        assert_eq!((ix.width, ix.height, ix.stride as usize), (8, 6, groups[g].len()), "{c:?} of scale {s}");
     }
     assert_eq!(cues.data.len(), 2 * cues::NUM_CHANNELS * 48);
     let (p, _) = cues.plane(Channel::Smooth, 1);
@@ -268,9 +276,13 @@ fn a_bank_of_some_channels_is_the_full_banks_there_and_holds_nothing_else() {
                     let (b, _) = full.plane(c, s);
                     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{needs:?}: {c:?} {s}");
                     places += 1;
-                    // A scale's computed channels, and they alone, interleaved.
-                    let here = cues::CHANNELS.iter().filter(|&&d| needs.has(s, d)).count();
-                    assert_eq!(ix.stride as usize, here);
+                    // Its group's channels, and they alone, interleaved.
+                    let group = match c {
+                        Channel::Fx | Channel::Fy => 2,
+                        Channel::Fxx | Channel::Fxy | Channel::Fyy => 3,
+                        Channel::Smooth => 1,
+                    };
+                    assert_eq!(ix.stride as usize, group);
                 }
             }
             // The channels left out take no room (nor a buffer the others

@@ -18,8 +18,10 @@ pub struct PlaneIndex {
 
 /// One frame's responses in one contiguous f32 buffer, with an index of
 /// (channel, scale) → offset, width, height, stride. A scale's channels are
-/// interleaved pixel by pixel (the values of a pixel side by side), so that
-/// a read of several channels at a point touches the same few cache lines;
+/// kept in the groups a cue reads together (the edge's two, the ridge's
+/// three, the smoothed frame), each group interleaved pixel by pixel (its
+/// values of a pixel side by side), so that a read of a group at a point
+/// touches the same few cache lines and none of another group's values;
 /// only the channels computed ([`BankNeeds`]) have places (a scale's
 /// others share its first one's: reading them is a bug that a build with
 /// debug assertions stops at). These bytes are what the GPU samples.
@@ -94,14 +96,21 @@ struct ScaleNeeds {
 }
 
 impl ScaleNeeds {
-    /// The channels computed, in channel order: a pixel's places.
+    /// The channels computed, in channel order.
     fn channels(self) -> Vec<Channel> {
-        let on = |c: &Channel| match c {
-            Channel::Fx | Channel::Fy => self.edge,
-            Channel::Fxx | Channel::Fxy | Channel::Fyy => self.ridge,
-            Channel::Smooth => self.smooth,
-        };
-        CHANNELS.into_iter().filter(on).collect()
+        self.groups().into_iter().flatten().copied().collect()
+    }
+
+    /// The groups computed, each the channels a cue reads together (in
+    /// channel order): each is interleaved apart.
+    fn groups(self) -> Vec<&'static [Channel]> {
+        const EDGE: [Channel; 2] = [Channel::Fx, Channel::Fy];
+        const RIDGE: [Channel; 3] = [Channel::Fxx, Channel::Fxy, Channel::Fyy];
+        const SMOOTH: [Channel; 1] = [Channel::Smooth];
+        [(self.edge, &EDGE[..]), (self.ridge, &RIDGE[..]), (self.smooth, &SMOOTH[..])]
+            .into_iter()
+            .filter_map(|(on, g)| on.then_some(g))
+            .collect()
     }
 }
 
@@ -138,11 +147,11 @@ impl FrameCues {
         if data.len() != len {
             data = vec![0.0f32; len];
         }
-        // Each scale's part of the buffer: its channels' places, interleaved.
+        // Each scale's part of the buffer: its channel groups' places.
         let mut parts = Vec::with_capacity(params.scales.len());
         let mut rest = &mut data[..];
         for s in 0..params.scales.len() {
-            let (part, tail) = rest.split_at_mut(index[s * NUM_CHANNELS].stride as usize * plane);
+            let (part, tail) = rest.split_at_mut(needs.scale(s).channels().len() * plane);
             parts.push(part);
             rest = tail;
         }
@@ -198,7 +207,8 @@ impl FrameCues {
             channels.iter().all(|&c| self.needs.has(scale, c)),
             "{channels:?} of scale {scale}: not computed"
         );
-        let first = self.index[scale * NUM_CHANNELS];
+        // The channels of one call are of one group: they share its stride.
+        let first = self.index[scale * NUM_CHANNELS + channels[0] as usize];
         let (i00, i01, i10, i11, fx, fy) = bilinear_weights(first.width, first.height, u, v)?;
         let s = first.stride as usize;
         let (i00, i01, i10, i11) = (i00 * s, i01 * s, i10 * s, i11 * s);
@@ -235,21 +245,28 @@ impl FrameCues {
 }
 
 /// The index of a frame's planes and the buffer's length: scale after
-/// scale, each scale's computed channels (in channel order) interleaved
-/// pixel by pixel; a channel not computed shares the place of its scale's
-/// first (every channel of a scale carries its size and stride).
+/// scale, and within a scale each computed group of channels that a cue
+/// reads together ([`ScaleNeeds::groups`]: the edge's two, the ridge's
+/// three, the smoothed frame) interleaved pixel by pixel, so that a read
+/// touches the cache lines of its own channels only; a channel not
+/// computed shares the place of its scale's first (every channel carries
+/// its plane's size and its group's stride).
 fn layout(width: u32, height: u32, scales: usize, needs: BankNeeds) -> (Vec<PlaneIndex>, usize) {
     let plane = width * height;
     let mut index = Vec::with_capacity(scales * NUM_CHANNELS);
     let mut base = 0u32;
     for s in 0..scales {
-        let present = needs.scale(s).channels();
-        let stride = present.len() as u32;
-        for c in CHANNELS {
-            let at = present.iter().position(|&p| p == c).unwrap_or(0) as u32;
-            index.push(PlaneIndex { offset: base + at, width, height, stride });
+        let mut at = [None; NUM_CHANNELS];
+        for group in needs.scale(s).groups() {
+            let stride = group.len() as u32;
+            for (k, &c) in group.iter().enumerate() {
+                at[c as usize] = Some(PlaneIndex { offset: base + k as u32, width, height, stride });
+            }
+            base += stride * plane;
         }
-        base += stride * plane;
+        let first =
+            at.iter().flatten().next().copied().unwrap_or(PlaneIndex { offset: base, width, height, stride: 0 });
+        index.extend(at.map(|a| a.unwrap_or(first)));
     }
     (index, base as usize)
 }
@@ -265,11 +282,13 @@ pub(crate) fn next_id() -> u64 {
 /// normalisation's two energies and their box filter's scratch.
 const SCRATCH_PLANES: usize = NUM_CHANNELS + 6;
 
-/// The six channels of one scale, interleaved pixel by pixel into `out`:
+/// The six channels of one scale into `out`, group by group, each group
+/// interleaved pixel by pixel ([`layout`]):
 /// derivatives by separable convolution with sampled Gaussian-derivative
 /// kernels (3 horizontal passes, up to 6 vertical: those of the channels
 /// `need` names, planar), then scale normalisation and contrast
-/// normalisation, the last pass writing them interleaved.
+/// normalisation, the last pass writing them interleaved, with each
+/// group's contrast factor alone.
 fn scale_planes(isa: Isa, img: &GrayImage, sigma: f32, params: &CueParams, need: ScaleNeeds, out: &mut [f32]) {
     // The scratch planes: a thread's buffer kept from frame to frame (a
     // fresh one a frame cost its zeroing and a page fault every 4 KiB), a
@@ -379,27 +398,36 @@ fn scale_planes_in(
         Channel::Fyy => fyy,
         Channel::Smooth => smooth,
     };
-    let n = present.len();
-    out.par_chunks_mut(n * w).enumerate().for_each_init(Vec::new, |scratch, (y, row)| {
-        let o = y * w;
-        let mut planes: [(&[f32], Factor); NUM_CHANNELS] = [(&[], Factor::One); NUM_CHANNELS];
-        for (slot, &c) in planes.iter_mut().zip(&present) {
-            let factor = match c {
-                Channel::Fx | Channel::Fy => Factor::Edge,
-                Channel::Fxx | Channel::Fxy | Channel::Fyy => Factor::Ridge,
-                Channel::Smooth => Factor::One,
-            };
-            *slot = (&plane_of(c)[o..o + w], factor);
-        }
-        let planes = &planes[..n];
-        match &factors {
-            Some((norm, e2, r2)) => {
-                let (e2, r2) = (e2.map(|e| &e[o..o + w]), r2.map(|r| &r[o..o + w]));
-                interleave_normalised_isa(isa, planes, norm, e2, r2, scratch, row)
+    let mut rest = out;
+    for group in need.groups() {
+        let n = group.len();
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut(n * plane);
+        rest = tail;
+        part.par_chunks_mut(n * w).enumerate().for_each_init(Vec::new, |scratch, (y, row)| {
+            let o = y * w;
+            let mut planes: [(&[f32], Factor); NUM_CHANNELS] = [(&[], Factor::One); NUM_CHANNELS];
+            for (slot, &c) in planes.iter_mut().zip(group) {
+                let factor = match c {
+                    Channel::Fx | Channel::Fy => Factor::Edge,
+                    Channel::Fxx | Channel::Fxy | Channel::Fyy => Factor::Ridge,
+                    Channel::Smooth => Factor::One,
+                };
+                *slot = (&plane_of(c)[o..o + w], factor);
             }
-            None => interleave_isa(isa, planes, row),
-        }
-    });
+            let planes = &planes[..n];
+            match &factors {
+                Some((norm, e2, r2)) => {
+                    // Only the group's own factor is computed.
+                    let edge = planes[0].1 == Factor::Edge;
+                    let ridge = planes[0].1 == Factor::Ridge;
+                    let e2 = e2.filter(|_| edge).map(|e| &e[o..o + w]);
+                    let r2 = r2.filter(|_| ridge).map(|r| &r[o..o + w]);
+                    interleave_normalised_isa(isa, planes, norm, e2, r2, scratch, row)
+                }
+                None => interleave_isa(isa, planes, row),
+            }
+        });
+    }
 }
 
 /// Which contrast normalisation factor a channel takes.
