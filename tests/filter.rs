@@ -231,6 +231,22 @@ fn bad_track_input_is_one_line() {
         ],
         "160×120",
     );
+    // A frame past the first that is no image: named, though the track
+    // decodes each frame while it tracks the one before.
+    let c = d.join("c");
+    std::fs::create_dir_all(&c).unwrap();
+    let mut names: Vec<_> = std::fs::read_dir(d.join("a/frames")).unwrap().map(|e| e.unwrap().path()).collect();
+    names.sort();
+    assert_eq!(names.len(), 2);
+    for f in &names {
+        std::fs::copy(f, c.join(f.file_name().unwrap())).unwrap();
+    }
+    let second = c.join(names[1].file_name().unwrap());
+    std::fs::write(&second, b"not a picture").unwrap();
+    one_line_error(
+        &["track", "--frames", &s(&c), "--truth", &s(&d.join("a/truth.json")), "--backend", "cpu", "--out", &s(&out)],
+        &second.file_name().unwrap().to_string_lossy(),
+    );
     // An init file without the needed joints.
     let init = d.join("init.json");
     std::fs::write(&init, r#"{"frames": [{"index": 0, "joints2d_px": [[1, 2], [3, 4]]}]}"#).unwrap();

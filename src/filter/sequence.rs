@@ -83,7 +83,6 @@ pub fn track_sequence<'l>(
     let t0 = std::time::Instant::now();
     let mut filter = ParticleFilter::from_hypotheses(&setup.init, opts.clone());
     let mut prev_cues: Option<FrameCues> = None;
-    let mut spare: Option<FrameCues> = None;
     let mut estimates = Vec::with_capacity(setup.frames.len());
     let mut clouds = Vec::new();
     let mut image_frames = 0;
@@ -97,13 +96,16 @@ pub fn track_sequence<'l>(
     // by the next frame's motion cue where that one's are: elsewhere it is
     // not computed (the keypoints carry those frames).
     let set = likelihood.as_ref().map(|l| l.cues());
+    let likelihood_none = likelihood.is_none();
     let needs = likelihood.as_ref().map_or(cues::BankNeeds::ALL, |l| l.bank_needs());
     let reads_bank = |k: usize| {
         set.is_some_and(|c| {
             (weighs_image(k) && c.any_image()) || (k + 1 < setup.frames.len() && weighs_image(k + 1) && c.motion)
         })
     };
-    for (k, img) in setup.frames.frames()?.enumerate() {
+    // Frame k's decoding and filter bank, into the buffer of a bank no
+    // longer read (`spare`: two frames back), or none.
+    let prepare = |k: usize, img: Result<cues::GrayImage>, spare: Option<FrameCues>| -> Result<FrameCues> {
         let img = img?;
         if (img.width, img.height) != (w, h) {
             return Err(Error::file(
@@ -111,45 +113,64 @@ pub fn track_sequence<'l>(
                 format!("frame is {}×{} but the camera's image is {w}×{h}", img.width, img.height),
             ));
         }
-        let now = if likelihood.is_none() {
+        Ok(if likelihood_none {
             empty_cues(&img)
         } else if reads_bank(k) {
-            FrameCues::compute_with(&img, &setup.cue_params, needs, spare.take(), cues::Isa::best())
+            FrameCues::compute_with(&img, &setup.cue_params, needs, spare, cues::Isa::best())
         } else {
             FrameCues::unread(img.width, img.height, &setup.cue_params, needs)
-        };
-        let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
-        let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];
-        let keypoints = kp_at(k);
-        let image_cues = weighs_image(k);
-        image_frames += (image_cues && likelihood.is_some()) as usize;
-        let obs = FrameObs {
-            cues: &now,
-            keypoints,
-            prev: prev_cues.as_ref(),
-            camera: cam,
-            prev_camera: prev_cam,
-            image_cues,
-        };
-        let props = setup.proposals.as_ref().and_then(|p| p.get(k)).map_or(&[][..], |p| p.as_slice());
-        let mut est = filter.step_with(prior, likelihood.as_deref_mut(), &obs, &setup.shape, props)?;
-        // Loss, judged from the frame's keypoints (see `loss`); from
-        // keypoints the cloud starts again from their fitted hypotheses.
-        let joints2d = body::forward_kinematics(&setup.shape, &est.mean).joints.map(|j| cam.project(j));
-        let verdict = loss::judge(est.lost, &joints2d, keypoints, w, h);
-        est.lost = verdict == loss::Verdict::Lost;
-        est.judged = verdict != loss::Verdict::Unjudged;
-        if est.lost {
-            if let Some(m) = filter.restart_from(prior, props) {
-                est.mean = m;
-                est.map = m;
-                est.recovered = true;
+        })
+    };
+    let mut frames = setup.frames.frames()?.enumerate();
+    let mut next = frames.next().map(|(k, img)| prepare(k, img, None));
+    // Banks whose buffers no frame reads any more.
+    let mut free: Vec<FrameCues> = Vec::new();
+    while let Some(now) = next.take() {
+        let now = now?;
+        let k = estimates.len();
+        // The next frame is decoded and its bank computed while this one is
+        // tracked (the filter's serial steps leave a core idle), into the
+        // buffer of a bank neither this frame nor the one before reads: the
+        // same banks, to the bit, as one after the other.
+        let (frames, prepare, spare) = (&mut frames, &prepare, free.pop());
+        let upcoming = std::thread::scope(|sc| -> Result<_> {
+            let ahead = sc.spawn(move || frames.next().map(|(k, img)| prepare(k, img, spare)));
+            let cam = setup.cameras[k.min(setup.cameras.len() - 1)];
+            let prev_cam = setup.cameras[k.saturating_sub(1).min(setup.cameras.len() - 1)];
+            let keypoints = kp_at(k);
+            let image_cues = weighs_image(k);
+            image_frames += (image_cues && likelihood.is_some()) as usize;
+            let obs = FrameObs {
+                cues: &now,
+                keypoints,
+                prev: prev_cues.as_ref(),
+                camera: cam,
+                prev_camera: prev_cam,
+                image_cues,
+            };
+            let props = setup.proposals.as_ref().and_then(|p| p.get(k)).map_or(&[][..], |p| p.as_slice());
+            let mut est = filter.step_with(prior, likelihood.as_deref_mut(), &obs, &setup.shape, props)?;
+            // Loss, judged from the frame's keypoints (see `loss`); from
+            // keypoints the cloud starts again from their fitted hypotheses.
+            let joints2d = body::forward_kinematics(&setup.shape, &est.mean).joints.map(|j| cam.project(j));
+            let verdict = loss::judge(est.lost, &joints2d, keypoints, w, h);
+            est.lost = verdict == loss::Verdict::Lost;
+            est.judged = verdict != loss::Verdict::Unjudged;
+            if est.lost {
+                if let Some(m) = filter.restart_from(prior, props) {
+                    est.mean = m;
+                    est.map = m;
+                    est.recovered = true;
+                }
             }
-        }
-        estimates.push(est);
-        clouds.push(filter.particles.iter().step_by((filter.particles.len() / 40).max(1)).map(|p| p.pose).collect());
-        // The bank two frames back is no longer read: its buffer is the next one's.
-        spare = prev_cues.replace(now);
+            estimates.push(est);
+            clouds
+                .push(filter.particles.iter().step_by((filter.particles.len() / 40).max(1)).map(|p| p.pose).collect());
+            Ok(ahead.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+        })?;
+        // The bank two frames back is no longer read: its buffer is a later one's.
+        free.extend(prev_cues.replace(now));
+        next = upcoming;
         progress(k + 1, setup.frames.len());
     }
     // From keypoints: the filtered means smoothed over the sequence against
