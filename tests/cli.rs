@@ -145,10 +145,10 @@ fn every_command_ends_with_its_one_summary_line() {
 fn bench_writes_a_row_per_device_and_the_filter_banks_time() {
     let dir = tmpdir("bench-json");
     let json = dir.join("bench.json");
-    let o = sillywalk(&["bench", "--cpu", "--particles", "16,32", "--json", json.to_str().unwrap()]);
+    let o = sillywalk(&["bench", "--cpu", "--particles", "16,32", "--rounds", "2", "--json", json.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let l = summary(&o, "bench:");
-    assert_eq!(field(&l, "particles"), 32.0);
+    assert_eq!((field(&l, "particles"), field(&l, "rounds")), (32.0, 2.0));
     assert!(field(&l, "cpu_per_s") > 0.0 && field(&l, "cue_bank_ms") > 0.0, "{l}");
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = r["rows"].as_array().unwrap();
@@ -157,13 +157,22 @@ fn bench_writes_a_row_per_device_and_the_filter_banks_time() {
     for (row, n) in rows.iter().zip([16, 32]) {
         assert!(row["device"].as_str().unwrap().starts_with("cpu ("), "{row}");
         assert_eq!((row["path"].as_str(), row["particles"].as_u64()), (Some("cpu"), Some(n)));
-        assert!(row["per_s"].as_f64().unwrap() > 0.0);
+        // The median of the rounds, between the slowest and the fastest.
+        let (lo, mid, hi) =
+            (row["per_s_min"].as_f64().unwrap(), row["per_s"].as_f64().unwrap(), row["per_s_max"].as_f64().unwrap());
+        assert!(row["rounds"].as_u64() == Some(2) && 0.0 < lo && lo <= mid && mid <= hi, "{row}");
     }
+    let (lo, hi) = (r["cue_bank_ms_min"].as_f64().unwrap(), r["cue_bank_ms_max"].as_f64().unwrap());
+    assert!(0.0 < lo && lo <= r["cue_bank_ms"].as_f64().unwrap() && r["cue_bank_ms"].as_f64().unwrap() <= hi, "{r}");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("2 rounds: each cell the median"), "{table}");
     assert!(r["cue_bank_ms"].as_f64().unwrap() > 0.0);
-    let bad = sillywalk(&["bench", "--cpu", "--particles", "0"]);
-    assert!(!bad.status.success());
-    let err = String::from_utf8_lossy(&bad.stderr);
-    assert!(err.contains("--particles") && err.trim().lines().count() == 1, "{err}");
+    for (args, flag) in [(["--particles", "0"], "--particles"), (["--rounds", "0"], "--rounds")] {
+        let bad = sillywalk(&[&["bench", "--cpu"][..], &args[..]].concat());
+        assert!(!bad.status.success());
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert!(err.contains(flag) && err.trim().lines().count() == 1, "{err}");
+    }
 }
 
 /// `lift --smooth-depth-px-per-m / --smooth-across-px-per-m` reach the fit

@@ -18,6 +18,9 @@ pub struct Args {
     /// Also time the GPU kernel split one invocation per (particle, limb)
     #[arg(long)]
     both_decompositions: bool,
+    /// Time every count and path this many times over, in turn, and give each one's median and range
+    #[arg(long, default_value_t = 1)]
+    rounds: usize,
     /// Instead: time the textural prior's k-NN search (k-d tree against every window) over these database sizes
     #[arg(long, value_delimiter = ',')]
     knn: Vec<usize>,
@@ -170,24 +173,40 @@ fn likelihood(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if a.particles.is_empty() || a.particles.iter().any(|&n| n == 0 || n > MAX_BENCH_SIZE) {
         anyhow::bail!("--particles needs counts from 1 to {MAX_BENCH_SIZE}");
     }
-    let r =
-        sillywalk::lab::likelihood_bench::bench_likelihood(&a.particles, !a.cpu, a.both_decompositions, &mut |l| {
-            p.note(format!("bench: {l}"))
-        })?;
+    super::check_count("rounds", a.rounds, 1..=20)?;
+    let r = sillywalk::lab::likelihood_bench::bench_likelihood(
+        &a.particles,
+        !a.cpu,
+        a.both_decompositions,
+        a.rounds,
+        &mut |l| p.note(format!("bench: {l}")),
+    )?;
     if let Some(e) = &r.gpu_error {
         p.warn(format!("bench: no GPU path ({e}); the CPU path only"));
     }
     p.line(format!("| particles | CPU ({} threads) particles/s | GPU particles/s | GPU/CPU |", r.cpu_threads));
     p.line("| ---: | ---: | ---: | ---: |");
-    let at = |n: usize, path: &str| r.rows.iter().find(|x| x.particles == n && x.path == path).map(|x| x.per_s);
+    let row = |n: usize, path: &str| r.rows.iter().find(|x| x.particles == n && x.path == path);
+    let at = |n: usize, path: &str| row(n, path).map(|x| x.per_s);
+    // A cell: the median, and over several rounds the range beside it.
+    let cell = |n: usize, path: &str| {
+        row(n, path).map(|x| {
+            if x.rounds > 1 {
+                format!("{:.0} ({:.0}–{:.0})", x.per_s, x.per_s_min, x.per_s_max)
+            } else {
+                format!("{:.0}", x.per_s)
+            }
+        })
+    };
     let mut last = (0, 0.0, None);
     for &n in &a.particles {
         let cpu = at(n, "cpu").unwrap_or(f64::NAN);
+        let c = cell(n, "cpu").unwrap_or_else(|| "-".into());
         let gpu = at(n, "gpu");
-        p.line(match (gpu, at(n, "gpu-per-limb")) {
-            (Some(g), Some(gl)) => format!("| {n} | {cpu:.0} | {g:.0} (per limb: {gl:.0}) | {:.2} |", g / cpu),
-            (Some(g), None) => format!("| {n} | {cpu:.0} | {g:.0} | {:.2} |", g / cpu),
-            _ => format!("| {n} | {cpu:.0} | - | - |"),
+        p.line(match (cell(n, "gpu"), cell(n, "gpu-per-limb"), gpu) {
+            (Some(g), Some(gl), Some(gv)) => format!("| {n} | {c} | {g} (per limb: {gl}) | {:.2} |", gv / cpu),
+            (Some(g), None, Some(gv)) => format!("| {n} | {c} | {g} | {:.2} |", gv / cpu),
+            _ => format!("| {n} | {c} | - | - |"),
         });
         last = (n, cpu, gpu);
     }
@@ -200,6 +219,12 @@ fn likelihood(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         r.cue_bank_ms,
         r.cue_bank_every_channel_ms
     ));
+    if a.rounds > 1 {
+        p.line(format!(
+            "{} rounds: each cell the median (the slowest–the fastest round); the filter bank {:.1}–{:.1} ms over the rounds",
+            a.rounds, r.cue_bank_ms_min, r.cue_bank_ms_max
+        ));
+    }
     if let Some(path) = &a.json {
         sillywalk::error::write_atomic(path, serde_json::to_string_pretty(&r)?.as_bytes())?;
     }
@@ -211,5 +236,6 @@ fn likelihood(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .opt_num("gpu_per_s", gpu, 0)
         .opt_num("ratio", gpu.map(|g| g / cpu), 2)
         .num("cue_bank_ms", r.cue_bank_ms, 1)
+        .val("rounds", a.rounds)
         .val("adapter", r.adapter.as_deref().unwrap_or("none")))
 }

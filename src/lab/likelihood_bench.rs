@@ -21,7 +21,13 @@ pub struct BenchRow {
     /// `cpu`, `gpu`, or `gpu-per-limb` (one invocation per (particle, limb)).
     pub path: String,
     pub particles: usize,
+    /// The median over the rounds.
     pub per_s: f64,
+    /// The slowest and the fastest round (this machine's speed varies
+    /// between runs; one round: both `per_s`).
+    pub per_s_min: f64,
+    pub per_s_max: f64,
+    pub rounds: usize,
 }
 
 /// The whole measurement.
@@ -34,8 +40,11 @@ pub struct BenchReport {
     pub rows: Vec<BenchRow>,
     /// The filter bank on the bench's 640×480 frame as a tracker with
     /// every cue computes it (the channels the cues read, all cores, into
-    /// the last one's buffer), ms: the median of 5.
+    /// the last one's buffer), ms: the median of 5 a round, the median over the rounds.
     pub cue_bank_ms: f64,
+    /// The fastest and the slowest round's of those medians.
+    pub cue_bank_ms_min: f64,
+    pub cue_bank_ms_max: f64,
     /// The same with every channel (as the probe and the training compute it), ms.
     pub cue_bank_every_channel_ms: f64,
     /// Mean bilinear reads per particle (all cues).
@@ -97,13 +106,23 @@ fn time_per_s(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
     Ok((reps * n) as f64 / t.elapsed().as_secs_f64())
 }
 
-/// Runs the benchmark for each particle count.
+/// The median of a nonempty list.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Runs the benchmark for each particle count, `rounds` times over (each
+/// round every count and path in turn, so that the paths share the
+/// machine's slow and fast minutes).
 pub fn bench_likelihood(
     counts: &[usize],
     use_gpu: bool,
     both_decompositions: bool,
+    rounds: usize,
     log: &mut dyn FnMut(String),
 ) -> Result<BenchReport> {
+    let rounds = rounds.max(1);
     let model = LikelihoodModel::bundled()?;
     let out = std::env::temp_dir().join(format!("sillywalk-bench-{}", std::process::id()));
     let walk = crate::assets::mocap("deepmimic/humanoid3d_walk.txt");
@@ -178,28 +197,19 @@ pub fn bench_likelihood(
     };
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
     let cpu_device = format!("cpu ({} threads)", rayon::current_num_threads());
-    let mut rows = Vec::new();
-    for &n in counts {
-        let (p, b) = (&poses[..n], &before[..n]);
-        let mut outv = vec![0.0f32; n];
-        let mut row = |device: &str, path: &str, per_s: f64, log: &mut dyn FnMut(String)| {
-            log(format!("device=\"{device}\" path={path} particles={n} per_s={per_s:.0}"));
-            rows.push(BenchRow { device: device.into(), path: path.into(), particles: n, per_s });
-        };
-        row(&cpu_device, "cpu", time_per_s(n, || cpu.log_likelihood(&obs, &shape, p, b, &mut outv))?, log);
-        if let Some(g) = gpu.as_mut() {
-            let per_s = time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?;
-            row(&g.backend(), "gpu", per_s, log);
+    // Each (device, path, count)'s particles/s, round by round, in the order first timed.
+    let mut timed: Vec<(String, &'static str, usize, Vec<f64>)> = Vec::new();
+    let mut record = |device: &str, path: &'static str, n: usize, per_s: f64, log: &mut dyn FnMut(String)| {
+        log(format!("device=\"{device}\" path={path} particles={n} per_s={per_s:.0}"));
+        match timed.iter_mut().find(|t| t.0 == device && t.1 == path && t.2 == n) {
+            Some(t) => t.3.push(per_s),
+            None => timed.push((device.to_string(), path, n, vec![per_s])),
         }
-        if let Some(g) = split.as_mut() {
-            let per_s = time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?;
-            row(&g.backend(), "gpu-per-limb", per_s, log);
-        }
-    }
+    };
     // As a tracker computes it: into the buffer of a bank no longer needed.
     let mut spare = None;
     let mut bank_ms = |needs: BankNeeds| {
-        let mut ms: Vec<f64> = (0..5)
+        let ms: Vec<f64> = (0..5)
             .map(|_| {
                 let t = Instant::now();
                 let f = FrameCues::compute_with(&now_img, &model.cues, needs, spare.take(), Isa::best());
@@ -208,10 +218,44 @@ pub fn bench_likelihood(
                 ms
             })
             .collect();
-        ms.sort_by(f64::total_cmp);
-        ms[2]
+        median(ms)
     };
-    let (cue_bank_ms, cue_bank_every_channel_ms) = (bank_ms(cpu.bank_needs()), bank_ms(BankNeeds::ALL));
+    let (mut bank, mut bank_all) = (Vec::new(), Vec::new());
+    for round in 0..rounds {
+        if rounds > 1 {
+            log(format!("round {} of {rounds}", round + 1));
+        }
+        for &n in counts {
+            let (p, b) = (&poses[..n], &before[..n]);
+            let mut outv = vec![0.0f32; n];
+            record(&cpu_device, "cpu", n, time_per_s(n, || cpu.log_likelihood(&obs, &shape, p, b, &mut outv))?, log);
+            if let Some(g) = gpu.as_mut() {
+                let per_s = time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?;
+                record(&g.backend(), "gpu", n, per_s, log);
+            }
+            if let Some(g) = split.as_mut() {
+                let per_s = time_per_s(n, || g.log_likelihood(&obs, &shape, p, b, &mut outv))?;
+                record(&g.backend(), "gpu-per-limb", n, per_s, log);
+            }
+        }
+        bank.push(bank_ms(cpu.bank_needs()));
+        bank_all.push(bank_ms(BankNeeds::ALL));
+    }
+    let rows = timed
+        .into_iter()
+        .map(|(device, path, particles, v)| BenchRow {
+            device,
+            path: path.into(),
+            particles,
+            per_s_min: v.iter().copied().fold(f64::INFINITY, f64::min),
+            per_s_max: v.iter().copied().fold(0.0, f64::max),
+            rounds: v.len(),
+            per_s: median(v),
+        })
+        .collect();
+    let (cue_bank_ms_min, cue_bank_ms_max) =
+        (bank.iter().copied().fold(f64::INFINITY, f64::min), bank.iter().copied().fold(0.0, f64::max));
+    let (cue_bank_ms, cue_bank_every_channel_ms) = (median(bank), median(bank_all));
     let bandwidth_gb_s = measure_bandwidth();
     Ok(BenchReport {
         adapter,
@@ -219,6 +263,8 @@ pub fn bench_likelihood(
         cpu_threads: rayon::current_num_threads(),
         rows,
         cue_bank_ms,
+        cue_bank_ms_min,
+        cue_bank_ms_max,
         cue_bank_every_channel_ms,
         reads_per_particle: reads,
         bandwidth_gb_s,
