@@ -490,8 +490,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var l_first = 0u;
     var l_end = NUM_LIMBS;
     if (LIMB_SPLIT) {
-        i = gid.x / 16u;
-        l_first = gid.x % 16u;
+        // Limb-major: neighbouring invocations weigh one limb of
+        // neighbouring particles, so a SIMD group reads one region.
+        i = gid.x % max(params.count, 1u);
+        l_first = gid.x / max(params.count, 1u);
         l_end = l_first + 1u;
         if (l_first >= NUM_LIMBS) {
             return;

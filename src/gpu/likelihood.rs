@@ -321,7 +321,7 @@ impl GpuLikelihood {
             return Ok((vec![], vec![]));
         }
         let split = self.decomposition == Decomposition::PerLimb;
-        let invocations = if split { n * 16 } else { n };
+        let invocations = if split { n * NUM_LIMBS } else { n };
         let groups = (invocations as u32).div_ceil(WORKGROUP_SIZE);
         if groups > self.ctx.device.limits().max_compute_workgroups_per_dimension {
             return Err(Error::Gpu(format!("{n} particles are more than one dispatch holds")));
