@@ -5,7 +5,7 @@
 //
 // Work decomposition: the override LIMB_SPLIT chooses between one
 // invocation per particle (false, the default) and one per (particle,
-// limb) (true: 16 invocations a particle, 10 busy, each writing its limb's
+// limb) (true: invocation limb·count + particle, each writing its limb's
 // sum for the host to add). Every invocation needs all ten limb views for
 // the occlusion tests, so the split form repeats forward kinematics and
 // the views ten times to spread the sample points wider; `sillywalk bench
