@@ -104,7 +104,7 @@ pub fn track_sequence<'l>(
         })
     };
     // Frame k's decoding and filter bank, into the buffer of a bank no
-    // longer read (`spare`: two frames back), or none.
+    // longer read (`spare`), or a fresh one where there is none yet.
     let prepare = |k: usize, img: Result<cues::GrayImage>, spare: Option<FrameCues>| -> Result<FrameCues> {
         let img = img?;
         if (img.width, img.height) != (w, h) {

@@ -112,6 +112,11 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The least and the largest of a list (of rounds' figures).
+fn spread(v: &[f64]) -> (f64, f64) {
+    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
+}
+
 /// Runs the benchmark for each particle count, `rounds` times over (each
 /// round every count and path in turn, so that the paths share the
 /// machine's slow and fast minutes).
@@ -243,18 +248,12 @@ pub fn bench_likelihood(
     }
     let rows = timed
         .into_iter()
-        .map(|(device, path, particles, v)| BenchRow {
-            device,
-            path: path.into(),
-            particles,
-            per_s_min: v.iter().copied().fold(f64::INFINITY, f64::min),
-            per_s_max: v.iter().copied().fold(0.0, f64::max),
-            rounds: v.len(),
-            per_s: median(v),
+        .map(|(device, path, particles, v)| {
+            let (per_s_min, per_s_max) = spread(&v);
+            BenchRow { device, path: path.into(), particles, per_s_min, per_s_max, rounds: v.len(), per_s: median(v) }
         })
         .collect();
-    let (cue_bank_ms_min, cue_bank_ms_max) =
-        (bank.iter().copied().fold(f64::INFINITY, f64::min), bank.iter().copied().fold(0.0, f64::max));
+    let (cue_bank_ms_min, cue_bank_ms_max) = spread(&bank);
     let (cue_bank_ms, cue_bank_every_channel_ms) = (median(bank), median(bank_all));
     let bandwidth_gb_s = measure_bandwidth();
     Ok(BenchReport {
