@@ -19,6 +19,21 @@ pub fn motion_priors() -> PathBuf {
     assets_dir().join("models/motion_priors.json")
 }
 
+/// The capture the bundled motion priors are learned from (README,
+/// "Motion priors"): every clip, then the walking model's among them — the
+/// five DeepMimic walker clips, and with them the CMU jumps for the smooth
+/// and textural priors. The DeepMimic walk, which the demo tracks, is not
+/// among them.
+pub fn prior_capture() -> (Vec<PathBuf>, Vec<PathBuf>) {
+    let walker: Vec<PathBuf> = ["0walk_forward", "turn_left0", "turn_left1", "turn_right0", "turn_right1"]
+        .iter()
+        .map(|c| mocap(&format!("deepmimic/walker/{c}.txt")))
+        .collect();
+    let mut all = walker.clone();
+    all.push(mocap("cmu/01_01.amc"));
+    (all, walker)
+}
+
 /// The bundled pose distribution of the lifting (`assets/models/pose_prior.json`).
 pub fn pose_prior() -> PathBuf {
     assets_dir().join("models/pose_prior.json")

@@ -503,3 +503,44 @@ fn a_frame_bank_is_computed_only_where_a_cue_reads_it() {
     assert!(w.seen.iter().all(|s| !s.1), "no bank for the keypoints alone: {:?}", w.seen);
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_track_far_from_the_priors_rate_learns_them_at_its_own() {
+    // The priors' dynamics are per frame: at 10 frames/s the bundled ones
+    // (learned at 30) are learned again from their capture at 10; a prior
+    // file the user names is used as it is, with a warning.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = std::env::temp_dir().join(format!("sillywalk-track-rate-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let p =
+        SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed: 4, ..Default::default() };
+    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("a"), &p, &mut |_, _| {})
+        .unwrap();
+    let s = |x: &std::path::PathBuf| x.to_str().unwrap().to_string();
+    let (frames, truth) = (s(&d.join("a/frames")), s(&d.join("a/truth.json")));
+    let bundled = s(&root.join("assets/models/motion_priors.json"));
+    let run = |fps: &str, extra: &[&str]| {
+        let out = s(&d.join(format!("out-{fps}-{}", extra.len())));
+        let mut args = vec!["track", "--frames", &frames, "--truth", &truth, "--fps", fps, "--particles", "64"];
+        args.extend_from_slice(&[
+            "--prior",
+            "walking",
+            "--backend",
+            "cpu",
+            "--no-likelihood",
+            "--quiet",
+            "--out",
+            &out,
+        ]);
+        args.extend_from_slice(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_sillywalk")).args(&args).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        let line = String::from_utf8_lossy(&o.stdout).lines().last().unwrap_or_default().to_string();
+        let rate = line.split(' ').find_map(|kv| kv.strip_prefix("prior_fps=")).unwrap_or("none").to_string();
+        (rate, String::from_utf8_lossy(&o.stderr).contains("the motion priors were learned at"))
+    };
+    assert_eq!(run("10", &[]), ("10.00".to_string(), false));
+    assert_eq!(run("30", &[]), ("30.00".to_string(), false));
+    assert_eq!(run("10", &["--prior-model", &bundled]), ("30.00".to_string(), true));
+    std::fs::remove_dir_all(&d).ok();
+}

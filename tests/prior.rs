@@ -289,3 +289,53 @@ fn the_bundled_models_load() {
         assert_eq!(m.prior(name).unwrap().name(), name);
     }
 }
+
+#[test]
+fn the_bundled_priors_are_their_capture_learned_and_learn_at_other_rates() {
+    // The capture `track` learns the priors from at a video's own rate is
+    // the bundled file's: learned at its rate, it is the same model.
+    let bundled = MotionModels::bundled().unwrap();
+    let again = MotionModels::learn_bundled(bundled.fps).unwrap();
+    // The file names its clips by their paths from the crate's root.
+    let root = format!("{}/", env!("CARGO_MANIFEST_DIR"));
+    let json = |m: &MotionModels| serde_json::to_string(m).unwrap().replace(&root, "");
+    assert!(
+        json(&again) == json(&bundled),
+        "the bundled capture learned at {} fps is not the bundled file",
+        bundled.fps
+    );
+    // At a third of the rate a cycle is a third as many frames.
+    let slow = MotionModels::learn_bundled(bundled.fps / 3.0).unwrap();
+    let (p30, p10) = (bundled.walking.as_ref().unwrap().period_frames, slow.walking.as_ref().unwrap().period_frames);
+    assert!((p10 * 3.0 / p30 - 1.0).abs() < 0.05, "{p30} frames at {} fps, {p10} at a third of it", bundled.fps);
+}
+
+#[test]
+fn a_walker_keeps_its_own_level() {
+    // Where the camera is not placed the walker's height says where the
+    // camera is, not how it walks: the same walk two metres lower is fitted
+    // to the same state at the same cost, and carried on two metres lower.
+    let m = MotionModels::bundled().unwrap();
+    let w = m.walking.as_ref().unwrap();
+    let walk = w.generate(1.0, 30, &mut rand::rngs::StdRng::seed_from_u64(3));
+    let ty = body::Dof::RootTy as usize;
+    let lower: Vec<Pose> = walk
+        .iter()
+        .map(|p| {
+            let mut q = *p;
+            q[ty] -= 2.0;
+            q
+        })
+        .collect();
+    for n in [1, 2, 8] {
+        let (a, ca) = w.fit_state_cost(&walk[20..20 + n]);
+        let (b, cb) = w.fit_state_cost(&lower[20..20 + n]);
+        assert!((a.phase - b.phase).abs() < 1e-4 && (a.rate - b.rate).abs() < 1e-6, "{n} frames: {a:?} against {b:?}");
+        assert!((ca - cb).abs() <= 1e-3 * (1.0 + ca.abs()), "{n} frames: cost {ca} against {cb}");
+        let (pa, pb) = (w.predict(&walk[20..20 + n]), w.predict(&lower[20..20 + n]));
+        for k in 0..pa.len() {
+            let want = if k == ty { pa[k] - 2.0 } else { pa[k] };
+            assert!((pb[k] - want).abs() < 1e-3, "{n} frames, entry {k}: {} against {want}", pb[k]);
+        }
+    }
+}

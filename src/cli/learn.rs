@@ -73,7 +73,7 @@ pub struct PriorArgs {
     #[arg(long, default_value_t = 30.0)]
     fps: f32,
     /// Noise inflation over the learned σ
-    #[arg(long, default_value_t = 1.5)]
+    #[arg(long, default_value_t = sillywalk::prior::DEFAULT_INFLATE)]
     inflate: f32,
     /// Clips not trained on: report each prior's one-step-ahead prediction error on each
     #[arg(long, num_args = 1..)]

@@ -356,7 +356,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         prepared.model.keypoints.weight = w;
     }
     let (track_fps, prior_fps) = (prepared.setup.fps, prepared.prior_fps);
-    if (track_fps / prior_fps - 1.0).abs() > 0.25 {
+    if (track_fps / prior_fps - 1.0).abs() > sillywalk::prior::PRIOR_RATE_TOLERANCE {
         p.warn(format!(
             "track: {track_fps:.1} frames/s, the motion priors were learned at {prior_fps:.1}: their per-frame dynamics are used as learned (try --every {})",
             ((track_fps / prior_fps).round() as usize).max(1)
@@ -447,6 +447,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         )
         .num("depth_hints_agreeing", setup.depth_hints.as_ref().and_then(|h| h.agreeing()).unwrap_or(0.0), 2)
         .num("fps", setup.fps, 2)
+        .num("prior_fps", prepared.prior_fps, 2)
         .num("frames_per_s", frames_per_s, 2)
         .num("mean_ess", mean_ess, 1)
         .num("mean_temperature", mean_temperature, 3)

@@ -444,6 +444,8 @@ pub struct Prepared {
     pub model: crate::likelihood::LikelihoodModel,
     /// The motion priors' own frame rate (they are used per frame, at the track's rate).
     pub prior_fps: f32,
+    /// The bundled priors were learned again at the track's rate ([`crate::prior::PRIOR_RATE_TOLERANCE`]).
+    pub prior_relearned: bool,
     /// The body was measured from the keypoints ([`crate::lift::own_body`]).
     pub own_body: bool,
     /// The camera came without its place in the world ([`CameraSource::Unplaced`]).
@@ -477,8 +479,7 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         None => LikelihoodModel::bundled()?,
     };
     let prior_path = spec.prior_model.clone().unwrap_or_else(crate::assets::motion_priors);
-    let models = crate::prior::MotionModels::read(&prior_path)?;
-    let prior = models.prior(&spec.prior).map_err(|e| Error::file(&prior_path, e.to_string()))?;
+    let mut models = crate::prior::MotionModels::read(&prior_path)?;
     let (w, h) = frames.size();
     let first = frames.indices()[0];
     let every = frames.indices().get(1).map_or(1, |i| i - first) as f32;
@@ -567,6 +568,14 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         ));
     }
     let fps = spec.fps.or(frames.fps()).or(truth_fps).unwrap_or(DEFAULT_FPS);
+    // The priors' dynamics are per frame: the bundled ones are learned
+    // again at a rate far from theirs (a 10 frames/s video would otherwise
+    // be tracked by a walker a third as fast as the capture's).
+    let relearned = spec.prior_model.is_none() && (fps / models.fps - 1.0).abs() > crate::prior::PRIOR_RATE_TOLERANCE;
+    if relearned {
+        models = crate::prior::MotionModels::learn_bundled(fps)?;
+    }
+    let prior = models.prior(&spec.prior).map_err(|e| Error::file(&prior_path, e.to_string()))?;
     let (keypoints, proposals, face_feet, pose_parts, ground, depth_hints) = keypoints
         .map_or((None, None, Vec::new(), None, None, None), |(k, p, f, parts, g, h)| {
             (Some(k), Some(p), f, parts, g, h)
@@ -586,5 +595,14 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         ground,
         depth_hints,
     };
-    Ok(Prepared { setup, prior, model, prior_fps: models.fps, own_body: measured, unplaced, placement })
+    Ok(Prepared {
+        setup,
+        prior,
+        model,
+        prior_fps: models.fps,
+        prior_relearned: relearned,
+        own_body: measured,
+        unplaced,
+        placement,
+    })
 }

@@ -19,7 +19,9 @@ mod smooth;
 pub mod textural;
 pub mod walking;
 
-pub use models::{one_step_error, poses_at, LearnInput, MotionModels, MODELS_VERSION};
+pub use models::{
+    one_step_error, poses_at, LearnInput, MotionModels, DEFAULT_INFLATE, MODELS_VERSION, PRIOR_RATE_TOLERANCE,
+};
 pub use motion_prior::MotionPrior;
 pub use particle::{Particle, OLDER, STATE_LEN};
 pub use pose_parts::PoseParts;

@@ -15,6 +15,14 @@ pub fn poses_at(clip: &Clip, fps: f32) -> Result<(retarget::Retargeted, Vec<Pose
     Ok((rt, poses))
 }
 
+/// The noise inflation over the learned σ (`learn prior --inflate`'s default, the bundled file's).
+pub const DEFAULT_INFLATE: f32 = 1.5;
+
+/// How far a track's frame rate may be from the rate its priors were
+/// learned at (as a ratio, either way) before the bundled priors are
+/// learned again at the track's: a prior's dynamics are per frame.
+pub const PRIOR_RATE_TOLERANCE: f32 = 0.25;
+
 /// Version of the combined motion-prior file.
 pub const MODELS_VERSION: u32 = 2;
 
@@ -125,6 +133,21 @@ impl MotionModels {
     /// The bundled models (`assets/models/motion_priors.json`).
     pub fn bundled() -> Result<MotionModels> {
         MotionModels::read(&crate::assets::motion_priors())
+    }
+
+    /// The bundled models' capture ([`crate::assets::prior_capture`])
+    /// learned at `fps`, as the bundled file was at its rate (the same
+    /// clips, settings and sums: at the bundled file's rate, the same
+    /// model). About a tenth of a second.
+    pub fn learn_bundled(fps: f32) -> Result<MotionModels> {
+        let (all, walker) = crate::assets::prior_capture();
+        let clips = all.iter().map(|m| crate::mocap::load(m, &Default::default())).collect::<Result<Vec<_>>>()?;
+        let walking: Vec<usize> = walker.iter().filter_map(|w| all.iter().position(|m| m == w)).collect();
+        MotionModels::learn(
+            &LearnInput { clips: &clips, walking: &walking, walking_optional: false },
+            fps,
+            DEFAULT_INFLATE,
+        )
     }
 
     /// The prior called `name` (smooth, walking, textural).

@@ -30,6 +30,16 @@ use serde::{Deserialize, Serialize};
 /// pose departs from the curve by half an entry's spread).
 const FIT_NOISE: f64 = 0.25;
 
+/// The root's height, pitch and roll: the walker's level. Where a walker
+/// stands and how it leans in the world's axes say where the camera is,
+/// not how it walks (a camera that neither a calibration nor the
+/// keypoints placed sits at the origin with its own axes, the ground
+/// somewhere below it and tilted; the capture's ground is at height 0),
+/// so the curve gives only their change from frame to frame and each
+/// walker keeps its own level: its departure from the curve carried on
+/// whole, and its fit to a history blind to a constant offset.
+pub(crate) const LEVEL_ENTRIES: [usize; 1] = [Dof::RootTy as usize];
+
 /// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
 pub const MAX_RANK: usize = STATE_LEN - 2;
 /// The most Fourier harmonics a walking model may keep (the curve's
@@ -423,7 +433,8 @@ impl WalkingModel {
             if STEP_ENTRIES.contains(&k) {
                 continue;
             }
-            p[k] = g1[k] + self.rho[k] * (pose[k] - g[k]) + spread * self.sigma[k] * z[k];
+            let persistence = if LEVEL_ENTRIES.contains(&k) { 1.0 } else { self.rho[k] };
+            p[k] = g1[k] + persistence * (pose[k] - g[k]) + spread * self.sigma[k] * z[k];
         }
         // The last step's departure from the curve's step at the phase before.
         let mut last = [0.0f32; 3];
@@ -498,6 +509,18 @@ impl WalkingModel {
         let mut bb = 0.0f64;
         let mut b = [0.0f64; 2 * MAX_HARMONICS + 1];
         let mut basis_k = [0.0f64; MAX_RANK];
+        // The level entries' residuals and basis values frame by frame,
+        // centred over the history before they count (their offset is free).
+        let mut level = vec![[(0.0f64, [0.0f64; MAX_RANK]); LEVEL_ENTRIES.len()]; n];
+        let mut accumulate = |e: f64, basis_k: &[f64; MAX_RANK], bb: &mut f64| {
+            *bb += e * e;
+            for a in 0..q {
+                atb[a] += basis_k[a] * e;
+                for c in 0..q {
+                    ata[a * q + c] += basis_k[a] * basis_k[c];
+                }
+            }
+        };
         for (i, pose) in hist.iter().enumerate() {
             let psi = ph - (n - 1 - i) as f32 * r;
             fourier_svd::basis_at(psi as f64, self.harmonics, self.phases, &mut b[..h]);
@@ -528,13 +551,26 @@ impl WalkingModel {
                     basis_k[kk] = s;
                 }
                 let e = y - mu;
-                bb += e * e;
-                for a in 0..q {
-                    atb[a] += basis_k[a] * e;
-                    for c in 0..q {
-                        ata[a * q + c] += basis_k[a] * basis_k[c];
-                    }
+                match LEVEL_ENTRIES.iter().position(|&l| l == k) {
+                    Some(j) => level[i][j] = (e, basis_k),
+                    None => accumulate(e, &basis_k, &mut bb),
                 }
+            }
+        }
+        for j in 0..LEVEL_ENTRIES.len() {
+            let (mut e_mean, mut b_mean) = (0.0f64, [0.0f64; MAX_RANK]);
+            for f in &level {
+                e_mean += f[j].0 / n as f64;
+                for a in 0..q {
+                    b_mean[a] += f[j].1[a] / n as f64;
+                }
+            }
+            for f in &level {
+                let mut b = f[j].1;
+                for a in 0..q {
+                    b[a] -= b_mean[a];
+                }
+                accumulate(f[j].0 - e_mean, &b, &mut bb);
             }
         }
         // Ridge: the coefficients' prior N(0, λ) against the residual variance.
