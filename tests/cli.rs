@@ -212,3 +212,60 @@ fn lifts_smoothing_weights_reach_the_fit_and_bad_ones_are_refused() {
     assert!(err.contains("smooth-across-px-per-m") && err.trim().lines().count() == 1, "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn eval_measures_a_track_against_keypoints_in_pixels() {
+    // Exact keypoints of a rendered walk, lifted in its camera: the lifting
+    // reprojects onto them within a pixel or two; the same keypoints moved
+    // 10 px to the right are 10 px off.
+    let d = tmpdir("eval-keypoints");
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let seq = d.join("seq");
+    let o = sillywalk(&[
+        "synth",
+        "--motion",
+        &asset("deepmimic/humanoid3d_walk.txt"),
+        "--frames",
+        "4",
+        "--width",
+        "320",
+        "--height",
+        "240",
+        "--keypoint-noise-px",
+        "0",
+        "--keypoint-drop",
+        "0",
+        "--keypoint-swap",
+        "0",
+        "--quiet",
+        "--out",
+        &s(&seq),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (kp, truth, lift) = (seq.join("keypoints.json"), seq.join("truth.json"), d.join("lift.json"));
+    let o = sillywalk(&["lift", "--keypoints", &s(&kp), "--camera", &s(&truth), "--quiet", "--out", &s(&lift)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let eval = |k: &Path| {
+        let o = sillywalk(&["eval", "--poses", &s(&lift), "--keypoints", &s(k)]);
+        let l = summary_line(&o, "eval");
+        (field(&l, "frames"), field(&l, "err2d_px"), field(&l, "last_third_px"), field(&l, "worst_px"))
+    };
+    let (frames, err, last, worst) = eval(&kp);
+    assert_eq!(frames, 4.0);
+    assert!(err < 2.5 && last < 2.5 && worst >= err, "{err} {last} {worst}");
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&kp).unwrap()).unwrap();
+    for f in v["frames"].as_array_mut().unwrap() {
+        for j in f["joints2d_px"].as_array_mut().unwrap() {
+            j[0] = (j[0].as_f64().unwrap() + 10.0).into();
+        }
+    }
+    let moved = d.join("moved.json");
+    std::fs::write(&moved, serde_json::to_vec(&v).unwrap()).unwrap();
+    let (_, err_moved, _, _) = eval(&moved);
+    assert!((err_moved - 10.0).abs() < err + 0.5, "{err_moved} against {err}");
+    // A file that is no keypoints: one line naming it, exit 1.
+    let bad = d.join("bad.json");
+    std::fs::write(&bad, b"{\"frames\": 3}").unwrap();
+    let o = sillywalk(&["eval", "--poses", &s(&lift), "--keypoints", &s(&bad)]);
+    assert_clean_failure(&o, "bad.json", "", None);
+}

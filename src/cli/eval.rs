@@ -1,20 +1,27 @@
-//! `sillywalk eval`: a track against the truth, or against another track.
+//! `sillywalk eval`: a track against the truth, against another track, or against a detector's keypoints.
 
-use super::{Printer, Summary};
+use super::inputs::KeypointArgs;
+use super::{check_range, Printer, Summary};
 use sillywalk::formats::{poses, truth};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
     /// The sequence's truth.json
-    #[arg(long, required_unless_present = "against")]
+    #[arg(long, required_unless_present_any = ["against", "keypoints"], conflicts_with = "keypoints")]
     truth: Option<PathBuf>,
     /// The track (poses.json)
     #[arg(long)]
     poses: PathBuf,
     /// Instead of the truth: another track of the same frames to compare with (e.g. the other backend's)
-    #[arg(long, conflicts_with = "truth")]
+    #[arg(long, conflicts_with_all = ["truth", "keypoints"])]
     against: Option<PathBuf>,
+    /// Instead of the truth: how far the track's joints lie in the image from these keypoints (a detector's, of the same frames)
+    #[command(flatten)]
+    kp: KeypointArgs,
+    /// The scale the track read its frames at (`track --scale`), for the keypoints' pixels
+    #[arg(long, default_value_t = 1.0, requires = "keypoints")]
+    scale: f32,
     /// Plot the root-aligned and PA error per video frame into this SVG (labelled axes, a legend)
     #[arg(long, conflicts_with = "against")]
     plot: Option<PathBuf>,
@@ -32,7 +39,26 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .num("max_mm", r.max_mm, 1)
             .val("agree_frames", r.agree_frames));
     }
-    let truth_path = a.truth.as_ref().ok_or_else(|| anyhow::anyhow!("give --truth FILE or --against FILE"))?;
+    if let Some(kp_path) = &a.kp.keypoints {
+        check_range("scale", a.scale, 0.01..=4.0)?;
+        let kp = a.kp.read(None, a.scale, p)?.expect("--keypoints given");
+        let r = sillywalk::eval::against_keypoints(&track, &kp)?;
+        p.line("| joint | mean 2D px |");
+        p.line("| --- | ---: |");
+        for (j, name) in sillywalk::body::JOINT_NAMES.iter().enumerate() {
+            p.line(format!("| {name} | {:.1} |", r.per_joint_px[j]));
+        }
+        return Ok(Summary::new("eval")
+            .path("keypoints", kp_path)
+            .val("frames", r.frames)
+            .num("err2d_px", r.err2d_px, 1)
+            .num("first_third_px", r.first_third_px, 1)
+            .num("last_third_px", r.last_third_px, 1)
+            .num("worst_px", r.worst_px, 1)
+            .val("worst_frame", r.worst_index));
+    }
+    let truth_path =
+        a.truth.as_ref().ok_or_else(|| anyhow::anyhow!("give --truth FILE, --against FILE or --keypoints PATH"))?;
     let t = truth::read(truth_path)?;
     let r = sillywalk::eval::evaluate(&t, &track)?;
     p.line("| joint | root-aligned mm | PA mm |");

@@ -6,4 +6,7 @@ mod sequence;
 
 pub use plot::{plot, write_plot, Series};
 pub use reprojection::{reprojection, Reprojection};
-pub use sequence::{compare, evaluate, limb_length_cv_pct, root_relative_acceleration_mm, CompareReport, EvalReport};
+pub use sequence::{
+    against_keypoints, compare, evaluate, limb_length_cv_pct, root_relative_acceleration_mm, CompareReport, EvalReport,
+    KeypointReport, KEYPOINT_MIN_CONFIDENCE,
+};

@@ -193,6 +193,71 @@ pub fn compare(a: &PosesFile, b: &PosesFile) -> Result<CompareReport> {
     })
 }
 
+/// How far a track's joints lie in the image from a detector's keypoints
+/// (where there is no 3D truth: most real footage), frame by frame.
+#[derive(Debug, Clone)]
+pub struct KeypointReport {
+    /// Frames compared: those of the track where the keypoints have at
+    /// least one joint at [`KEYPOINT_MIN_CONFIDENCE`].
+    pub frames: usize,
+    /// The mean over frames of each frame's mean joint distance, pixels.
+    pub err2d_px: f32,
+    /// The same over the first and the last third of the frames compared
+    /// (a track that loses the person ends far off).
+    pub first_third_px: f32,
+    pub last_third_px: f32,
+    /// The farthest frame's mean distance, and its video frame index.
+    pub worst_px: f32,
+    pub worst_index: usize,
+    /// Per joint, the mean distance over the frames where it counted.
+    pub per_joint_px: [f32; NUM_JOINTS],
+}
+
+/// The confidence from which a keypoint counts in [`against_keypoints`].
+pub const KEYPOINT_MIN_CONFIDENCE: f32 = 0.5;
+
+/// A track's joints in its own pixels (`joints2d_px`) against keypoints
+/// in the same frames' pixels, matched by video frame index.
+pub fn against_keypoints(track: &PosesFile, kp: &crate::formats::keypoints::Keypoints) -> Result<KeypointReport> {
+    let mut per = Vec::new();
+    let (mut sum_j, mut n_j) = ([0.0f32; NUM_JOINTS], [0usize; NUM_JOINTS]);
+    for f in &track.frames {
+        let k = kp.at(f.index);
+        let (mut s, mut n) = (0.0f32, 0usize);
+        for j in 0..NUM_JOINTS {
+            let Some([u, v]) = f.joints2d_px.get(j).copied().flatten() else { continue };
+            if k.confidence[j] < KEYPOINT_MIN_CONFIDENCE {
+                continue;
+            }
+            let d = glam::Vec2::new(u, v).distance(k.joints[j]);
+            (s, n) = (s + d, n + 1);
+            sum_j[j] += d;
+            n_j[j] += 1;
+        }
+        if n > 0 {
+            per.push((f.index, s / n as f32));
+        }
+    }
+    if per.is_empty() {
+        return Err(Error::Invalid(
+            "the track and the keypoints have no video frame in common with a confident keypoint".into(),
+        ));
+    }
+    let mean =
+        |xs: &[(usize, f32)]| if xs.is_empty() { 0.0 } else { xs.iter().map(|x| x.1).sum::<f32>() / xs.len() as f32 };
+    let third = per.len().div_ceil(3);
+    let worst = per.iter().copied().fold((0, f32::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+    Ok(KeypointReport {
+        frames: per.len(),
+        err2d_px: mean(&per),
+        first_third_px: mean(&per[..third]),
+        last_third_px: mean(&per[per.len() - third..]),
+        worst_px: worst.1,
+        worst_index: worst.0,
+        per_joint_px: std::array::from_fn(|j| if n_j[j] == 0 { f32::NAN } else { sum_j[j] / n_j[j] as f32 }),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
