@@ -339,3 +339,31 @@ fn a_walker_keeps_its_own_level() {
         }
     }
 }
+
+#[test]
+fn on_a_ground_not_seen_a_climbing_walker_keeps_climbing() {
+    // A camera not placed sees the ground tilted: a walker walking away
+    // climbs in its axes. Where the track says the ground is unseen, the
+    // height's last step past the curve's carries on as the forward step's
+    // does; where the ground is the world's, the walker stays level.
+    let m = MotionModels::bundled().unwrap();
+    let mut w = m.walking.clone().unwrap();
+    let walk = w.generate(1.0, 30, &mut rand::rngs::StdRng::seed_from_u64(5));
+    let ty = body::Dof::RootTy as usize;
+    let climbing: Vec<Pose> = walk
+        .iter()
+        .enumerate()
+        .map(|(t, p)| {
+            let mut q = *p;
+            q[ty] += 0.02 * t as f32;
+            q
+        })
+        .collect();
+    let hist = &climbing[20..28];
+    let rise = |w: &prior::walking::WalkingModel| w.predict(hist)[ty] - walk[28][ty] - 0.02 * 27.0;
+    let level = rise(&w);
+    w.ground_unseen = true;
+    let climb = rise(&w);
+    assert!(level.abs() < 0.005, "on the world's ground the climb stops: {level}");
+    assert!((climb - 0.02 * w.rho[body::Dof::RootTx as usize]).abs() < 0.005, "unseen ground: {climb}");
+}

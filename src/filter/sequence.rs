@@ -575,6 +575,9 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
     if relearned {
         models = crate::prior::MotionModels::learn_bundled(fps)?;
     }
+    if let (true, None, Some(w)) = (unplaced, placement, models.walking.as_mut()) {
+        w.ground_unseen = true;
+    }
     let prior = models.prior(&spec.prior).map_err(|e| Error::file(&prior_path, e.to_string()))?;
     let (keypoints, proposals, face_feet, pose_parts, ground, depth_hints) = keypoints
         .map_or((None, None, Vec::new(), None, None, None), |(k, p, f, parts, g, h)| {

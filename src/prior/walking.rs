@@ -144,6 +144,13 @@ pub struct WalkingModel {
     /// Iterations of the Fourier-domain SVD and its last change.
     pub iterations: usize,
     pub last_change: f32,
+    /// The track's ground is not known (a camera neither a calibration nor
+    /// the keypoints placed: its axes are the world's, the ground somewhere
+    /// below and tilted): the walker's height then keeps its last step's
+    /// departure from the curve's, as the forward step does (see
+    /// [`advance`](Self::advance)). Set by the track, not learned.
+    #[serde(skip)]
+    pub ground_unseen: bool,
 }
 
 /// The walking state of a particle: phase (cycles), rate (cycles per frame), coefficients.
@@ -268,6 +275,7 @@ impl WalkingModel {
             cycles: infos,
             iterations: basis.iterations,
             last_change: basis.last_change as f32,
+            ground_unseen: false,
         };
         // Residual dynamics, learned the way the model meets a new walker:
         // each whole cycle against the basis learned from the other cycles
@@ -442,6 +450,14 @@ impl WalkingModel {
             let g0 = self.curve(st.phase - st.rate, &st.coeffs[..q]);
             let (a, b, c) = cycles::body_step(pp, pose);
             last = [a - g0[F_FORWARD] * st.rate, b - g0[F_SIDE] * st.rate, c - g0[F_TURN] * st.rate];
+            // On a ground the camera's axes see tilted (a camera not placed)
+            // a walker climbs or sinks in them as it walks: the height's last
+            // step, past the curve's bob, carries on as the forward step's
+            // departure does. Where the ground is the world's, it is level.
+            if self.ground_unseen {
+                let ty = Dof::RootTy as usize;
+                p[ty] += self.rho[F_FORWARD] * ((pose[ty] - pp[ty]) - (g[ty] - g0[ty]));
+            }
         }
         let step = |k: usize, i: usize| g[k] * st.rate + self.rho[k] * last[i] + spread * self.sigma[k] * z[k];
         let (fw, sd, tn) = (step(F_FORWARD, 0), step(F_SIDE, 1), step(F_TURN, 2));
