@@ -308,6 +308,19 @@ fn the_bundled_priors_are_their_capture_learned_and_learn_at_other_rates() {
     let slow = MotionModels::learn_bundled(bundled.fps / 3.0).unwrap();
     let (p30, p10) = (bundled.walking.as_ref().unwrap().period_frames, slow.walking.as_ref().unwrap().period_frames);
     assert!((p10 * 3.0 / p30 - 1.0).abs() < 0.05, "{p30} frames at {} fps, {p10} at a third of it", bundled.fps);
+    // The walker's random walks spread as far in a second at either rate.
+    let (w30, w10) = (bundled.walking.as_ref().unwrap(), slow.walking.as_ref().unwrap());
+    let per_second = |x: f32, fps: f32| x * fps.sqrt();
+    for (a, b) in [(w30.sigma_coeff, w10.sigma_coeff), (w30.sigma_phase, w10.sigma_phase)] {
+        assert!(
+            (per_second(a, w30.fps) / per_second(b, w10.fps) - 1.0).abs() < 1e-4,
+            "{a} at {}, {b} at {}",
+            w30.fps,
+            w10.fps
+        );
+    }
+    let relative_rate = |w: &prior::walking::WalkingModel| w.sigma_rate * w.period_frames * w.fps.sqrt();
+    assert!((relative_rate(w30) / relative_rate(w10) - 1.0).abs() < 1e-4);
 }
 
 #[test]

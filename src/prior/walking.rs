@@ -30,6 +30,10 @@ use serde::{Deserialize, Serialize};
 /// pose departs from the curve by half an entry's spread).
 const FIT_NOISE: f64 = 0.25;
 
+/// The frame rate the walker's random walks (its coefficients, phase and
+/// rate) have their steps chosen at.
+const RANDOM_WALK_FPS: f32 = 30.0;
+
 /// The root's height, pitch and roll: the walker's level. Where a walker
 /// stands and how it leans in the world's axes say where the camera is,
 /// not how it walks (a camera that neither a calibration nor the
@@ -257,6 +261,10 @@ impl WalkingModel {
         let basis = fourier_svd::iterative_svd(&data, m, d, opts.harmonics, rank, 1e-6, 200);
         let whole: Vec<usize> = (0..infos.len()).filter(|&i| infos[i].observed >= 1.0).collect();
         let period_frames = whole.iter().map(|&i| infos[i].frames).sum::<f32>() / whole.len().max(1) as f32;
+        // The random walks' steps were chosen at 30 frames/s; at another
+        // rate each frame's step is scaled so that a second of them spreads
+        // as far (√ of the frames a second).
+        let per_frame = (RANDOM_WALK_FPS / opts.fps).sqrt();
         let mut model = WalkingModel {
             fps: opts.fps,
             phases: m,
@@ -268,9 +276,9 @@ impl WalkingModel {
             variances: basis.variances.iter().map(|&x| x as f32).collect(),
             rho: vec![0.0; d],
             sigma: vec![0.0; d],
-            sigma_coeff: 0.05,
-            sigma_phase: 0.004,
-            sigma_rate: 0.02 / period_frames.max(1.0),
+            sigma_coeff: 0.05 * per_frame,
+            sigma_phase: 0.004 * per_frame,
+            sigma_rate: 0.02 * per_frame / period_frames.max(1.0),
             shape: clips[0].shape.clone(),
             cycles: infos,
             iterations: basis.iterations,
