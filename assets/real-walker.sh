@@ -7,11 +7,12 @@
 # outdoor scene from a raised camera, several people), as Debian ships it
 # in its opencv-doc package (Apache-2.0 AND BSD-3-Clause by Debian's
 # copyright file; the scene appears to be from the PETS 2009 benchmark). It
-# is fetched into the git-ignored cache/ and never committed. The walker:
-# the man in the red and black jacket who walks to the right across the
-# lawn in profile, video frames 580–619 (4 s), cropped to the 480×360
-# around his path (at full frame he is too small for the built-in
-# detector, which then finds him in 6 frames of 44).
+# is fetched into the git-ignored cache/ and never committed. Two walkers
+# (below): the man who walks to the right across the lawn in profile, on
+# whom the walking prior's faults were found and mended, and the woman who
+# walks away across it, measured after (not looked at while mending). Each
+# is cropped to the 480×360 around the path (at full frame the man is too
+# small for the built-in detector, which then finds him in 6 frames of 44).
 #
 # Steps: the built-in detector on the clip (`detect --person-at`, every
 # frame: the reference, since the footage has no 3D truth); a keypoint file
@@ -22,7 +23,7 @@
 # walking prior once more with the bundled priors file itself, learned at
 # 30 frames/s, as `track` used it before it learned the priors at the
 # video's rate. Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 2 minutes on 2 cores.
+# python3. About 3 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -42,40 +43,50 @@ if [[ ! -s $v ]]; then
 fi
 echo "$sha  $v" | sha256sum -c --quiet - ||
   { echo "real-walker.sh: $v is not the vtest.avi these figures were measured on" >&2; exit 1; }
-clip="$c/walker.mkv"
-ffmpeg -v error -y -i "$v" -vf "select='between(n\,580\,619)',setpts=N/10/TB,crop=480:360:140:170" -r 10 \
-  -c:v ffv1 "$clip"
-"$bin" detect --quiet --video "$clip" --person-at 115,230 --out "$c/keypoints.json" >"$c/detect.txt"
-python3 - "$c/keypoints.json" "$c/first.json" <<'EOF'
+get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
+# name, first and last video frame, crop (w:h:x:y), the subject's pixel in the crop's first frame, who
+walkers=(
+  "man 580 619 480:360:140:170 115,230 the man in the red and black jacket, walking right across the lawn in profile (4 s)"
+  "woman 652 715 480:360:0:150 343,249 the woman in the black coat, walking away to the left across the lawn (6.4 s)"
+)
+for w in "${walkers[@]}"; do
+  read -r name from to crop at what <<<"$w"
+  d="$c/$name"
+  mkdir -p "$d"
+  ffmpeg -v error -y -i "$v" -vf "select='between(n\,$from\,$to)',setpts=N/10/TB,crop=$crop" -r 10 -c:v ffv1 \
+    "$d/clip.mkv"
+  "$bin" detect --quiet --video "$d/clip.mkv" --person-at "$at" --out "$d/keypoints.json" >"$d/detect.txt"
+  python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 d["frames"] = [f if i == 0 else None for i, f in enumerate(d["frames"])]
-json.dump(d, open(sys.argv[2], "w"))
-EOF
-get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
-echo "detector: $(get "$(cat "$c/detect.txt")" found) of $(get "$(cat "$c/detect.txt")" frames) frames found"
-echo
-echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds 1, 2, 3) | first third | last third | worst frame |"
-echo "| --- | ---: | ---: | ---: | ---: |"
-row() {
-  local label=$1 name=$2
-  shift 2
-  local s e all=() first=0 last=0 worst=0
-  for s in 1 2 3; do
-    "$bin" track --quiet --video "$clip" --keypoints "$c/first.json" --backend cpu --seed "$s" "$@" \
-      --out "$c/$name-$s" >/dev/null 2>"$c/$name-$s.err"
-    e=$("$bin" eval --quiet --poses "$c/$name-$s/poses.json" --keypoints "$c/keypoints.json")
-    all+=("$(get "$e" err2d_px)")
-    first=$(awk -v a="$first" -v b="$(get "$e" first_third_px)" 'BEGIN{print a+b/3}')
-    last=$(awk -v a="$last" -v b="$(get "$e" last_third_px)" 'BEGIN{print a+b/3}')
-    worst=$(awk -v a="$worst" -v b="$(get "$e" worst_px)" 'BEGIN{print (b>a)?b:a}')
-  done
-  mean=$(printf '%s\n' "${all[@]}" | awk '{s+=$1} END{printf "%.1f", s/NR}')
-  printf '| %s | %s (%s) | %.1f | %.1f | %.1f |\n' "$label" "$mean" "$(IFS=,; echo "${all[*]}" | sed 's/,/, /g')" \
-    "$first" "$last" "$worst"
-}
-row "walking" walking --prior walking
-row "smooth" smooth --prior smooth
-row "textural" textural --prior textural
-row "walking, the bundled priors as learned (30 frames/s)" walking30 --prior walking \
-  --prior-model "$root/assets/models/motion_priors.json"
+json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
+  det=$(cat "$d/detect.txt")
+  echo "**$name** (video frames $from–$to, $what; the detector found the subject in $(get "$det" found) of $(get "$det" frames) frames):"
+  echo
+  echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds 1, 2, 3) | first third | last third | worst frame |"
+  echo "| --- | ---: | ---: | ---: | ---: |"
+  row() {
+    local label=$1 run=$2
+    shift 2
+    local s e all=() first=0 last=0 worst=0
+    for s in 1 2 3; do
+      "$bin" track --quiet --video "$d/clip.mkv" --keypoints "$d/first.json" --backend cpu --seed "$s" "$@" \
+        --out "$d/$run-$s" >/dev/null 2>"$d/$run-$s.err"
+      e=$("$bin" eval --quiet --poses "$d/$run-$s/poses.json" --keypoints "$d/keypoints.json")
+      all+=("$(get "$e" err2d_px)")
+      first=$(awk -v a="$first" -v b="$(get "$e" first_third_px)" 'BEGIN{print a+b/3}')
+      last=$(awk -v a="$last" -v b="$(get "$e" last_third_px)" 'BEGIN{print a+b/3}')
+      worst=$(awk -v a="$worst" -v b="$(get "$e" worst_px)" 'BEGIN{print (b>a)?b:a}')
+    done
+    mean=$(printf '%s\n' "${all[@]}" | awk '{s+=$1} END{printf "%.1f", s/NR}')
+    printf '| %s | %s (%s) | %.1f | %.1f | %.1f |\n' "$label" "$mean" "$(IFS=,; echo "${all[*]}" | sed 's/,/, /g')" \
+      "$first" "$last" "$worst"
+  }
+  row "walking" walking --prior walking
+  row "smooth" smooth --prior smooth
+  row "textural" textural --prior textural
+  row "walking, the bundled priors as learned (30 frames/s)" walking30 --prior walking \
+    --prior-model "$root/assets/models/motion_priors.json"
+  echo
+done
