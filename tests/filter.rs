@@ -202,18 +202,26 @@ fn one_line_error(args: &[&str], needle: &str) {
     assert!(lines[0].contains(needle), "'{needle}' not in {e}");
 }
 
+/// The bundled DeepMimic walk (no model is trained on it).
+fn walk_clip() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/mocap/deepmimic/humanoid3d_walk.txt")
+}
+
+/// A fresh folder of the test's own with two tiny rendered frames of the
+/// walk in `a/` (160×120), and their parameters.
+fn two_tiny_frames(test: &str, seed: u64) -> (std::path::PathBuf, SynthParams) {
+    let d = std::env::temp_dir().join(format!("sillywalk-track-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let p = SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed, ..Default::default() };
+    synth::synthesize(&walk_clip(), &d.join("a"), &p, &mut |_, _| {}).unwrap();
+    (d, p)
+}
+
 #[test]
 fn bad_track_input_is_one_line() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let d = std::env::temp_dir().join(format!("sillywalk-track-bad-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let p =
-        SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed: 3, ..Default::default() };
-    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("a"), &p, &mut |_, _| {})
-        .unwrap();
+    let (d, p) = two_tiny_frames("bad", 3);
     let p2 = SynthParams { width: 200, height: 120, ..p.clone() };
-    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("b"), &p2, &mut |_, _| {})
-        .unwrap();
+    synth::synthesize(&walk_clip(), &d.join("b"), &p2, &mut |_, _| {}).unwrap();
     let s = |x: &std::path::PathBuf| x.to_str().unwrap().to_string();
     let out = d.join("out");
     // Frames that do not match the camera's image size.
@@ -510,12 +518,7 @@ fn a_track_far_from_the_priors_rate_learns_them_at_its_own() {
     // (learned at 30) are learned again from their capture at 10; a prior
     // file the user names is used as it is, with a warning.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let d = std::env::temp_dir().join(format!("sillywalk-track-rate-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    let p =
-        SynthParams { width: 160, height: 120, focal_px: Some(200.0), frames: Some(2), seed: 4, ..Default::default() };
-    synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &d.join("a"), &p, &mut |_, _| {})
-        .unwrap();
+    let (d, _) = two_tiny_frames("rate", 4);
     let s = |x: &std::path::PathBuf| x.to_str().unwrap().to_string();
     let (frames, truth) = (s(&d.join("a/frames")), s(&d.join("a/truth.json")));
     let bundled = s(&root.join("assets/models/motion_priors.json"));
