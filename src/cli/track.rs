@@ -356,6 +356,9 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         prepared.model.keypoints.weight = w;
     }
     let (track_fps, prior_fps) = (prepared.setup.fps, prepared.prior_fps);
+    if prepared.prior_relearned {
+        p.note(format!("track: the bundled motion priors learned again from their capture at {track_fps:.1} frames/s"));
+    }
     if (track_fps / prior_fps - 1.0).abs() > sillywalk::prior::PRIOR_RATE_TOLERANCE {
         p.warn(format!(
             "track: {track_fps:.1} frames/s, the motion priors were learned at {prior_fps:.1}: their per-frame dynamics are used as learned (try --every {})",

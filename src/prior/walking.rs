@@ -34,14 +34,15 @@ const FIT_NOISE: f64 = 0.25;
 /// rate) have their steps chosen at.
 const RANDOM_WALK_FPS: f32 = 30.0;
 
-/// The root's height, pitch and roll: the walker's level. Where a walker
-/// stands and how it leans in the world's axes say where the camera is,
-/// not how it walks (a camera that neither a calibration nor the
-/// keypoints placed sits at the origin with its own axes, the ground
-/// somewhere below it and tilted; the capture's ground is at height 0),
-/// so the curve gives only their change from frame to frame and each
-/// walker keeps its own level: its departure from the curve carried on
-/// whole, and its fit to a history blind to a constant offset.
+/// The root's height: the walker's level. Where a walker stands says
+/// where the camera is and how tall the walker is, not how it walks (a
+/// camera that neither a calibration nor the keypoints placed sits at the
+/// origin with its own axes, the ground somewhere below it; the capture's
+/// ground is at height 0), so the curve gives only its change from frame
+/// to frame and each walker keeps its own level: its departure from the
+/// curve carried on whole, and its fit to a history blind to a constant
+/// offset. (The root's pitch and roll were tried here too and are not:
+/// the rendered demo walk went 46.9 → 66.5 mm.)
 pub(crate) const LEVEL_ENTRIES: [usize; 1] = [Dof::RootTy as usize];
 
 /// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
