@@ -18,12 +18,12 @@
 # frame: the reference, since the footage has no 3D truth); a keypoint file
 # with its first frame only; `track` with each prior from it (no
 # calibration: the default camera; 2000 particles, the image cues after
-# the first frame), seeds 1–3; `eval --keypoints` of each track against
+# the first frame), seeds 1–6; `eval --keypoints` of each track against
 # the detector's keypoints of every frame (mean 2D distance, pixels). The
 # walking prior once more with the bundled priors file itself, learned at
 # 30 frames/s, as `track` used it before it learned the priors at the
 # video's rate. Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 3 minutes on 2 cores.
+# python3. About 5 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -64,19 +64,19 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
   det=$(cat "$d/detect.txt")
   echo "**$name** (video frames $from–$to, $what; the detector found the subject in $(get "$det" found) of $(get "$det" frames) frames):"
   echo
-  echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds 1, 2, 3) | first third | last third | worst frame |"
+  echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds 1–6) | first third | last third | worst frame |"
   echo "| --- | ---: | ---: | ---: | ---: |"
   row() {
     local label=$1 run=$2
     shift 2
     local s e all=() first=0 last=0 worst=0
-    for s in 1 2 3; do
+    for s in 1 2 3 4 5 6; do
       "$bin" track --quiet --video "$d/clip.mkv" --keypoints "$d/first.json" --backend cpu --seed "$s" "$@" \
         --out "$d/$run-$s" >/dev/null 2>"$d/$run-$s.err"
       e=$("$bin" eval --quiet --poses "$d/$run-$s/poses.json" --keypoints "$d/keypoints.json")
       all+=("$(get "$e" err2d_px)")
-      first=$(awk -v a="$first" -v b="$(get "$e" first_third_px)" 'BEGIN{print a+b/3}')
-      last=$(awk -v a="$last" -v b="$(get "$e" last_third_px)" 'BEGIN{print a+b/3}')
+      first=$(awk -v a="$first" -v b="$(get "$e" first_third_px)" 'BEGIN{print a+b/6}')
+      last=$(awk -v a="$last" -v b="$(get "$e" last_third_px)" 'BEGIN{print a+b/6}')
       worst=$(awk -v a="$worst" -v b="$(get "$e" worst_px)" 'BEGIN{print (b>a)?b:a}')
     done
     mean=$(printf '%s\n' "${all[@]}" | awk '{s+=$1} END{printf "%.1f", s/NR}')
