@@ -30,6 +30,9 @@ use serde::{Deserialize, Serialize};
 /// pose departs from the curve by half an entry's spread).
 const FIT_NOISE: f64 = 0.25;
 
+/// The most frames of a history the walking state is fitted to (the newest).
+const FIT_WINDOW: usize = 12;
+
 /// The frame rate the walker's random walks (its coefficients, phase and
 /// rate) have their steps chosen at.
 const RANDOM_WALK_FPS: f32 = 30.0;
@@ -487,7 +490,7 @@ impl WalkingModel {
     /// misfit of the history to the curve (in units of each entry's spread
     /// over the training walks) plus the coefficients' ridge.
     pub fn fit_state_cost(&self, history: &[Pose]) -> (WalkState, f32) {
-        let w = history.len().min(12);
+        let w = history.len().min(FIT_WINDOW);
         let hist = &history[history.len() - w..];
         let steps: Vec<(f32, f32, f32)> = hist.windows(2).map(|p| cycles::body_step(&p[0], &p[1])).collect();
         let t0 = self.period_frames;
@@ -536,7 +539,9 @@ impl WalkingModel {
         let mut basis_k = [0.0f64; MAX_RANK];
         // The level entries' residuals and basis values frame by frame,
         // centred over the history before they count (their offset is free).
-        let mut level = vec![[(0.0f64, [0.0f64; MAX_RANK]); LEVEL_ENTRIES.len()]; n];
+        // (On the stack: this runs some 600 times a fit, a fit per particle started.)
+        let mut level_frames = [[(0.0f64, [0.0f64; MAX_RANK]); LEVEL_ENTRIES.len()]; FIT_WINDOW];
+        let level = &mut level_frames[..n];
         let mut accumulate = |e: f64, basis_k: &[f64; MAX_RANK], bb: &mut f64| {
             *bb += e * e;
             for a in 0..q {
@@ -584,13 +589,13 @@ impl WalkingModel {
         }
         for j in 0..LEVEL_ENTRIES.len() {
             let (mut e_mean, mut b_mean) = (0.0f64, [0.0f64; MAX_RANK]);
-            for f in &level {
+            for f in level.iter() {
                 e_mean += f[j].0 / n as f64;
                 for a in 0..q {
                     b_mean[a] += f[j].1[a] / n as f64;
                 }
             }
-            for f in &level {
+            for f in level.iter() {
                 let mut b = f[j].1;
                 for a in 0..q {
                     b[a] -= b_mean[a];
