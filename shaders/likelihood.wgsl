@@ -25,13 +25,6 @@ const PER_LIMB: u32 = 16u;
 const CUE_KEYPOINTS: u32 = 32u;
 const NUM_JOINTS: u32 = 15u;
 const KEYPOINT_FAR_PX: f32 = 10000.0;
-const CH_FX: u32 = 0u;
-const CH_FY: u32 = 1u;
-const CH_FXX: u32 = 2u;
-const CH_FXY: u32 = 3u;
-const CH_FYY: u32 = 4u;
-const CH_SMOOTH: u32 = 5u;
-const NUM_CHANNELS: u32 = 6u;
 
 override LIMB_SPLIT: bool = false;
 
@@ -63,9 +56,9 @@ struct LkParams {
     // value: likelihood::Table::constant, a response not read).
     table_range: array<vec4<f32>, 17>,
     table_at: array<vec4<u32>, 17>,
-    // Planes of the cue buffers: (offset, width, height, stride) per scale ×
-    // channel; pixel i of a plane at offset + i·stride.
-    planes: array<vec4<u32>, 48>,
+    // The texture layer of group g's scale s (0 edge, 1 ridge, 2 smooth) at
+    // layers[2g + s/4][s % 4]: its rank among the group's computed scales.
+    layers: array<vec4<u32>, 6>,
     // The frame's keypoints (u, v, confidence, 0) and the term's (σ px, ν, weight, 0).
     kp: array<vec4<f32>, 15>,
     kp_term: vec4<f32>,
@@ -73,13 +66,30 @@ struct LkParams {
 
 @group(0) @binding(0) var<uniform> params: LkParams;
 @group(0) @binding(1) var<storage, read> body: Body;
-@group(0) @binding(2) var<storage, read> tables: array<f32>;
-@group(0) @binding(3) var<storage, read> cues_now: array<f32>;
-@group(0) @binding(4) var<storage, read> cues_prev: array<f32>;
+// The tables, four floats a slot (a uniform block: on lavapipe a lane's
+// read of it is a gather, where a storage buffer's is a loop over lanes).
+@group(0) @binding(2) var<uniform> tables: array<vec4<f32>, 512>;
+// The filter bank, a layer a scale that computes the group (`layer_of`;
+// host: `cue_layers`):
+// the edge cue's (fx, fy), the ridge cue's (fxx, fxy, fyy, 0), the
+// smoothed frame, and the previous frame's smoothed frame. A texel's
+// channels come in one fetch.
+@group(0) @binding(3) var edge_now: texture_2d_array<f32>;
+@group(0) @binding(4) var ridge_now: texture_2d_array<f32>;
+@group(0) @binding(5) var smooth_now: texture_2d_array<f32>;
+@group(0) @binding(6) var smooth_prev: texture_2d_array<f32>;
 // Poses then previous poses, POSE_DIM floats each.
-@group(0) @binding(5) var<storage, read> poses: array<f32>;
-@group(0) @binding(6) var<storage, read_write> out_total: array<f32>;
-@group(0) @binding(7) var<storage, read_write> out_limb: array<f32>;
+@group(0) @binding(7) var<storage, read> poses: array<f32>;
+@group(0) @binding(8) var<storage, read_write> out_total: array<f32>;
+@group(0) @binding(9) var<storage, read_write> out_limb: array<f32>;
+
+fn layer_of(group: u32, scale: u32) -> u32 {
+    return params.layers[2u * group + scale / 4u][scale % 4u];
+}
+
+fn table_at(k: u32) -> f32 {
+    return tables[k / 4u][k % 4u];
+}
 
 // likelihood::Table::lookup
 fn table_lookup(t: u32, f: f32) -> f32 {
@@ -90,8 +100,8 @@ fn table_lookup(t: u32, f: f32) -> f32 {
     let x = clamp((f - lo) / (hi - lo) * f32(n) - 0.5, 0.0, f32(n - 1u));
     let i0 = min(u32(floor(x)), n - 2u);
     let w = x - f32(i0);
-    let a = tables[base + i0];
-    let b = tables[base + min(i0 + 1u, n - 1u)];
+    let a = table_at(base + i0);
+    let b = table_at(base + min(i0 + 1u, n - 1u));
     return a + w * (b - a);
 }
 
@@ -100,90 +110,70 @@ fn table_lookup(t: u32, f: f32) -> f32 {
 fn ridge_lr(s: u32, p: vec2<f32>, dir: vec2<f32>) -> f32 {
     let t = 8u + s;
     if (params.table_at[t].z != 0u) {
-        return tables[params.table_at[t].y];
+        return table_at(params.table_at[t].y);
     }
     return table_lookup(t, ridge_response(s, p.x, p.y, dir));
 }
 
-fn cue_at(which: u32, i: u32) -> f32 {
-    if (which == 0u) {
-        return cues_now[i];
-    }
-    return cues_prev[i];
-}
-
-// cues::bilinear_weights: the four indices (within a plane) and two
-// weights of a read; all planes of a frame have one size. Callers only
-// sample where border_fade > 0, i.e. inside; outside, the weights read 0.
+// cues::bilinear_weights: the four texels and two weights of a read; all
+// planes of a frame have one size. Callers only sample where border_fade >
+// 0, i.e. inside; outside, the weights read 0.
 struct Bilerp {
-    i00: u32,
-    i01: u32,
-    i10: u32,
-    i11: u32,
+    x0: u32,
+    y0: u32,
+    x1: u32,
+    y1: u32,
     fx: f32,
     fy: f32,
     inside: bool,
 }
 
-fn bilerp(scale: u32, u: f32, v: f32) -> Bilerp {
+fn bilerp(u: f32, v: f32) -> Bilerp {
     var b: Bilerp;
-    let pl = params.planes[scale * NUM_CHANNELS];
-    let w = pl.y;
-    let h = pl.z;
+    let w = params.width;
+    let h = params.height;
     let x = u - 0.5;
     let y = v - 0.5;
     b.inside = x >= 0.0 && y >= 0.0 && x <= f32(w - 1u) && y <= f32(h - 1u);
     if (!b.inside) {
         return b;
     }
-    let x0 = min(u32(floor(x)), w - 2u);
-    let y0 = min(u32(floor(y)), h - 2u);
-    b.fx = x - f32(x0);
-    b.fy = y - f32(y0);
-    let x1 = min(x0 + 1u, w - 1u);
-    let y1 = min(y0 + 1u, h - 1u);
-    b.i00 = y0 * w + x0;
-    b.i01 = y0 * w + x1;
-    b.i10 = y1 * w + x0;
-    b.i11 = y1 * w + x1;
+    b.x0 = min(u32(floor(x)), w - 2u);
+    b.y0 = min(u32(floor(y)), h - 2u);
+    b.fx = x - f32(b.x0);
+    b.fy = y - f32(b.y0);
+    b.x1 = min(b.x0 + 1u, w - 1u);
+    b.y1 = min(b.y0 + 1u, h - 1u);
     return b;
 }
 
-// One channel of a cue buffer (0 this frame, 1 the previous) through a Bilerp.
-fn read_plane(which: u32, scale: u32, channel: u32, b: Bilerp) -> f32 {
+// FrameCues::sample_channels: a group's channels (the texel's components)
+// through a Bilerp, each channel as cues::bilinear reads it.
+fn read_group(t: texture_2d_array<f32>, layer: u32, b: Bilerp) -> vec4<f32> {
     if (!b.inside) {
-        return 0.0;
+        return vec4<f32>(0.0);
     }
-    let pl = params.planes[scale * NUM_CHANNELS + channel];
-    let o = pl.x;
-    let s = pl.w;
-    let a = cue_at(which, o + b.i00 * s);
-    let c = cue_at(which, o + b.i01 * s);
-    let d = cue_at(which, o + b.i10 * s);
-    let e = cue_at(which, o + b.i11 * s);
+    let a = textureLoad(t, vec2<u32>(b.x0, b.y0), layer, 0);
+    let c = textureLoad(t, vec2<u32>(b.x1, b.y0), layer, 0);
+    let d = textureLoad(t, vec2<u32>(b.x0, b.y1), layer, 0);
+    let e = textureLoad(t, vec2<u32>(b.x1, b.y1), layer, 0);
     let top = a + b.fx * (c - a);
     let bot = d + b.fx * (e - d);
     return top + b.fy * (bot - top);
 }
 
-fn sample(which: u32, scale: u32, channel: u32, u: f32, v: f32) -> f32 {
-    return read_plane(which, scale, channel, bilerp(scale, u, v));
-}
-
 // cues::steer_edge_dir, as |f_e|; dir = (cos θ, sin θ).
 fn edge_response(scale: u32, u: f32, v: f32, dir: vec2<f32>) -> f32 {
-    let b = bilerp(scale, u, v);
-    let fx = read_plane(0u, scale, CH_FX, b);
-    let fy = read_plane(0u, scale, CH_FY, b);
-    return abs(dir.y * fx - dir.x * fy);
+    let f = read_group(edge_now, layer_of(0u, scale), bilerp(u, v));
+    return abs(dir.y * f.x - dir.x * f.y);
 }
 
 // cues::steer_ridge_dir
 fn ridge_response(scale: u32, u: f32, v: f32, dir: vec2<f32>) -> f32 {
-    let b = bilerp(scale, u, v);
-    let fxx = read_plane(0u, scale, CH_FXX, b);
-    let fxy = read_plane(0u, scale, CH_FXY, b);
-    let fyy = read_plane(0u, scale, CH_FYY, b);
+    let f = read_group(ridge_now, layer_of(1u, scale), bilerp(u, v));
+    let fxx = f.x;
+    let fxy = f.y;
+    let fyy = f.z;
     let s = dir.y;
     let c = dir.x;
     let across = s * s * fxx + c * c * fyy - 2.0 * s * c * fxy;
@@ -372,15 +362,37 @@ fn border_fade(u: f32, v: f32) -> f32 {
     return clamp(m * 0.5, 0.0, 1.0);
 }
 
-// likelihood::occlusion. Limbs that share a joint are exactly the two of
-// one chain (l/2 == m/2), which a test checks against body::LIMB_JOINTS.
-fn occlusion(views: ptr<function, array<LimbView, 10>>, l: u32, p: vec2<f32>, z: f32, fx: f32) -> f32 {
-    var occ = 0.0;
+// likelihood::occluders: of the limbs sharing no joint with limb l (those
+// of another chain, l/2 != m/2, which a test checks against
+// body::LIMB_JOINTS), those that may hide some point of it (bit m for
+// limb m), from the bounding box of its outline and axis and its depth
+// range, with a margin (1 px, 1 cm) beyond any rounding of a point.
+fn occluders(views: ptr<function, array<LimbView, 10>>, l: u32) -> u32 {
+    let v = (*views)[l];
+    let lo = min(min(min(v.pa, v.pb), min(v.l0a, v.l0b)), min(v.l1a, v.l1b)) - vec2<f32>(1.0);
+    let hi = max(max(max(v.pa, v.pb), max(v.l0a, v.l0b)), max(v.l1a, v.l1b)) + vec2<f32>(1.0);
+    let z_far = max(v.a.z, v.b.z) + 0.01;
+    var mask = 0u;
     for (var m = 0u; m < NUM_LIMBS; m++) {
-        let v = (*views)[m];
-        if (m / 2u == l / 2u || !v.valid) {
-            continue;
+        let o = (*views)[m];
+        let apart = m / 2u == l / 2u || !o.valid || o.z_min >= z_far || hi.x < o.reach_min.x || hi.y < o.reach_min.y
+            || lo.x > o.reach_max.x || lo.y > o.reach_max.y;
+        if (!apart) {
+            mask |= 1u << m;
         }
+    }
+    return mask;
+}
+
+// likelihood::occlusion_among: how hidden a point is behind the limbs of
+// `mask` (occluders' bits).
+fn occlusion(views: ptr<function, array<LimbView, 10>>, mask: u32, p: vec2<f32>, z: f32, fx: f32) -> f32 {
+    var occ = 0.0;
+    var bits = mask;
+    while (bits != 0u) {
+        let m = firstTrailingBit(bits);
+        bits &= bits - 1u;
+        let v = (*views)[m];
         // likelihood::occlusion's exact early outs.
         if (v.z_min >= z || p.x < v.reach_min.x || p.y < v.reach_min.y || p.x > v.reach_max.x || p.y > v.reach_max.y) {
             continue;
@@ -435,7 +447,7 @@ fn ridge_scales(w_px: f32) -> RidgeScales {
     return RidgeScales(n - 1u, n - 1u, 0.0);
 }
 
-fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p1: vec2<f32>, fx: f32) -> f32 {
+fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, occ_mask: u32, p0: vec2<f32>, p1: vec2<f32>, fx: f32) -> f32 {
     let v = (*views)[l];
     let d = p1 - p0;
     let len = length(d);
@@ -451,7 +463,7 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, p0: vec2<f32>, p
             continue;
         }
         let z = v.a.z + tw.x * (v.b.z - v.a.z);
-        let hidden = 1.0 - (1.0 - occlusion(views, l, p, z, fx)) * v.side;
+        let hidden = 1.0 - (1.0 - occlusion(views, occ_mask, p, z, fx)) * v.side;
         for (var e = 0u; e < params.n_edge_scales; e++) {
             let s = params.edge_scales[e];
             let lr = table_lookup(s, edge_response(s, p.x, p.y, dir));
@@ -529,9 +541,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let v = views[l];
         var limb_sum = 0.0;
         if (v.valid) {
+            let occ_mask = occluders(&views, l);
             if ((params.flags & CUE_EDGE) != 0u && v.side > 0.0) {
-                limb_sum += edge_line(&views, l, v.l0a, v.l0b, fx);
-                limb_sum += edge_line(&views, l, v.l1a, v.l1b, fx);
+                limb_sum += edge_line(&views, l, occ_mask, v.l0a, v.l0b, fx);
+                limb_sum += edge_line(&views, l, occ_mask, v.l1a, v.l1b, fx);
             }
             let use_ridge = (params.flags & CUE_RIDGE) != 0u;
             if (use_ridge || use_motion) {
@@ -556,7 +569,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                         continue;
                     }
                     let z = v.a.z + tw.x * (v.b.z - v.a.z);
-                    let hidden = occlusion(&views, l, pt, z, fx);
+                    let hidden = occlusion(&views, occ_mask, pt, z, fx);
                     if (use_ridge) {
                         let lr0 = ridge_lr(rs.s0, pt, dir);
                         let lr1 = ridge_lr(rs.s1, pt, dir);
@@ -576,8 +589,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                             continue;
                         }
                         let ms = params.motion_scale;
-                        let now = sample(0u, ms, CH_SMOOTH, pc.x, pc.y);
-                        let then = sample(1u, ms, CH_SMOOTH, pp.x, pp.y);
+                        let now = read_group(smooth_now, layer_of(2u, ms), bilerp(pc.x, pc.y)).x;
+                        let then = read_group(smooth_prev, layer_of(2u, ms), bilerp(pp.x, pp.y)).x;
                         macc += tw.y * fade2 * mix_term(table_lookup(16u, now - then), hidden);
                     }
                 }

@@ -5,7 +5,7 @@ use rand::SeedableRng;
 use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS};
 use sillywalk::cues::{self, FrameCues};
 use sillywalk::gpu::forward_kinematics::GpuBody;
-use sillywalk::gpu::likelihood::{flatten_tables, params_for, GpuLikelihood};
+use sillywalk::gpu::likelihood::{cue_layers, flatten_tables, params_for, GpuLikelihood};
 use sillywalk::gpu::{mirror, GpuContext};
 use sillywalk::likelihood::{CueSet, FrameObs, LikelihoodModel};
 use sillywalk::synth::{self, SynthParams};
@@ -105,8 +105,8 @@ fn gpu_and_cpu_likelihoods_agree() {
                 &p,
                 &body,
                 &tables,
-                &obs.cues.data,
-                &obs.prev.expect("a previous frame").data,
+                &cue_layers(obs.cues),
+                &cue_layers(obs.prev.expect("a previous frame")),
                 &both,
             );
             for i in 0..poses.len() {

@@ -178,6 +178,13 @@ impl FrameCues {
         }
     }
 
+    /// A bank of zeros laid out for `needs` (its computed channels' places
+    /// 0, to be filled): what a reader of another layout rebuilds a bank in.
+    pub fn zeroed(width: u32, height: u32, scales: &[f32], needs: BankNeeds) -> FrameCues {
+        let (index, len) = layout(width, height, scales.len(), needs);
+        FrameCues { id: next_id(), width, height, scales: scales.to_vec(), index, needs, data: vec![0.0; len.max(1)] }
+    }
+
     /// The image of one channel at one scale (by scale index), row by row.
     pub fn plane(&self, channel: Channel, scale: usize) -> (Vec<f32>, PlaneIndex) {
         let ix = self.index[scale * NUM_CHANNELS + channel as usize];

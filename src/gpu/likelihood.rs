@@ -2,17 +2,21 @@
 //! flattened tables, the pipeline and buffers, and [`GpuLikelihood`], the
 //! GPU implementation of [`Likelihood`]. CPU mirror: [`super::mirror::likelihood`].
 //!
-//! Per frame the cue planes are uploaded once (a frame's cues carry an id,
-//! so annealing layers on the same frame reuse them); per call, one upload
-//! of the particles and one readback of their log-weights.
+//! Per frame the filter bank is uploaded once (a frame's cues carry an id,
+//! so annealing layers on the same frame reuse them), into textures: one a
+//! group of channels that a cue reads together, a layer a scale that
+//! computes it ([`cue_layers`]); the tables are a uniform block; per call, one upload of the particles and one readback
+//! of their log-weights.
 
 use super::forward_kinematics::GpuBody;
 use super::{read_buffer, GpuContext};
 use crate::body::{BodyShape, Pose, NUM_JOINTS, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
+use crate::cues::{Channel, FrameCues, NUM_CHANNELS};
 use crate::error::{Error, Result};
 use crate::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
 use bytemuck::{Pod, Zeroable};
+use std::borrow::Cow;
 
 /// Most scales the parameter block holds.
 pub(crate) const MAX_SCALES: usize = 8;
@@ -44,7 +48,9 @@ pub struct LkParams {
     pub prev_c: [f32; 4],
     pub table_range: [[f32; 4]; 17],
     pub table_at: [[u32; 4]; 17],
-    pub planes: [[u32; 4]; 48],
+    /// The texture layer of each group's scale ([`CueGroup`] g, scale s at
+    /// `layers[2g + s/4][s % 4]`): its rank among the group's computed scales.
+    pub layers: [[u32; 4]; 6],
     /// The frame's keypoints: (u, v, confidence, 0) per joint.
     pub kp: [[f32; 4]; NUM_JOINTS],
     /// The keypoint term: (σ px, ν, weight, 0).
@@ -127,8 +133,10 @@ pub fn params_for(
     let (_, range, at) = flatten_tables(model);
     p.table_range = range;
     p.table_at = at;
-    for (i, ix) in frame.cues.index.iter().enumerate() {
-        p.planes[i] = [ix.offset, ix.width, ix.height, ix.stride];
+    for (g, mask) in group_masks(frame).into_iter().enumerate() {
+        for k in 0..scales.len() {
+            p.layers[2 * g + k / 4][k % 4] = (mask & ((1u64 << k) - 1)).count_ones();
+        }
     }
     if let Some(kp) = frame.keypoints {
         for j in 0..NUM_JOINTS {
@@ -143,6 +151,177 @@ pub fn params_for(
         }
     }
     Ok(p)
+}
+
+/// Floats the kernel's uniform block of tables holds (`tables`: 512 vec4s).
+pub const TABLE_FLOATS: usize = 2048;
+
+/// A group of the filter bank's channels that a cue reads together, as the
+/// kernel's textures hold it: one texture a group, one layer a scale that
+/// computes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CueGroup {
+    /// `fx`, `fy` (`Rg32Float`).
+    Edge,
+    /// `fxx`, `fxy`, `fyy` and a 0 (`Rgba32Float`).
+    Ridge,
+    /// The smoothed frame (`R32Float`).
+    Smooth,
+}
+
+impl CueGroup {
+    pub const ALL: [CueGroup; 3] = [CueGroup::Edge, CueGroup::Ridge, CueGroup::Smooth];
+
+    /// The bank's channels of the group, in a texel's order.
+    pub fn channels(self) -> &'static [Channel] {
+        match self {
+            CueGroup::Edge => &[Channel::Fx, Channel::Fy],
+            CueGroup::Ridge => &[Channel::Fxx, Channel::Fxy, Channel::Fyy],
+            CueGroup::Smooth => &[Channel::Smooth],
+        }
+    }
+
+    /// Floats a texel: the channels, the ridge's padded to four (there is no
+    /// three-channel float format).
+    pub fn texel_floats(self) -> usize {
+        match self {
+            CueGroup::Edge => 2,
+            CueGroup::Ridge => 4,
+            CueGroup::Smooth => 1,
+        }
+    }
+
+    fn format(self) -> wgpu::TextureFormat {
+        match self {
+            CueGroup::Edge => wgpu::TextureFormat::Rg32Float,
+            CueGroup::Ridge => wgpu::TextureFormat::Rgba32Float,
+            CueGroup::Smooth => wgpu::TextureFormat::R32Float,
+        }
+    }
+}
+
+/// One layer of a group's texture: the group's channels at one scale,
+/// texel by texel and row by row, each texel's channels side by side.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CueLayer<'a> {
+    pub group: CueGroup,
+    pub scale: usize,
+    pub texels: Cow<'a, [f32]>,
+}
+
+/// The texture layers of a frame's bank: each group at each scale it
+/// computed (a group's values are interleaved pixel by pixel in the bank
+/// already, so only the ridge's, padded to four, are copied).
+pub fn cue_layers(cues: &FrameCues) -> Vec<CueLayer<'_>> {
+    let plane = cues.width as usize * cues.height as usize;
+    let mut out = Vec::new();
+    for scale in 0..cues.scales.len() {
+        for group in CueGroup::ALL {
+            let first = group.channels()[0];
+            if !cues.needs.has(scale, first) {
+                continue;
+            }
+            let ix = cues.index[scale * NUM_CHANNELS + first as usize];
+            let (start, stride) = (ix.offset as usize, ix.stride as usize);
+            let src = &cues.data[start..start + plane * stride];
+            let tf = group.texel_floats();
+            let texels = if stride == tf {
+                Cow::Borrowed(src)
+            } else {
+                let mut t = vec![0.0f32; plane * tf];
+                for (dst, px) in t.chunks_exact_mut(tf).zip(src.chunks_exact(stride)) {
+                    dst[..stride].copy_from_slice(px);
+                }
+                Cow::Owned(t)
+            };
+            out.push(CueLayer { group, scale, texels });
+        }
+    }
+    out
+}
+
+/// A frame's bank on the GPU: a texture a group, a layer a scale that
+/// computes it, sized for `key`'s frames.
+struct CueTextures {
+    views: [wgpu::TextureView; 3],
+    textures: [wgpu::Texture; 3],
+}
+
+/// What the cue textures are sized for: the frame's width and height, and
+/// the scales that compute each group ([`group_masks`]), a layer each (a
+/// group no scale computes gets a 1×1 texture, bound and never read).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct CueKey {
+    width: u32,
+    height: u32,
+    groups: [u64; 3],
+}
+
+/// Which scales (bit s for scale s) compute each group ([`CueGroup::ALL`]'s
+/// order), in this frame's bank or the previous frame's: the layers of the
+/// group's texture, in the order of their scales.
+fn group_masks(frame: &FrameObs) -> [u64; 3] {
+    let mask = |g: CueGroup, f: &FrameCues| {
+        (0..f.scales.len().min(MAX_SCALES)).filter(|&s| f.needs.has(s, g.channels()[0])).fold(0u64, |m, s| m | 1 << s)
+    };
+    CueGroup::ALL.map(|g| mask(g, frame.cues) | frame.prev.map_or(0, |p| mask(g, p)))
+}
+
+impl CueKey {
+    fn of(frame: &FrameObs) -> CueKey {
+        let c = frame.cues;
+        CueKey { width: c.width, height: c.height, groups: group_masks(frame) }
+    }
+}
+
+impl CueTextures {
+    fn new(dev: &wgpu::Device, key: CueKey, label: &str) -> CueTextures {
+        let textures = std::array::from_fn(|k| {
+            let g = CueGroup::ALL[k];
+            let layers = key.groups[k].count_ones();
+            let (w, h, layers) = if layers > 0 { (key.width, key.height, layers) } else { (1, 1, 1) };
+            dev.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: layers },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: g.format(),
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        });
+        let views = std::array::from_fn(|k: usize| {
+            textures[k].create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            })
+        });
+        CueTextures { views, textures }
+    }
+
+    fn upload(&self, queue: &wgpu::Queue, key: CueKey, cues: &FrameCues) {
+        for layer in cue_layers(cues) {
+            let k = CueGroup::ALL.iter().position(|g| *g == layer.group).expect("a group");
+            let z = (key.groups[k] & ((1u64 << layer.scale) - 1)).count_ones();
+            let tf = layer.group.texel_floats() as u32;
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.textures[k],
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y: 0, z },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(&layer.texels),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(cues.width * tf * 4),
+                    rows_per_image: Some(cues.height),
+                },
+                wgpu::Extent3d { width: cues.width, height: cues.height, depth_or_array_layers: 1 },
+            );
+        }
+    }
 }
 
 /// Particles a workgroup (`@workgroup_size` of the kernel).
@@ -177,9 +356,10 @@ pub struct GpuLikelihood {
     params: wgpu::Buffer,
     body: wgpu::Buffer,
     tables: wgpu::Buffer,
-    /// Two cue buffers (and the floats each holds), used in turn: a frame's
-    /// bank, uploaded as "now", is the next frame's "previous" where it stays.
-    cue_bufs: Option<([wgpu::Buffer; 2], usize)>,
+    /// Two banks' textures (and what they are sized for), used in turn: a
+    /// frame's bank, uploaded as "now", is the next frame's "previous" where
+    /// it stays.
+    cue_bufs: Option<([CueTextures; 2], CueKey)>,
     /// The id of the frame each cue buffer holds (0: none).
     held: [u64; 2],
     buffers: Option<Buffers>,
@@ -212,6 +392,12 @@ impl GpuLikelihood {
     ) -> Result<Self> {
         let split = [("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
         let (tables_data, _, _) = flatten_tables(&model);
+        if tables_data.len() > TABLE_FLOATS {
+            return Err(Error::Invalid(format!(
+                "the likelihood model's tables hold {} values, more than the GPU kernel's {TABLE_FLOATS}",
+                tables_data.len()
+            )));
+        }
         let built = ctx.scoped("building likelihood.wgsl", || -> Result<_> {
             let dev = &ctx.device;
             let (pipeline, layout) = super::compute_pipeline(dev, "likelihood.wgsl", &split)?;
@@ -222,7 +408,12 @@ impl GpuLikelihood {
                 mapped_at_creation: false,
             });
             let body = storage(dev, "lk body", std::mem::size_of::<GpuBody>() as u64, wgpu::BufferUsages::COPY_DST);
-            let tables = storage(dev, "lk tables", (tables_data.len() * 4) as u64, wgpu::BufferUsages::COPY_DST);
+            let tables = dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("lk tables"),
+                size: (TABLE_FLOATS * 4) as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
             ctx.queue.write_buffer(&tables, 0, bytemuck::cast_slice(&tables_data));
             Ok((pipeline, layout, params, body, tables))
         })??;
@@ -250,27 +441,26 @@ impl GpuLikelihood {
     /// uploaded a frame before, so each frame uploads one bank.
     fn upload_frame(&mut self, frame: &FrameObs) -> usize {
         let dev = &self.ctx.device;
-        let n = frame.cues.data.len();
-        if self.cue_bufs.as_ref().is_none_or(|c| c.1 < n) {
-            let size = (n.max(1) * 4) as u64;
-            let buf = |label| storage(dev, label, size, wgpu::BufferUsages::COPY_DST);
-            self.cue_bufs = Some(([buf("cues a"), buf("cues b")], n));
+        let key = CueKey::of(frame);
+        if self.cue_bufs.as_ref().is_none_or(|c| c.1 != key) {
+            let set = |label| CueTextures::new(dev, key, label);
+            self.cue_bufs = Some(([set("cues a"), set("cues b")], key));
             self.held = [0, 0];
             self.binds = [None, None];
         }
-        let (bufs, _) = self.cue_bufs.as_ref().expect("made above");
+        let (sets, _) = self.cue_bufs.as_ref().expect("made above");
         let (now_id, prev_id) = (frame.cues.id, frame.prev.map_or(0, |p| p.id));
         let held = self.held;
-        // Buffer 1 is this frame's where it holds it or the other holds the
+        // Set 1 is this frame's where it holds it or the other holds the
         // previous frame's (ids are unique, so the two never conflict).
         let i = usize::from(held[1] == now_id || (prev_id != 0 && held[0] == prev_id));
         if held[i] != now_id {
-            self.ctx.queue.write_buffer(&bufs[i], 0, bytemuck::cast_slice(&frame.cues.data));
+            sets[i].upload(&self.ctx.queue, key, frame.cues);
             self.held[i] = now_id;
         }
         if let Some(p) = frame.prev {
-            if held[1 - i] != prev_id && p.data.len() <= n {
-                self.ctx.queue.write_buffer(&bufs[1 - i], 0, bytemuck::cast_slice(&p.data));
+            if held[1 - i] != prev_id {
+                sets[1 - i].upload(&self.ctx.queue, key, p);
                 self.held[1 - i] = prev_id;
             }
         }
@@ -333,8 +523,8 @@ impl GpuLikelihood {
             let i = self.upload_frame(frame);
             self.ensure(n);
             let b = self.buffers.as_ref().expect("ensured");
-            let (bufs, _) = self.cue_bufs.as_ref().expect("uploaded");
-            let (now, prev_buf) = (&bufs[i], &bufs[1 - i]);
+            let (sets, _) = self.cue_bufs.as_ref().expect("uploaded");
+            let (now, prev_set) = (&sets[i], &sets[1 - i]);
             let q = &queue;
             q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
             q.write_buffer(&self.body, 0, bytemuck::bytes_of(&GpuBody::from_shape(shape)));
@@ -348,11 +538,25 @@ impl GpuLikelihood {
                         wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: self.body.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 2, resource: self.tables.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 3, resource: now.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 4, resource: prev_buf.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 5, resource: b.poses.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 6, resource: b.total.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 7, resource: b.limb.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: wgpu::BindingResource::TextureView(&now.views[0]),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
+                            resource: wgpu::BindingResource::TextureView(&now.views[1]),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 5,
+                            resource: wgpu::BindingResource::TextureView(&now.views[2]),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 6,
+                            resource: wgpu::BindingResource::TextureView(&prev_set.views[2]),
+                        },
+                        wgpu::BindGroupEntry { binding: 7, resource: b.poses.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 8, resource: b.total.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 9, resource: b.limb.as_entire_binding() },
                     ],
                 })
             });

@@ -1,14 +1,16 @@
 //! CPU mirror of `shaders/likelihood.wgsl`: the same bytes in (`LkParams`,
-//! `GpuBody`, the flattened tables, the two cue buffers, poses then
-//! previous poses), the same numbers out (each particle's total and its
+//! `GpuBody`, the flattened tables, the two banks' texture layers, poses
+//! then previous poses), the same numbers out (each particle's total and its
 //! per-limb sums), through the one CPU reference, [`crate::likelihood::evaluate`].
 
 use crate::body::{Pose, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
-use crate::cues::{CueParams, FrameCues, PlaneIndex};
+use crate::cues::{BankNeeds, CueParams, FrameCues, NUM_CHANNELS};
 use crate::formats::Frame2d;
 use crate::gpu::forward_kinematics::GpuBody;
-use crate::gpu::likelihood::{LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_KEYPOINTS, FLAG_MOTION, FLAG_RIDGE};
+use crate::gpu::likelihood::{
+    CueGroup, CueLayer, LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_KEYPOINTS, FLAG_MOTION, FLAG_RIDGE,
+};
 use crate::likelihood::{evaluate, CueSet, FrameObs, KeypointTerm, LikelihoodModel, Table, FORMAT_VERSION};
 use rayon::prelude::*;
 
@@ -30,8 +32,8 @@ pub fn likelihood(
     p: &LkParams,
     body: &GpuBody,
     tables: &[f32],
-    cues_now: &[f32],
-    cues_prev: &[f32],
+    cues_now: &[CueLayer],
+    cues_prev: &[CueLayer],
     poses: &[f32],
 ) -> (Vec<f32>, Vec<f32>) {
     let n_scales = p.n_scales as usize;
@@ -59,22 +61,29 @@ pub fn likelihood(
         joints: std::array::from_fn(|j| glam::Vec2::new(p.kp[j][0], p.kp[j][1])),
         confidence: std::array::from_fn(|j| p.kp[j][2]),
     };
-    let index: Vec<PlaneIndex> = (0..n_scales * crate::cues::NUM_CHANNELS)
-        .map(|i| PlaneIndex {
-            offset: p.planes[i][0],
-            width: p.planes[i][1],
-            height: p.planes[i][2],
-            stride: p.planes[i][3],
-        })
-        .collect();
-    let frame = |data: &[f32]| FrameCues {
-        id: 0,
-        width: p.width,
-        height: p.height,
-        scales: scales.clone(),
-        index: index.clone(),
-        needs: crate::cues::BankNeeds::ALL,
-        data: data.to_vec(),
+    // The bank the layers came from, rebuilt in the bank's own layout.
+    let frame = |layers: &[CueLayer]| {
+        let mut needs = BankNeeds::NONE;
+        for l in layers {
+            let bit = 1u64 << l.scale;
+            match l.group {
+                CueGroup::Edge => needs.edge |= bit,
+                CueGroup::Ridge => needs.ridge |= bit,
+                CueGroup::Smooth => needs.smooth |= bit,
+            }
+        }
+        let mut f = FrameCues::zeroed(p.width, p.height, &scales, needs);
+        for l in layers {
+            let tf = l.group.texel_floats();
+            for (k, &c) in l.group.channels().iter().enumerate() {
+                let ix = f.index[l.scale * NUM_CHANNELS + c as usize];
+                let (o, s) = (ix.offset as usize, ix.stride as usize);
+                for (px, texel) in l.texels.chunks_exact(tf).enumerate() {
+                    f.data[o + px * s] = texel[k];
+                }
+            }
+        }
+        f
     };
     let now = frame(cues_now);
     let prev = if p.flags & FLAG_HAS_PREV != 0 { Some(frame(cues_prev)) } else { None };
