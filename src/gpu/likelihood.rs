@@ -530,6 +530,8 @@ impl GpuLikelihood {
             q.write_buffer(&self.body, 0, bytemuck::bytes_of(&GpuBody::from_shape(shape)));
             q.write_buffer(&b.poses, 0, bytemuck::cast_slice(poses));
             q.write_buffer(&b.poses, (n * POSE_DIM * 4) as u64, bytemuck::cast_slice(prev));
+            let texture =
+                |binding, view| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) };
             let bind = self.binds[i].get_or_insert_with(|| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("likelihood"),
@@ -538,22 +540,10 @@ impl GpuLikelihood {
                         wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: self.body.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 2, resource: self.tables.as_entire_binding() },
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::TextureView(&now.views[0]),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 4,
-                            resource: wgpu::BindingResource::TextureView(&now.views[1]),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 5,
-                            resource: wgpu::BindingResource::TextureView(&now.views[2]),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 6,
-                            resource: wgpu::BindingResource::TextureView(&prev_set.views[2]),
-                        },
+                        texture(3, &now.views[0]),
+                        texture(4, &now.views[1]),
+                        texture(5, &now.views[2]),
+                        texture(6, &prev_set.views[2]),
                         wgpu::BindGroupEntry { binding: 7, resource: b.poses.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 8, resource: b.total.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 9, resource: b.limb.as_entire_binding() },
