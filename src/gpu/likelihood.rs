@@ -212,9 +212,18 @@ pub struct CueLayer<'a> {
 /// The texture layers of a frame's bank: each group at each scale it
 /// computed (a group's values are interleaved pixel by pixel in the bank
 /// already, so only the ridge's, padded to four, are copied).
-pub fn cue_layers(cues: &FrameCues) -> Vec<CueLayer<'_>> {
-    let plane = cues.width as usize * cues.height as usize;
+pub fn cue_layers(cues: &FrameCues) -> Vec<CueLayer<'static>> {
     let mut out = Vec::new();
+    for_each_cue_layer(cues, &mut Vec::new(), |l| {
+        out.push(CueLayer { group: l.group, scale: l.scale, texels: Cow::Owned(l.texels.into_owned()) })
+    });
+    out
+}
+
+/// [`cue_layers`] one at a time, the ridge's padded in `scratch` (kept from
+/// frame to frame, so that its pages are not faulted in again).
+pub fn for_each_cue_layer(cues: &FrameCues, scratch: &mut Vec<f32>, mut f: impl FnMut(CueLayer<'_>)) {
+    let plane = cues.width as usize * cues.height as usize;
     for scale in 0..cues.scales.len() {
         for group in CueGroup::ALL {
             let first = group.channels()[0];
@@ -226,18 +235,20 @@ pub fn cue_layers(cues: &FrameCues) -> Vec<CueLayer<'_>> {
             let src = &cues.data[start..start + plane * stride];
             let tf = group.texel_floats();
             let texels = if stride == tf {
-                Cow::Borrowed(src)
+                src
             } else {
-                let mut t = vec![0.0f32; plane * tf];
-                for (dst, px) in t.chunks_exact_mut(tf).zip(src.chunks_exact(stride)) {
+                // Grown with zeros, and only the channels written: the pad stays 0.
+                if scratch.len() < plane * tf {
+                    scratch.resize(plane * tf, 0.0);
+                }
+                for (dst, px) in scratch.chunks_exact_mut(tf).zip(src.chunks_exact(stride)) {
                     dst[..stride].copy_from_slice(px);
                 }
-                Cow::Owned(t)
+                &scratch[..plane * tf]
             };
-            out.push(CueLayer { group, scale, texels });
+            f(CueLayer { group, scale, texels: Cow::Borrowed(texels) });
         }
     }
-    out
 }
 
 /// A frame's bank on the GPU: a texture a group, a layer a scale that
@@ -300,8 +311,8 @@ impl CueTextures {
         CueTextures { views, textures }
     }
 
-    fn upload(&self, queue: &wgpu::Queue, key: CueKey, cues: &FrameCues) {
-        for layer in cue_layers(cues) {
+    fn upload(&self, queue: &wgpu::Queue, key: CueKey, cues: &FrameCues, scratch: &mut Vec<f32>) {
+        for_each_cue_layer(cues, scratch, |layer| {
             let k = CueGroup::ALL.iter().position(|g| *g == layer.group).expect("a group");
             let z = (key.groups[k] & ((1u64 << layer.scale) - 1)).count_ones();
             let tf = layer.group.texel_floats() as u32;
@@ -320,7 +331,7 @@ impl CueTextures {
                 },
                 wgpu::Extent3d { width: cues.width, height: cues.height, depth_or_array_layers: 1 },
             );
-        }
+        });
     }
 }
 
@@ -360,6 +371,8 @@ pub struct GpuLikelihood {
     /// frame's bank, uploaded as "now", is the next frame's "previous" where
     /// it stays.
     cue_bufs: Option<([CueTextures; 2], CueKey)>,
+    /// The ridge's layers padded to four channels on their way up.
+    pad_scratch: Vec<f32>,
     /// The id of the frame each cue buffer holds (0: none).
     held: [u64; 2],
     buffers: Option<Buffers>,
@@ -429,6 +442,7 @@ impl GpuLikelihood {
             body,
             tables,
             cue_bufs: None,
+            pad_scratch: Vec::new(),
             held: [0, 0],
             buffers: None,
             binds: [None, None],
@@ -455,12 +469,12 @@ impl GpuLikelihood {
         // previous frame's (ids are unique, so the two never conflict).
         let i = usize::from(held[1] == now_id || (prev_id != 0 && held[0] == prev_id));
         if held[i] != now_id {
-            sets[i].upload(&self.ctx.queue, key, frame.cues);
+            sets[i].upload(&self.ctx.queue, key, frame.cues, &mut self.pad_scratch);
             self.held[i] = now_id;
         }
         if let Some(p) = frame.prev {
             if held[1 - i] != prev_id {
-                sets[1 - i].upload(&self.ctx.queue, key, p);
+                sets[1 - i].upload(&self.ctx.queue, key, p, &mut self.pad_scratch);
                 self.held[1 - i] = prev_id;
             }
         }
