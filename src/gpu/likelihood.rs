@@ -373,11 +373,11 @@ pub struct GpuLikelihood {
     cue_bufs: Option<([CueTextures; 2], CueKey)>,
     /// The ridge's layers padded to four channels on their way up.
     pad_scratch: Vec<f32>,
-    /// The id of the frame each cue buffer holds (0: none).
+    /// The id of the frame each set of cue textures holds (0: none).
     held: [u64; 2],
     buffers: Option<Buffers>,
     /// Built once the buffers exist, rebuilt only when one is reallocated:
-    /// `binds[i]` reads cue buffer i as this frame's, the other as the previous.
+    /// `binds[i]` reads set i as this frame's, the other's smoothed frame as the previous.
     binds: [Option<wgpu::BindGroup>; 2],
 }
 
@@ -449,8 +449,8 @@ impl GpuLikelihood {
         })
     }
 
-    /// Uploads the frame's banks where the cue buffers do not hold them
-    /// already, and says which buffer holds this frame's (the other the
+    /// Uploads the frame's banks where the cue textures do not hold them
+    /// already, and says which set holds this frame's (the other the
     /// previous frame's): in a track, the previous frame's bank is the one
     /// uploaded a frame before, so each frame uploads one bank.
     fn upload_frame(&mut self, frame: &FrameObs) -> usize {
