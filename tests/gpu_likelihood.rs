@@ -176,3 +176,62 @@ fn the_per_limb_decomposition_gives_the_same_numbers() {
         assert!((ta[i] - tb[i]).abs() <= 1e-4 * (1.0 + ta[i].abs()), "particle {i}: {} vs {}", ta[i], tb[i]);
     }
 }
+
+#[test]
+fn frames_of_another_size_get_textures_of_their_own() {
+    // One GpuLikelihood given a frame at half size, then at full size (the
+    // cue textures, too small, made again), then at half size again (made
+    // again, the bind groups with them): each time the CPU's numbers.
+    let Some(ctx) = gpu() else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
+    let out = std::env::temp_dir().join(format!("sillywalk-gpu-sizes-{}", std::process::id()));
+    let params =
+        SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(2), seed: 23, ..Default::default() };
+    let truth =
+        synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {})
+            .unwrap();
+    let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
+    let images: Vec<cues::GrayImage> = frames.iter().map(|f| cues::load_gray(f).unwrap()).collect();
+    let half = |img: &cues::GrayImage| {
+        let (w, h) = (img.width / 2, img.height / 2);
+        let data = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| img.data[(2 * y * img.width + 2 * x) as usize]);
+        cues::GrayImage { width: w, height: h, data: data.collect() }
+    };
+    let halve = |c: &sillywalk::camera::PinholeCamera| sillywalk::camera::PinholeCamera {
+        fx: c.fx / 2.0,
+        fy: c.fy / 2.0,
+        cx: c.cx / 2.0,
+        cy: c.cy / 2.0,
+        width: c.width / 2,
+        height: c.height / 2,
+        ..*c
+    };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let poses: Vec<Pose> = (0..512).map(|_| around(&truth.frames[1].pose, &mut rng)).collect();
+    let before: Vec<Pose> = (0..512).map(|_| around(&truth.frames[0].pose, &mut rng)).collect();
+    let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
+    for small in [true, false, true] {
+        let img = |k: usize| if small { half(&images[k]) } else { images[k].clone() };
+        let cam = |k: usize| if small { halve(&truth.frames[k].camera) } else { truth.frames[k].camera };
+        let needs = model.bank_needs(CueSet::ALL);
+        let now = FrameCues::compute_with(&img(1), &model.cues, needs, None, cues::Isa::best());
+        let prev = FrameCues::compute_with(&img(0), &model.cues, needs, None, cues::Isa::best());
+        let obs = FrameObs {
+            cues: &now,
+            keypoints: None,
+            prev: Some(&prev),
+            camera: cam(1),
+            prev_camera: cam(0),
+            image_cues: true,
+        };
+        let (g, _) = lk.run(&obs, &truth.shape, &poses, &before, false).unwrap();
+        for (i, (pose, b)) in poses.iter().zip(&before).enumerate() {
+            let c = sillywalk::likelihood::evaluate(&model, &obs, &truth.shape, pose, b, CueSet::ALL).total();
+            assert!((g[i] - c).abs() <= 1e-3 * (1.0 + c.abs()), "{}: particle {i}: GPU {} CPU {c}", now.width, g[i]);
+        }
+        assert!(g.iter().any(|v| *v != 0.0), "the particles score something at {}×{}", now.width, now.height);
+    }
+}
