@@ -9,7 +9,7 @@ use sillywalk::gpu::likelihood::{cue_layers, flatten_tables, params_for, GpuLike
 use sillywalk::gpu::{mirror, GpuContext};
 use sillywalk::likelihood::{CueSet, FrameObs, LikelihoodModel};
 use sillywalk::synth::{self, SynthParams};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn gpu() -> Option<GpuContext> {
     sillywalk::gpu::context_or_skip()
@@ -35,19 +35,32 @@ fn around(p: &[f32], rng: &mut impl rand::Rng) -> Pose {
     sillywalk::random::pose_around(p, 0.05, 0.15, rng)
 }
 
-#[test]
-fn gpu_and_cpu_likelihoods_agree() {
-    let Some(ctx) = gpu() else { return };
-    let adapter = ctx.adapter_name().to_string();
+/// The bundled likelihood model and a rendered walk of `frames` frames at
+/// 320×240 (seed `seed`): its truth and its frames' paths.
+fn model_and_walk(name: &str, frames: usize, seed: u64) -> (LikelihoodModel, sillywalk::formats::Truth, Vec<PathBuf>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
-    let out = std::env::temp_dir().join(format!("sillywalk-gpu-lk-{}", std::process::id()));
-    let params =
-        SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(6), seed: 21, ..Default::default() };
+    let out = std::env::temp_dir().join(format!("sillywalk-gpu-{name}-{}", std::process::id()));
+    let params = SynthParams {
+        width: 320,
+        height: 240,
+        focal_px: Some(400.0),
+        frames: Some(frames),
+        seed,
+        ..Default::default()
+    };
     let truth =
         synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {})
             .unwrap();
     let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
+    (model, truth, frames)
+}
+
+#[test]
+fn gpu_and_cpu_likelihoods_agree() {
+    let Some(ctx) = gpu() else { return };
+    let adapter = ctx.adapter_name().to_string();
+    let (model, truth, frames) = model_and_walk("lk", 6, 21);
     let mut lk = GpuLikelihood::new(ctx, model.clone(), CueSet::ALL).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
     let shape = &truth.shape;
@@ -142,15 +155,7 @@ fn gpu_and_cpu_likelihoods_agree() {
 fn the_per_limb_decomposition_gives_the_same_numbers() {
     use sillywalk::gpu::likelihood::Decomposition;
     let Some(ctx) = gpu() else { return };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
-    let out = std::env::temp_dir().join(format!("sillywalk-gpu-split-{}", std::process::id()));
-    let params =
-        SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(2), seed: 22, ..Default::default() };
-    let truth =
-        synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {})
-            .unwrap();
-    let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
+    let (model, truth, frames) = model_and_walk("split", 2, 22);
     let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
     let kp = keypoints_of(&truth.frames[1].joints2d_px, 1);
@@ -183,15 +188,7 @@ fn frames_of_another_size_get_textures_of_their_own() {
     // cue textures, too small, made again), then at half size again (made
     // again, the bind groups with them): each time the CPU's numbers.
     let Some(ctx) = gpu() else { return };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let model = LikelihoodModel::read(&root.join("assets/models/likelihood.json")).unwrap();
-    let out = std::env::temp_dir().join(format!("sillywalk-gpu-sizes-{}", std::process::id()));
-    let params =
-        SynthParams { width: 320, height: 240, focal_px: Some(400.0), frames: Some(2), seed: 23, ..Default::default() };
-    let truth =
-        synth::synthesize(&root.join("assets/mocap/deepmimic/humanoid3d_walk.txt"), &out, &params, &mut |_, _| {})
-            .unwrap();
-    let frames = cues::read_frame_dir(&out.join("frames")).unwrap();
+    let (model, truth, frames) = model_and_walk("sizes", 2, 23);
     let images: Vec<cues::GrayImage> = frames.iter().map(|f| cues::load_gray(f).unwrap()).collect();
     let half = |img: &cues::GrayImage| {
         let (w, h) = (img.width / 2, img.height / 2);
