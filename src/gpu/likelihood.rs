@@ -135,7 +135,7 @@ pub fn params_for(
     p.table_at = at;
     for (g, mask) in group_masks(frame).into_iter().enumerate() {
         for k in 0..scales.len() {
-            p.layers[2 * g + k / 4][k % 4] = (mask & ((1u64 << k) - 1)).count_ones();
+            p.layers[2 * g + k / 4][k % 4] = layer_in(mask, k);
         }
     }
     if let Some(kp) = frame.keypoints {
@@ -158,15 +158,15 @@ pub const TABLE_FLOATS: usize = 2048;
 
 /// A group of the filter bank's channels that a cue reads together, as the
 /// kernel's textures hold it: one texture a group, one layer a scale that
-/// computes it.
+/// computes it. Its discriminant is its place in [`CueGroup::ALL`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CueGroup {
     /// `fx`, `fy` (`Rg32Float`).
-    Edge,
+    Edge = 0,
     /// `fxx`, `fxy`, `fyy` and a 0 (`Rgba32Float`).
-    Ridge,
+    Ridge = 1,
     /// The smoothed frame (`R32Float`).
-    Smooth,
+    Smooth = 2,
 }
 
 impl CueGroup {
@@ -278,6 +278,12 @@ fn group_masks(frame: &FrameObs) -> [u64; 3] {
     CueGroup::ALL.map(|g| mask(g, frame.cues) | frame.prev.map_or(0, |p| mask(g, p)))
 }
 
+/// The layer of scale `scale` in a group's texture whose scales are `mask`'s
+/// bits: its rank among them.
+fn layer_in(mask: u64, scale: usize) -> u32 {
+    (mask & ((1u64 << scale) - 1)).count_ones()
+}
+
 impl CueKey {
     fn of(frame: &FrameObs) -> CueKey {
         let c = frame.cues;
@@ -313,8 +319,8 @@ impl CueTextures {
 
     fn upload(&self, queue: &wgpu::Queue, key: CueKey, cues: &FrameCues, scratch: &mut Vec<f32>) {
         for_each_cue_layer(cues, scratch, |layer| {
-            let k = CueGroup::ALL.iter().position(|g| *g == layer.group).expect("a group");
-            let z = (key.groups[k] & ((1u64 << layer.scale) - 1)).count_ones();
+            let k = layer.group as usize;
+            let z = layer_in(key.groups[k], layer.scale);
             let tf = layer.group.texel_floats() as u32;
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {

@@ -8,9 +8,7 @@ use crate::camera::PinholeCamera;
 use crate::cues::{BankNeeds, CueParams, FrameCues, NUM_CHANNELS};
 use crate::formats::Frame2d;
 use crate::gpu::forward_kinematics::GpuBody;
-use crate::gpu::likelihood::{
-    CueGroup, CueLayer, LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_KEYPOINTS, FLAG_MOTION, FLAG_RIDGE,
-};
+use crate::gpu::likelihood::{CueLayer, LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_KEYPOINTS, FLAG_MOTION, FLAG_RIDGE};
 use crate::likelihood::{evaluate, CueSet, FrameObs, KeypointTerm, LikelihoodModel, Table, FORMAT_VERSION};
 use rayon::prelude::*;
 
@@ -63,15 +61,11 @@ pub fn likelihood(
     };
     // The bank the layers came from, rebuilt in the bank's own layout.
     let frame = |layers: &[CueLayer]| {
-        let mut needs = BankNeeds::NONE;
+        let mut masks = [0u64; 3];
         for l in layers {
-            let bit = 1u64 << l.scale;
-            match l.group {
-                CueGroup::Edge => needs.edge |= bit,
-                CueGroup::Ridge => needs.ridge |= bit,
-                CueGroup::Smooth => needs.smooth |= bit,
-            }
+            masks[l.group as usize] |= 1 << l.scale;
         }
+        let needs = BankNeeds { edge: masks[0], ridge: masks[1], smooth: masks[2] };
         let mut f = FrameCues::zeroed(p.width, p.height, &scales, needs);
         for l in layers {
             let tf = l.group.texel_floats();
