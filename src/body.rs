@@ -352,6 +352,23 @@ impl BodyShape {
         }
     }
 
+    /// The same body `f` times as large: every length, offset and radius × `f`.
+    pub fn scaled(&self, f: f32) -> BodyShape {
+        let x2 = |v: [f32; 2]| v.map(|x| x * f);
+        let x3 = |v: [[f32; 3]; 2]| v.map(|o| o.map(|x| x * f));
+        BodyShape {
+            torso: self.torso * f,
+            head: self.head * f,
+            upper_arm: x2(self.upper_arm),
+            lower_arm: x2(self.lower_arm),
+            thigh: x2(self.thigh),
+            shin: x2(self.shin),
+            hip_offset: x3(self.hip_offset),
+            shoulder_offset: x3(self.shoulder_offset),
+            radii: self.radii.map(x2),
+        }
+    }
+
     /// Stature implied by the leg and trunk lengths (inverse of [`Self::from_stature`]).
     pub fn stature(&self) -> f32 {
         let leg = 0.5 * (self.thigh[0] + self.thigh[1] + self.shin[0] + self.shin[1]);

@@ -213,6 +213,51 @@ fn lifts_smoothing_weights_reach_the_fit_and_bad_ones_are_refused() {
     assert!(!out.exists());
 }
 
+/// `lift --body-of TRUTH` fits with the truth's body (all of it, its
+/// proportions at the measured stature, or the measured proportions at its
+/// stature), says so on its summary line, and refuses a truth file it
+/// cannot read in one line naming it, with nothing written.
+#[test]
+fn lift_takes_a_truths_body_where_asked() {
+    let d = tmpdir("lift-body-of");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let seq = d.join("seq");
+    let walk = asset("deepmimic/humanoid3d_walk.txt");
+    summary_line(&sillywalk(&["synth", "--motion", &walk, "--out", &s(&seq), "--frames", "8"]), "synth");
+    let (kp, truth) = (s(&seq.join("keypoints.json")), s(&seq.join("truth.json")));
+    let lift = |name: &str, extra: &[&str]| {
+        let out = s(&d.join(name));
+        let mut args = vec!["lift", "--keypoints", &kp, "--camera", &truth, "--no-depth-hints", "--out", &out];
+        args.extend_from_slice(extra);
+        let o = sillywalk(&args);
+        (o, sillywalk::formats::poses::read(Path::new(&out)).ok().and_then(|f| f.shape))
+    };
+    let actor = sillywalk::formats::truth::read(Path::new(&truth)).unwrap().shape;
+    let (o, own) = lift("own.json", &[]);
+    assert!(summary_line(&o, "lift").contains("body=own"));
+    let own = own.unwrap();
+    let (o, whole) = lift("whole.json", &["--body-of", &truth]);
+    assert!(summary_line(&o, "lift").contains("body=truth "));
+    assert_eq!(whole.unwrap(), actor);
+    let (o, props) = lift("props.json", &["--body-of", &truth, "--body-of-part", "proportions"]);
+    assert!(summary_line(&o, "lift").contains("body=truth_proportions"));
+    let props = props.unwrap();
+    assert!((props.stature() - own.stature()).abs() < 1e-4, "{} {}", props.stature(), own.stature());
+    assert!((props.shin[0] / props.thigh[0] - actor.shin[0] / actor.thigh[0]).abs() < 1e-5);
+    let (o, tall) = lift("tall.json", &["--body-of", &truth, "--body-of-part", "stature"]);
+    assert!(summary_line(&o, "lift").contains("body=truth_stature"));
+    let tall = tall.unwrap();
+    assert!((tall.stature() - actor.stature()).abs() < 1e-4, "{} {}", tall.stature(), actor.stature());
+    assert!((tall.head / tall.torso - own.head / own.torso).abs() < 1e-5);
+    // The own body differs from the actor's, or the test says nothing.
+    assert!((own.stature() - actor.stature()).abs() > 1e-3 && (own.shin[0] - actor.shin[0]).abs() > 1e-3);
+    let bad = d.join("bad.json");
+    std::fs::write(&bad, "{").unwrap();
+    let out = d.join("bad-out.json");
+    let o = sillywalk(&["lift", "--keypoints", &kp, "--camera", &truth, "--body-of", &s(&bad), "--out", &s(&out)]);
+    assert_clean_failure(&o, "bad.json", "", Some(&out));
+}
+
 #[test]
 fn eval_measures_a_track_against_keypoints_in_pixels() {
     // Exact keypoints of a rendered walk, lifted in its camera: the lifting

@@ -61,6 +61,12 @@ pub struct Args {
     /// The generic body of --stature instead of the subject's own (which `fit` measures from the keypoints and the ground, where the calibration places the camera in the world or, without extrinsics, the keypoints place it)
     #[arg(long)]
     generic_body: bool,
+    /// With --method fit: the body of a truth file (its actor's lengths and widths) instead of one measured or the generic one — a yardstick of what the lengths cost, which no user has
+    #[arg(long, conflicts_with = "generic_body")]
+    body_of: Option<PathBuf>,
+    /// With --body-of: what of the truth's body is taken (`lengths`: all of it; `proportions`: its proportions at the stature the keypoints measure; `stature`: the measured proportions at its stature)
+    #[arg(long, requires = "body_of", default_value = "lengths")]
+    body_of_part: BodyPart,
     /// Rounds of adapting the pose prior to the sequence's own clear frames (0: the learned prior as it is)
     #[arg(long, default_value_t = 5)]
     adapt_rounds: usize,
@@ -70,6 +76,14 @@ pub struct Args {
     /// With --method fit: the same pull across the ray, where the keypoints see the motion
     #[arg(long, default_value_t = sillywalk::lift::FitOptions::default().smooth_across_px_per_m)]
     smooth_across_px_per_m: f32,
+}
+
+/// What of a truth's body `lift --body-of` takes.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BodyPart {
+    Lengths,
+    Proportions,
+    Stature,
 }
 
 /// How `lift` lifts.
@@ -184,6 +198,22 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         } else {
             p.note("the subject's own body needs the camera's place in the world and the ankles seen in 5 frames: the generic body is used");
         }
+    }
+    if let Some(t) = &a.body_of {
+        if method != Method::Fit {
+            anyhow::bail!("--body-of needs --method fit (a camera)");
+        }
+        let truth = sillywalk::formats::truth::read(t)?.shape;
+        opts.shape = match a.body_of_part {
+            BodyPart::Lengths => truth,
+            BodyPart::Proportions => truth.scaled(opts.shape.stature() / truth.stature()),
+            BodyPart::Stature => opts.shape.scaled(truth.stature() / opts.shape.stature()),
+        };
+        body = match a.body_of_part {
+            BodyPart::Lengths => "truth",
+            BodyPart::Proportions => "truth_proportions",
+            BodyPart::Stature => "truth_stature",
+        };
     }
     if method == Method::Fit {
         let cams = cams.as_ref().ok_or_else(|| anyhow::anyhow!("--method fit needs a camera"))?;
