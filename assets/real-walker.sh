@@ -22,7 +22,9 @@
 # the detector's keypoints of every frame (mean 2D distance, pixels). The
 # walking prior once more with the bundled priors file itself, learned at
 # 30 frames/s, as `track` used it before it learned the priors at the
-# video's rate. Needs apt-get (Debian) for the download, ffmpeg and
+# video's rate. The walking prior with --start-boost 2 too (its noise
+# ×3 at the start, fading over the first second: `assets/walker-start.sh`
+# measures the same on rendered walks). Needs apt-get (Debian) for the download, ffmpeg and
 # python3. About 5 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
@@ -86,6 +88,8 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
   row "walking" walking --prior walking
   row "smooth" smooth --prior smooth
   row "textural" textural --prior textural
+  row "walking, --start-boost 2 (its noise ×3 at the start, fading over the first second)" walking-boost --prior walking \
+    --start-boost 2 --start-frames 10
   row "walking, the bundled priors as learned (30 frames/s)" walking30 --prior walking \
     --prior-model "$root/assets/models/motion_priors.json"
   echo
