@@ -204,15 +204,10 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             anyhow::bail!("--body-of needs --method fit (a camera)");
         }
         let truth = sillywalk::formats::truth::read(t)?.shape;
-        opts.shape = match a.body_of_part {
-            BodyPart::Lengths => truth,
-            BodyPart::Proportions => truth.scaled(opts.shape.stature() / truth.stature()),
-            BodyPart::Stature => opts.shape.scaled(truth.stature() / opts.shape.stature()),
-        };
-        body = match a.body_of_part {
-            BodyPart::Lengths => "truth",
-            BodyPart::Proportions => "truth_proportions",
-            BodyPart::Stature => "truth_stature",
+        (opts.shape, body) = match a.body_of_part {
+            BodyPart::Lengths => (truth, "truth"),
+            BodyPart::Proportions => (truth.scaled(opts.shape.stature() / truth.stature()), "truth_proportions"),
+            BodyPart::Stature => (opts.shape.scaled(truth.stature() / opts.shape.stature()), "truth_stature"),
         };
     }
     if method == Method::Fit {
