@@ -255,7 +255,7 @@ fn lift_takes_a_truths_body_where_asked() {
     std::fs::write(&bad, "{").unwrap();
     let out = d.join("bad-out.json");
     let o = sillywalk(&["lift", "--keypoints", &kp, "--camera", &truth, "--body-of", &s(&bad), "--out", &s(&out)]);
-    assert_clean_failure(&o, "bad.json", "", Some(&out));
+    assert_clean_failure(&o, "bad.json", "not a truth.json", Some(&out));
 }
 
 #[test]

@@ -136,6 +136,12 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     if method != Method::Lao && cams.is_none() {
         anyhow::bail!("--method rays and fit need --calib or --camera (the camera the keypoints were seen by)");
     }
+    // A truth's body, read before any lifting work so that a bad file stops it at once.
+    let body_of = match &a.body_of {
+        Some(_) if method != Method::Fit => anyhow::bail!("--body-of needs --method fit (a camera)"),
+        Some(t) => Some(sillywalk::formats::truth::read(t)?.shape),
+        None => None,
+    };
     let mut opts = opts;
     let mut body = "generic";
     // A calibration without extrinsics leaves the camera's place in the
@@ -199,11 +205,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             p.note("the subject's own body needs the camera's place in the world and the ankles seen in 5 frames: the generic body is used");
         }
     }
-    if let Some(t) = &a.body_of {
-        if method != Method::Fit {
-            anyhow::bail!("--body-of needs --method fit (a camera)");
-        }
-        let truth = sillywalk::formats::truth::read(t)?.shape;
+    if let Some(truth) = body_of {
         (opts.shape, body) = match a.body_of_part {
             BodyPart::Lengths => (truth, "truth"),
             BodyPart::Proportions => (truth.scaled(opts.shape.stature() / truth.stature()), "truth_proportions"),
