@@ -541,12 +541,15 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
             !sillywalk::lift::ground_in_view(&kp.frames, &[unplaced], shape.stature()),
             "{cam}: a ground at the origin"
         );
+        // The fit as `lift` runs it: its hypotheses weighed by the bundled body parts.
+        let parts = sillywalk::prior::PoseParts::read(&sillywalk::assets::pose_parts()).unwrap();
+        let o = sillywalk::lift::FitOptions { pose_parts: Some(std::sync::Arc::new(parts)), ..Default::default() };
         let fit = sillywalk::lift::fit_sequence(
             &kp.frames,
             &kp.face_feet,
             &shape,
             &[cam_],
-            &sillywalk::lift::FitOptions { ground: sillywalk::lift::Ground::Estimated, ..Default::default() },
+            &sillywalk::lift::FitOptions { ground: sillywalk::lift::Ground::Estimated, ..o.clone() },
         );
         let g = fit.ground.expect("a ground estimated");
         assert!((0.0..0.25).contains(&g), "{cam}: the standing ankles {g} m above the calibration's floor");
@@ -562,10 +565,8 @@ fn lifting_the_real_keypoints_in_their_camera_beats_the_flat_skeleton() {
         // That camera placed from the keypoints (the calibration's
         // intrinsics alone): near the calibration's height and tilt (this
         // man leans and stands on one leg, which tilts the estimate: here
-        // by 2–5°, the fit without the learned body parts), and
-        // the fit there on its ground with the own body measured there
-        // beats the flat skeleton as well.
-        let o = sillywalk::lift::FitOptions::default();
+        // by a few degrees), and the fit there on its ground with the own
+        // body measured there beats the flat skeleton as well.
         let placed = sillywalk::lift::place_camera(&kp.frames, &kp.face_feet, &generic, &unplaced, &o).expect("placed");
         let tilt = (-cam_.rotation[2][1]).asin().to_degrees();
         let report = format!(

@@ -76,6 +76,9 @@ pub struct Args {
     /// With --method fit: the same pull across the ray, where the keypoints see the motion
     #[arg(long, default_value_t = sillywalk::lift::FitOptions::default().smooth_across_px_per_m)]
     smooth_across_px_per_m: f32,
+    /// With --method fit: the weight of the nose, big toes and heels (where the keypoint file has them) against a joint's, on each residual (0: not fitted)
+    #[arg(long, default_value_t = sillywalk::lift::FitOptions::default().face_feet_weight)]
+    face_feet_weight: f32,
 }
 
 /// What of a truth's body `lift --body-of` takes.
@@ -102,6 +105,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_count("adapt-rounds", a.adapt_rounds, 0..=100)?;
     check_range("smooth-depth-px-per-m", a.smooth_depth_px_per_m, 0.0..=1e5)?;
     check_range("smooth-across-px-per-m", a.smooth_across_px_per_m, 0.0..=1e5)?;
+    check_range("face-feet-weight", a.face_feet_weight, 0.0..=10.0)?;
     let calib = a.camera_args.calibration()?;
     let kp = a.keypoints.read(calib.as_ref(), 1.0, p)?.ok_or_else(|| anyhow::anyhow!("give --keypoints PATH"))?;
     let frames = &kp.frames;
@@ -179,6 +183,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             depth_hints,
             smooth_px_per_m: a.smooth_depth_px_per_m,
             smooth_across_px_per_m: a.smooth_across_px_per_m,
+            face_feet_weight: a.face_feet_weight,
             ..sillywalk::lift::FitOptions::at_fps(a.fps)
         }
     } else {

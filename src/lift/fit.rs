@@ -36,7 +36,8 @@ pub struct FitOptions {
     pub smooth_rounds: usize,
     /// Then a Gaussian in time over the poses, σ in frames (0: none; see [`SMOOTH_SECONDS`]).
     pub smooth_sigma_frames: f32,
-    /// The weight of the nose, toes and heels against a joint's.
+    /// The weight of the nose, toes and heels against a joint's, on each
+    /// residual (see [`FACE_FEET_WEIGHT`]).
     pub face_feet_weight: f32,
     /// Hypotheses kept per frame.
     pub max_candidates: usize,
@@ -325,6 +326,17 @@ impl FitOptions {
 /// 1200): lifting 52.0 → 50.8 mm root-aligned on average, the worst 92.7 → 90.8.
 pub const SMOOTH_ACROSS_PX_PER_M: f32 = 150.0;
 
+/// The weight of the nose, big toes and heels against a joint's, on each
+/// residual: the same as a joint's. Chosen on the tuning set
+/// (`assets/face-feet-weight.sh`, three seeds of its keypoints' noise)
+/// among 0.5 (the weight before, chosen on the real camera 1 during
+/// development), 0.75, 1 and 1.5. Its rendered keypoints put the toes and
+/// heels where [`face_feet_points`] does, which flatters a high weight; a
+/// real foot bends at the ankle, which the body has not, and on the real
+/// camera 1 OpenPose's toes lie several times farther from the fitted
+/// ones than its joints do (README, "Lifting 2D joints to 3D").
+pub const FACE_FEET_WEIGHT: f32 = 1.0;
+
 /// The focal length the pixels of [`FitOptions`] are measured at.
 pub const REFERENCE_FOCAL_PX: f32 = 1000.0;
 
@@ -351,7 +363,7 @@ impl Default for FitOptions {
             smooth_across_px_per_m: SMOOTH_ACROSS_PX_PER_M,
             smooth_rounds: 8,
             smooth_sigma_frames: 0.0,
-            face_feet_weight: 0.5,
+            face_feet_weight: FACE_FEET_WEIGHT,
             max_candidates: 12,
             carried: 4,
             iterations: 15,
