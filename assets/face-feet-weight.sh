@@ -54,7 +54,9 @@ lift_one() { # dir name parts weight -> root-aligned mm
   get "$("$bin" eval --quiet --truth "$1/$2/truth.json" --poses "$1/$2/lift-ff.json")" rel_mpjpe_mm
 }
 for set in tuning suite; do
-  echo "**The $set** (root-aligned mm of the lifting; each seed's mean / worst):"
+  label=$set
+  [[ $set == tuning ]] && label="tuning set"
+  echo "**The $label** (root-aligned mm of the lifting; each seed's mean / worst):"
   echo
   echo "| weight | seed 1 | seed 2 | seed 3 | mean over the seeds |"
   echo "| ---: | ---: | ---: | ---: | ---: |"
