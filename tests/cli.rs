@@ -4,7 +4,7 @@
 mod common;
 
 use common::{assert_clean_failure, asset, field, sillywalk, summary_line, tmpdir};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The summary line named `prefix` (`"mocap:"`), checked to be the one summary line and the last.
 fn summary(out: &std::process::Output, prefix: &str) -> String {
@@ -175,21 +175,25 @@ fn bench_writes_a_row_per_device_and_the_filter_banks_time() {
     }
 }
 
-/// `lift --smooth-depth-px-per-m / --smooth-across-px-per-m` reach the fit
-/// (a different pull, different poses; the defaults spelt out, the same
-/// ones) and a weight out of range is refused in one line naming it, with
-/// nothing written.
-#[test]
-fn lifts_smoothing_weights_reach_the_fit_and_bad_ones_are_refused() {
-    let d = tmpdir("lift-smoothing");
-    let s = |p: &Path| p.to_str().unwrap().to_string();
+/// An 8-frame rendered walk in `d/seq`: its keypoints' and truth's paths.
+fn short_walk(d: &Path) -> (String, String) {
     let seq = d.join("seq");
     let walk = asset("deepmimic/humanoid3d_walk.txt");
-    summary_line(&sillywalk(&["synth", "--motion", &walk, "--out", &s(&seq), "--frames", "8"]), "synth");
+    summary_line(&sillywalk(&["synth", "--motion", &walk, "--out", seq.to_str().unwrap(), "--frames", "8"]), "synth");
+    let s = |p: PathBuf| p.to_str().unwrap().to_string();
+    (s(seq.join("keypoints.json")), s(seq.join("truth.json")))
+}
+
+/// `lift --smooth-depth-px-per-m / --smooth-across-px-per-m /
+/// --face-feet-weight` reach the fit (another weight, other poses; the
+/// defaults spelt out, the same ones) and a weight out of range is refused
+/// in one line naming it, with nothing written.
+#[test]
+fn lifts_fit_weights_reach_the_fit_and_bad_ones_are_refused() {
+    let d = tmpdir("lift-smoothing");
+    let (kp, truth) = short_walk(&d);
     let lift = |name: &str, extra: &[&str]| {
         let out = d.join(name);
-        let kp = s(&seq.join("keypoints.json"));
-        let truth = s(&seq.join("truth.json"));
         let mut args = vec!["lift", "--keypoints", &kp, "--camera", &truth, "--no-depth-hints"];
         args.extend_from_slice(extra);
         let o = out.to_str().unwrap().to_string();
@@ -200,17 +204,27 @@ fn lifts_smoothing_weights_reach_the_fit_and_bad_ones_are_refused() {
         |p: &Path| sillywalk::formats::poses::read(p).unwrap().frames.into_iter().map(|f| f.pose).collect::<Vec<_>>();
     let (o, default) = lift("default.json", &[]);
     summary_line(&o, "lift");
-    let (o, spelt) = lift("spelt.json", &["--smooth-depth-px-per-m", "300", "--smooth-across-px-per-m", "150"]);
+    let (o, spelt) = lift(
+        "spelt.json",
+        &["--smooth-depth-px-per-m", "300", "--smooth-across-px-per-m", "150", "--face-feet-weight", "1"],
+    );
     summary_line(&o, "lift");
     let (o, isotropic) = lift("isotropic.json", &["--smooth-across-px-per-m", "300"]);
     summary_line(&o, "lift");
+    let (o, light_feet) = lift("light-feet.json", &["--face-feet-weight", "0.5"]);
+    summary_line(&o, "lift");
     assert_eq!(poses(&default), poses(&spelt));
     assert_ne!(poses(&default), poses(&isotropic));
-    let (bad, out) = lift("bad.json", &["--smooth-across-px-per-m=-1"]);
-    assert!(!bad.status.success());
-    let err = String::from_utf8_lossy(&bad.stderr);
-    assert!(err.contains("smooth-across-px-per-m") && err.trim().lines().count() == 1, "{err}");
-    assert!(!out.exists());
+    assert_ne!(poses(&default), poses(&light_feet));
+    for (name, arg) in
+        [("smooth-across-px-per-m", "--smooth-across-px-per-m=-1"), ("face-feet-weight", "--face-feet-weight=-1")]
+    {
+        let (bad, out) = lift("bad.json", &[arg]);
+        assert!(!bad.status.success());
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert!(err.contains(name) && err.trim().lines().count() == 1, "{err}");
+        assert!(!out.exists());
+    }
 }
 
 /// `lift --body-of TRUTH` fits with the truth's body (all of it, its
@@ -221,10 +235,7 @@ fn lifts_smoothing_weights_reach_the_fit_and_bad_ones_are_refused() {
 fn lift_takes_a_truths_body_where_asked() {
     let d = tmpdir("lift-body-of");
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let seq = d.join("seq");
-    let walk = asset("deepmimic/humanoid3d_walk.txt");
-    summary_line(&sillywalk(&["synth", "--motion", &walk, "--out", &s(&seq), "--frames", "8"]), "synth");
-    let (kp, truth) = (s(&seq.join("keypoints.json")), s(&seq.join("truth.json")));
+    let (kp, truth) = short_walk(&d);
     let lift = |name: &str, extra: &[&str]| {
         let out = s(&d.join(name));
         let mut args = vec!["lift", "--keypoints", &kp, "--camera", &truth, "--no-depth-hints", "--out", &out];
