@@ -199,7 +199,12 @@ const TABLE_BINS: usize = 48;
 /// Frames per sequence on which the contrast normalisation is chosen.
 const NORM_FIT_FRAMES: usize = 3;
 /// The edge tables' scales (indices into the bank), and the motion cue's.
-const EDGE_SCALES: [u32; 2] = [1, 2];
+/// The edges at σ = 2 only: σ = 4 besides (the model before 2026-12-24)
+/// read twice as much and the probe preferred the truth less on the
+/// training renders (0.942 against 0.949), the real frames (0.841 and
+/// 0.792 against 0.868 and 0.825) and no more on the suite (README,
+/// "The likelihood").
+const EDGE_SCALES: [u32; 1] = [1];
 const MOTION_SCALE: usize = 1;
 
 /// Edge and ridge samples along a pose's limbs (on: visible points of the
