@@ -231,6 +231,41 @@ fn lifts_fit_weights_reach_the_fit_and_bad_ones_are_refused() {
 /// proportions at the measured stature, or the measured proportions at its
 /// stature), says so on its summary line, and refuses a truth file it
 /// cannot read in one line naming it, with nothing written.
+/// `learn likelihood --edge-sigmas` learns the edge tables at the scales
+/// asked for (and the model reads edges there only), the bundled model's
+/// by default; a scale the bank has not, or one given twice, is refused in
+/// one line naming the option, with nothing written.
+#[test]
+fn learn_likelihood_takes_its_edge_scales_and_refuses_bad_ones() {
+    let d = tmpdir("learn-edges");
+    let (_, truth) = short_walk(&d);
+    let seq = Path::new(&truth).parent().unwrap().to_str().unwrap().to_string();
+    let learn = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let o = out.to_str().unwrap().to_string();
+        let mut args = vec!["learn", "likelihood", "--train", &seq, "--frames-per-seq", "2"];
+        args.extend_from_slice(extra);
+        args.extend(["--out", &o]);
+        (sillywalk(&args), out)
+    };
+    let scales = |p: &Path| sillywalk::likelihood::LikelihoodModel::read(p).unwrap().edge_scales;
+    let (o, default) = learn("default.json", &[]);
+    summary_line(&o, "learn");
+    assert_eq!(scales(&default), sillywalk::likelihood::train::EDGE_SCALES.to_vec());
+    let (o, two) = learn("two.json", &["--edge-sigmas", "2,4"]);
+    summary_line(&o, "learn");
+    let m = sillywalk::likelihood::LikelihoodModel::read(&two).unwrap();
+    // σ = 2 and 4 are the bank's scales 1 and 2; their tables were learned.
+    assert_eq!(m.edge_scales, vec![1, 2]);
+    let samples =
+        m.notes["samples"]["edge_on"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect::<Vec<_>>();
+    assert!(samples[1] > 0 && samples[2] > 0 && samples[0] == 0 && samples[3] == 0, "{samples:?}");
+    for (bad, what) in [("3", "not a scale of the filter bank"), ("2,2", "given twice")] {
+        let (o, out) = learn("bad.json", &["--edge-sigmas", bad]);
+        assert_clean_failure(&o, "--edge-sigmas", what, Some(&out));
+    }
+}
+
 #[test]
 fn lift_takes_a_truths_body_where_asked() {
     let d = tmpdir("lift-body-of");

@@ -56,7 +56,16 @@ pub enum Cmd {
         frames_per_seq: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// The scales (σ, px: of the filter bank's 1, 2, 4, 8) the edges are learned and read at
+        #[arg(long, value_delimiter = ',', default_values_t = default_edge_sigmas())]
+        edge_sigmas: Vec<f32>,
     },
+}
+
+/// The bundled model's edge scales as σ in pixels.
+fn default_edge_sigmas() -> Vec<f32> {
+    let scales = sillywalk::cues::CueParams::default().scales;
+    sillywalk::likelihood::train::EDGE_SCALES.iter().map(|&k| scales[k as usize]).collect()
 }
 
 #[derive(clap::Args)]
@@ -101,7 +110,7 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
             Ok(s.val("examples", parts.examples[0].len() / sillywalk::prior::pose_parts::PART_DIM).path("out", out))
         }
         Cmd::Prior(a) => prior(a, p),
-        Cmd::Likelihood { train, video, truth, start, count, every, scale, out, frames_per_seq, seed } => {
+        Cmd::Likelihood { train, video, truth, start, count, every, scale, out, frames_per_seq, seed, edge_sigmas } => {
             use sillywalk::likelihood::train::TrainSeq;
             use sillywalk::video::{FrameSelection, FrameSource};
             check_count("frames-per-seq", *frames_per_seq, 1..=10_000)?;
@@ -116,6 +125,20 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
             if train.is_empty() && video.is_empty() {
                 anyhow::bail!("nothing to learn from: give --train DIR… or --video FILE… --truth FILE…");
             }
+            let bank = sillywalk::cues::CueParams::default().scales;
+            let mut edge_scales = Vec::new();
+            for &sigma in edge_sigmas {
+                let k = bank.iter().position(|&b| b == sigma).ok_or_else(|| {
+                    anyhow::anyhow!("--edge-sigmas {sigma}: not a scale of the filter bank ({bank:?} px)")
+                })?;
+                if edge_scales.contains(&(k as u32)) {
+                    anyhow::bail!("--edge-sigmas: {sigma} given twice");
+                }
+                edge_scales.push(k as u32);
+            }
+            if edge_scales.is_empty() || edge_scales.len() > 4 {
+                anyhow::bail!("--edge-sigmas: 1 to 4 scales");
+            }
             let sel = FrameSelection { start: *start, count: *count, every: *every, scale: *scale };
             let mut seqs = train.iter().map(|d| TrainSeq::open(d)).collect::<Result<Vec<_>, _>>()?;
             for (v, t) in video.iter().zip(truth) {
@@ -124,6 +147,7 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
             let opts = sillywalk::likelihood::train::TrainOptions {
                 frames_per_seq: *frames_per_seq,
                 seed: *seed,
+                edge_scales,
                 ..Default::default()
             };
             let t = Instant::now();

@@ -198,13 +198,12 @@ const BACKGROUND_SAMPLES_PER_FRAME: usize = 3000;
 const TABLE_BINS: usize = 48;
 /// Frames per sequence on which the contrast normalisation is chosen.
 const NORM_FIT_FRAMES: usize = 3;
-/// The edge tables' scales (indices into the bank), and the motion cue's.
-/// The edges at σ = 2 only: σ = 4 besides (the model before 2026-12-24)
-/// read twice as much and the probe preferred the truth less on the
-/// training renders (0.942 against 0.949), the real frames (0.841 and
-/// 0.792 against 0.868 and 0.825) and no more on the suite (README,
-/// "The likelihood").
-const EDGE_SCALES: [u32; 1] = [1];
+/// The edge tables' scales (indices into the bank: σ = 2), and the motion
+/// cue's. The edges at σ = 2 only: σ = 4 besides (the model before
+/// 2026-12-24) read twice as much and the probe preferred the truth less
+/// on the training renders, and no more on the suite, the demo's walk or
+/// the real frames (`assets/edge-scales.sh`; README, "The likelihood").
+pub const EDGE_SCALES: [u32; 1] = [1];
 const MOTION_SCALE: usize = 1;
 
 /// Edge and ridge samples along a pose's limbs (on: visible points of the
@@ -387,6 +386,9 @@ pub struct TrainOptions {
     pub seed: u64,
     /// Contrast normalisation candidates (slope, offset) to choose from.
     pub norm_grid: Vec<(f32, f32)>,
+    /// The scales (indices into the bank's) the edge tables are learned
+    /// at and the model reads edges at: 1 to 4 of them, none twice.
+    pub edge_scales: Vec<u32>,
 }
 
 impl Default for TrainOptions {
@@ -397,7 +399,7 @@ impl Default for TrainOptions {
                 grid.push((s, o));
             }
         }
-        TrainOptions { frames_per_seq: 10, seed: 1, norm_grid: grid }
+        TrainOptions { frames_per_seq: 10, seed: 1, norm_grid: grid, edge_scales: EDGE_SCALES.to_vec() }
     }
 }
 
@@ -472,12 +474,30 @@ pub fn train(seqs: &[TrainSeq], opts: &TrainOptions, log: &mut dyn FnMut(String)
         return Err(Error::Invalid("learn likelihood needs at least one training sequence".into()));
     }
     let base = CueParams::default();
-    let edge_scales: Vec<u32> = EDGE_SCALES.to_vec();
+    let edge_scales = opts.edge_scales.clone();
+    let n_scales = base.scales.len() as u32;
+    let mut seen = 0u64;
+    for &k in &edge_scales {
+        if k >= n_scales || seen & (1 << k) != 0 {
+            return Err(Error::Invalid(format!(
+                "edge scales {edge_scales:?}: each an index of the bank's {n_scales} scales, none twice"
+            )));
+        }
+        seen |= 1 << k;
+    }
+    if edge_scales.is_empty() || edge_scales.len() > 4 {
+        return Err(Error::Invalid(format!("edge scales {edge_scales:?}: 1 to 4 of them")));
+    }
     let motion_scale = MOTION_SCALE;
     let bins = TABLE_BINS;
     // Choose the contrast normalisation on a few frames per sequence, by the
     // mean Bhattacharyya distance of the edge and ridge tables.
-    let fit_opts = TrainOptions { frames_per_seq: NORM_FIT_FRAMES, seed: opts.seed, norm_grid: vec![] };
+    let fit_opts = TrainOptions {
+        frames_per_seq: NORM_FIT_FRAMES,
+        seed: opts.seed,
+        norm_grid: vec![],
+        edge_scales: edge_scales.clone(),
+    };
     let mut best = (f32::MIN, base.norm.unwrap_or_default());
     for &(slope, offset) in &opts.norm_grid {
         let params =
