@@ -341,9 +341,8 @@ fn a_ridge_scale_whose_table_is_one_value_is_neither_computed_nor_read() {
     let (img, before) = (noise(&mut rng), FrameCues::compute(&noise(&mut rng), &m.cues));
     let full = FrameCues::compute_with(&img, &m.cues, BankNeeds::ALL, None, Isa::best());
     let part = FrameCues::compute_with(&img, &m.cues, lean, None, Isa::best());
-    // Not computed: σ = 1 holds nothing, σ = 2 its edges and smoothed
-    // frame, σ = 4 and 8 their ridges (the edges are read at σ = 2 only).
-    assert_eq!(part.data.len(), (3 + 3 + 3) * (cam.width * cam.height) as usize);
+    // Not computed: σ = 1 holds nothing, σ = 2 its edges and smoothed frame, σ = 4 five, σ = 8 the ridges.
+    assert_eq!(part.data.len(), (3 + 5 + 3) * (cam.width * cam.height) as usize);
     let obs =
         |c| FrameObs { cues: c, keypoints: None, prev: Some(&before), camera: cam, prev_camera: cam, image_cues: true };
     // Poses near and far (up to 20 m: limbs under 5 px wide read σ = 1 and 2).

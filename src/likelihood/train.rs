@@ -198,12 +198,13 @@ const BACKGROUND_SAMPLES_PER_FRAME: usize = 3000;
 const TABLE_BINS: usize = 48;
 /// Frames per sequence on which the contrast normalisation is chosen.
 const NORM_FIT_FRAMES: usize = 3;
-/// The edge tables' scales (indices into the bank: σ = 2), and the motion
-/// cue's. The edges at σ = 2 only: σ = 4 besides (the model before
-/// 2026-12-24) read twice as much and the probe preferred the truth less
-/// on the training renders, and no more on the suite, the demo's walk or
-/// the real frames (`assets/edge-scales.sh`; README, "The likelihood").
-pub const EDGE_SCALES: [u32; 1] = [1];
+/// The edge tables' scales (indices into the bank: σ = 2 and 4), and the
+/// motion cue's. The edges at σ = 2 alone read half as much and the probe
+/// prefers the truth more with them, on the renders and the real frames
+/// alike, but the tracks from the image alone lose the real walkers more
+/// often (`assets/edge-scales.sh`; README, "The likelihood"): the coarse
+/// scale is what draws a track back onto a limb a few pixels off.
+pub const EDGE_SCALES: [u32; 2] = [1, 2];
 const MOTION_SCALE: usize = 1;
 
 /// Edge and ridge samples along a pose's limbs (on: visible points of the
