@@ -252,14 +252,14 @@ fn learn_likelihood_takes_its_edge_scales_and_refuses_bad_ones() {
     let (o, default) = learn("default.json", &[]);
     summary_line(&o, "learn");
     assert_eq!(scales(&default), sillywalk::likelihood::train::EDGE_SCALES.to_vec());
-    let (o, two) = learn("two.json", &["--edge-sigmas", "2,4"]);
+    let (o, fine) = learn("fine.json", &["--edge-sigmas", "1,2"]);
     summary_line(&o, "learn");
-    let m = sillywalk::likelihood::LikelihoodModel::read(&two).unwrap();
-    // σ = 2 and 4 are the bank's scales 1 and 2; their tables were learned.
-    assert_eq!(m.edge_scales, vec![1, 2]);
+    let m = sillywalk::likelihood::LikelihoodModel::read(&fine).unwrap();
+    // σ = 1 and 2 are the bank's scales 0 and 1: their tables were learned, no other's.
+    assert_eq!(m.edge_scales, vec![0, 1]);
     let samples =
         m.notes["samples"]["edge_on"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect::<Vec<_>>();
-    assert!(samples[1] > 0 && samples[2] > 0 && samples[0] == 0 && samples[3] == 0, "{samples:?}");
+    assert!(samples[0] > 0 && samples[1] > 0 && samples[2] == 0 && samples[3] == 0, "{samples:?}");
     for (bad, what) in [("3", "not a scale of the filter bank"), ("2,2", "given twice")] {
         let (o, out) = learn("bad.json", &["--edge-sigmas", bad]);
         assert_clean_failure(&o, "--edge-sigmas", what, Some(&out));
