@@ -227,10 +227,6 @@ fn lifts_fit_weights_reach_the_fit_and_bad_ones_are_refused() {
     }
 }
 
-/// `lift --body-of TRUTH` fits with the truth's body (all of it, its
-/// proportions at the measured stature, or the measured proportions at its
-/// stature), says so on its summary line, and refuses a truth file it
-/// cannot read in one line naming it, with nothing written.
 /// `learn likelihood --edge-sigmas` learns the edge tables at the scales
 /// asked for (and the model reads edges there only), the bundled model's
 /// by default; a scale the bank has not, or one given twice, is refused in
@@ -266,6 +262,10 @@ fn learn_likelihood_takes_its_edge_scales_and_refuses_bad_ones() {
     }
 }
 
+/// `lift --body-of TRUTH` fits with the truth's body (all of it, its
+/// proportions at the measured stature, or the measured proportions at its
+/// stature), says so on its summary line, and refuses a truth file it
+/// cannot read in one line naming it, with nothing written.
 #[test]
 fn lift_takes_a_truths_body_where_asked() {
     let d = tmpdir("lift-body-of");
