@@ -136,9 +136,6 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
                 }
                 edge_scales.push(k as u32);
             }
-            if edge_scales.is_empty() || edge_scales.len() > 4 {
-                anyhow::bail!("--edge-sigmas: 1 to 4 scales");
-            }
             let sel = FrameSelection { start: *start, count: *count, every: *every, scale: *scale };
             let mut seqs = train.iter().map(|d| TrainSeq::open(d)).collect::<Result<Vec<_>, _>>()?;
             for (v, t) in video.iter().zip(truth) {
