@@ -28,6 +28,35 @@ const KEYPOINT_FAR_PX: f32 = 10000.0;
 
 override LIMB_SPLIT: bool = false;
 
+// The model, fixed when the pipeline is built (host: `model_constants`),
+// so that the compiler can unroll the edge cue's loop over its scales and
+// fold what depends on the model alone (the scales' logarithms, the
+// occlusion mix's q, which ridge tables are one value): the same numbers
+// as the parameter block's `n_edge_scales`, `edge_scales`, `spacing`,
+// `max_points`, `q_visible`, `q_occluded`, `n_scales`, `scales`,
+// `motion_scale` and `table_at[8 + s].z`, which the CPU mirror reads.
+override N_EDGE_SCALES: u32 = 1u;
+override EDGE_SCALE_0: u32 = 0u;
+override EDGE_SCALE_1: u32 = 0u;
+override EDGE_SCALE_2: u32 = 0u;
+override EDGE_SCALE_3: u32 = 0u;
+override SPACING: f32 = 8.0;
+override MAX_POINTS: u32 = 24u;
+override Q_VISIBLE: f32 = 0.9;
+override Q_OCCLUDED: f32 = 0.05;
+override N_SCALES: u32 = 1u;
+override SCALE_0: f32 = 1.0;
+override SCALE_1: f32 = 1.0;
+override SCALE_2: f32 = 1.0;
+override SCALE_3: f32 = 1.0;
+override SCALE_4: f32 = 1.0;
+override SCALE_5: f32 = 1.0;
+override SCALE_6: f32 = 1.0;
+override SCALE_7: f32 = 1.0;
+override MOTION_SCALE: u32 = 0u;
+// Bit s: ridge scale s's table is one value (likelihood::Table::constant).
+override RIDGE_CONSTANT: u32 = 0u;
+
 // Host twin: `LkParams` in src/gpu/likelihood.rs.
 struct LkParams {
     count: u32,
@@ -109,7 +138,7 @@ fn table_lookup(t: u32, f: f32) -> f32 {
 // a read where the table is constant (its planes are not computed).
 fn ridge_lr(s: u32, p: vec2<f32>, dir: vec2<f32>) -> f32 {
     let t = 8u + s;
-    if (params.table_at[t].z != 0u) {
+    if ((RIDGE_CONSTANT & (1u << s)) != 0u) {
         return table_at(params.table_at[t].y);
     }
     return table_lookup(t, ridge_response(s, p.x, p.y, dir));
@@ -333,8 +362,8 @@ fn line_samples(len: f32) -> Samples {
     if (!(len > 1e-6)) {
         return r;
     }
-    let mp = params.max_points;
-    r.s = max(params.spacing, len / f32(mp));
+    let mp = MAX_POINTS;
+    r.s = max(SPACING, len / f32(mp));
     let n = len / r.s;
     r.full = min(u32(floor(n)), mp);
     r.frac = max(n - f32(r.full), 0.0);
@@ -416,12 +445,32 @@ fn occlusion(views: ptr<function, array<LimbView, 10>>, mask: u32, p: vec2<f32>,
 
 // likelihood::mix_term
 fn mix_term(lr: f32, hidden: f32) -> f32 {
-    let q = params.q_visible + (params.q_occluded - params.q_visible) * hidden;
+    let q = Q_VISIBLE + (Q_OCCLUDED - Q_VISIBLE) * hidden;
     return log(q * exp(lr) + 1.0 - q);
 }
 
+// (In closed form, not a function-local array, which lavapipe indexes
+// through memory.)
+fn edge_scale(e: u32) -> u32 {
+    switch e {
+        case 0u: { return EDGE_SCALE_0; }
+        case 1u: { return EDGE_SCALE_1; }
+        case 2u: { return EDGE_SCALE_2; }
+        default: { return EDGE_SCALE_3; }
+    }
+}
+
 fn scale_sigma(k: u32) -> f32 {
-    return params.scales[k / 4u][k % 4u];
+    switch k {
+        case 0u: { return SCALE_0; }
+        case 1u: { return SCALE_1; }
+        case 2u: { return SCALE_2; }
+        case 3u: { return SCALE_3; }
+        case 4u: { return SCALE_4; }
+        case 5u: { return SCALE_5; }
+        case 6u: { return SCALE_6; }
+        default: { return SCALE_7; }
+    }
 }
 
 // likelihood::ridge_scales: (s0, s1) and the blend weight.
@@ -433,7 +482,7 @@ struct RidgeScales {
 
 fn ridge_scales(w_px: f32) -> RidgeScales {
     let goal = log(max(w_px / sqrt(6.0), 1e-3));
-    let n = params.n_scales;
+    let n = N_SCALES;
     if (n == 1u || goal <= log(scale_sigma(0u))) {
         return RidgeScales(0u, 0u, 0.0);
     }
@@ -464,8 +513,8 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, occ_mask: u32, p
         }
         let z = v.a.z + tw.x * (v.b.z - v.a.z);
         let hidden = 1.0 - (1.0 - occlusion(views, occ_mask, p, z, fx)) * v.side;
-        for (var e = 0u; e < params.n_edge_scales; e++) {
-            let s = params.edge_scales[e];
+        for (var e = 0u; e < N_EDGE_SCALES; e++) {
+            let s = edge_scale(e);
             let lr = table_lookup(s, edge_response(s, p.x, p.y, dir));
             acc += tw.y * fade * mix_term(lr, hidden);
         }
@@ -588,7 +637,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                         if (fade2 <= 0.0) {
                             continue;
                         }
-                        let ms = params.motion_scale;
+                        let ms = MOTION_SCALE;
                         let now = read_group(smooth_now, layer_of(2u, ms), bilerp(pc.x, pc.y)).x;
                         let then = read_group(smooth_prev, layer_of(2u, ms), bilerp(pp.x, pp.y)).x;
                         macc += tw.y * fade2 * mix_term(table_lookup(16u, now - then), hidden);

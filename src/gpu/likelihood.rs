@@ -89,6 +89,29 @@ pub fn flatten_tables(model: &LikelihoodModel) -> (Vec<f32>, [[f32; 4]; 17], [[u
     (data, range, at)
 }
 
+/// The kernel's override constants: the model's numbers it is specialised
+/// to when the pipeline is built (`shaders/likelihood.wgsl`'s overrides; the
+/// parameter block carries the same for the CPU mirror).
+fn model_constants(model: &LikelihoodModel) -> Vec<(&'static str, f64)> {
+    const EDGE: [&str; 4] = ["EDGE_SCALE_0", "EDGE_SCALE_1", "EDGE_SCALE_2", "EDGE_SCALE_3"];
+    const SCALE: [&str; MAX_SCALES] =
+        ["SCALE_0", "SCALE_1", "SCALE_2", "SCALE_3", "SCALE_4", "SCALE_5", "SCALE_6", "SCALE_7"];
+    let mut c = vec![
+        ("N_EDGE_SCALES", model.edge_scales.len() as f64),
+        ("SPACING", model.spacing_px as f64),
+        ("MAX_POINTS", model.max_points as f64),
+        ("Q_VISIBLE", model.q_visible as f64),
+        ("Q_OCCLUDED", model.q_occluded as f64),
+        ("N_SCALES", model.cues.scales.len() as f64),
+        ("MOTION_SCALE", model.motion_scale as f64),
+    ];
+    c.extend(EDGE.iter().zip(&model.edge_scales).map(|(n, &s)| (*n, s as f64)));
+    c.extend(SCALE.iter().zip(&model.cues.scales).map(|(n, &s)| (*n, s as f64)));
+    let constant = model.ridge.iter().enumerate().filter(|(_, t)| t.constant().is_some()).fold(0u32, |m, (s, _)| m | 1 << s);
+    c.push(("RIDGE_CONSTANT", constant as f64));
+    c
+}
+
 /// The parameter block for one call.
 pub fn params_for(
     model: &LikelihoodModel,
@@ -369,6 +392,8 @@ pub struct GpuLikelihood {
     pub model: LikelihoodModel,
     pub cues: CueSet,
     pipeline: wgpu::ComputePipeline,
+    /// The model's numbers the pipeline was specialised to ([`model_constants`]).
+    specialised: Vec<(&'static str, f64)>,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     body: wgpu::Buffer,
@@ -409,7 +434,14 @@ impl GpuLikelihood {
         cues: CueSet,
         decomposition: Decomposition,
     ) -> Result<Self> {
-        let split = [("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
+        if model.edge_scales.is_empty() || model.edge_scales.len() > 4 || model.cues.scales.len() > MAX_SCALES {
+            return Err(Error::Invalid(format!(
+                "the GPU likelihood reads 1 to 4 edge scales of at most {MAX_SCALES} scales"
+            )));
+        }
+        let specialised = model_constants(&model);
+        let mut constants = vec![("LIMB_SPLIT", if decomposition == Decomposition::PerLimb { 1.0 } else { 0.0 })];
+        constants.extend(specialised.iter().copied());
         let (tables_data, _, _) = flatten_tables(&model);
         if tables_data.len() > TABLE_FLOATS {
             return Err(Error::Invalid(format!(
@@ -419,7 +451,7 @@ impl GpuLikelihood {
         }
         let built = ctx.scoped("building likelihood.wgsl", || -> Result<_> {
             let dev = &ctx.device;
-            let (pipeline, layout) = super::compute_pipeline(dev, "likelihood.wgsl", &split)?;
+            let (pipeline, layout) = super::compute_pipeline(dev, "likelihood.wgsl", &constants)?;
             let params = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("lk params"),
                 size: std::mem::size_of::<LkParams>() as u64,
@@ -447,6 +479,7 @@ impl GpuLikelihood {
             params,
             body,
             tables,
+            specialised,
             cue_bufs: None,
             pad_scratch: Vec::new(),
             held: [0, 0],
@@ -535,6 +568,9 @@ impl GpuLikelihood {
         let groups = (invocations as u32).div_ceil(WORKGROUP_SIZE);
         if groups > self.ctx.device.limits().max_compute_workgroups_per_dimension {
             return Err(Error::Gpu(format!("{n} particles are more than one dispatch holds")));
+        }
+        if model_constants(&self.model) != self.specialised {
+            return Err(Error::Invalid("the likelihood model changed after its GPU pipeline was built".into()));
         }
         let params = params_for(&self.model, self.cues, frame, n, per_limb)?;
         let device = self.ctx.device.clone();
