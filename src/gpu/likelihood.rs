@@ -107,7 +107,8 @@ fn model_constants(model: &LikelihoodModel) -> Vec<(&'static str, f64)> {
     ];
     c.extend(EDGE.iter().zip(&model.edge_scales).map(|(n, &s)| (*n, s as f64)));
     c.extend(SCALE.iter().zip(&model.cues.scales).map(|(n, &s)| (*n, s as f64)));
-    let constant = model.ridge.iter().enumerate().filter(|(_, t)| t.constant().is_some()).fold(0u32, |m, (s, _)| m | 1 << s);
+    let constant =
+        model.ridge.iter().enumerate().filter(|(_, t)| t.constant().is_some()).fold(0u32, |m, (s, _)| m | 1 << s);
     c.push(("RIDGE_CONSTANT", constant as f64));
     c
 }

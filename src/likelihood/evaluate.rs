@@ -1,8 +1,8 @@
 //! The per-particle log-likelihood (the CPU reference of `shaders/likelihood.wgsl`): the occlusion mix, the ridge scale blend, the breakdown by limb and cue, and the CPU backend.
 
 use super::{
-    border_fade, limb_views, line_samples, occluders, occlusion_among, CueSet, FrameObs, KeypointTerm, LikelihoodModel,
-    LimbView, KEYPOINT_FAR_PX, NEAR_M,
+    border_fade, limb_axes, limb_views, line_samples, occluders, occlusion_among, CueSet, FrameObs, KeypointTerm,
+    LikelihoodModel, LimbAxis, LimbView, KEYPOINT_FAR_PX, NEAR_M,
 };
 use crate::body::{self, BodyShape, Pose, NUM_JOINTS, NUM_LIMBS};
 use crate::camera::PinholeCamera;
@@ -82,7 +82,7 @@ pub fn evaluate(
 /// previous only where the motion cue reads it).
 pub(crate) struct Seen {
     views: [LimbView; NUM_LIMBS],
-    prev: Option<[LimbView; NUM_LIMBS]>,
+    prev: Option<[LimbAxis; NUM_LIMBS]>,
 }
 
 impl Seen {
@@ -90,7 +90,7 @@ impl Seen {
     pub(crate) fn of(frame: &FrameObs, shape: &BodyShape, pose: &Pose, prev: &Pose, cues: CueSet) -> Seen {
         let views = limb_views(shape, pose, &frame.camera);
         let prev =
-            if cues.motion && frame.prev.is_some() { Some(limb_views(shape, prev, &frame.prev_camera)) } else { None };
+            if cues.motion && frame.prev.is_some() { Some(limb_axes(shape, prev, &frame.prev_camera)) } else { None };
         Seen { views, prev }
     }
 }

@@ -101,6 +101,27 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
     })
 }
 
+/// A limb's axis in the camera frame: what the motion cue needs of the
+/// previous frame's pose ([`LimbView`]'s `a`, `b` and `valid`, to the bit,
+/// without its outline).
+#[derive(Debug, Clone, Copy)]
+pub struct LimbAxis {
+    pub a: Vec3,
+    pub b: Vec3,
+    pub valid: bool,
+}
+
+/// The limbs' axes of a pose, as [`limb_views`] places them.
+pub fn limb_axes(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbAxis; NUM_LIMBS] {
+    let sk = body::forward_kinematics(shape, pose);
+    std::array::from_fn(|l| {
+        let (ja, jb) = LIMB_JOINTS[l];
+        let a = cam.to_camera(sk.joints[ja]);
+        let b = cam.to_camera(sk.joints[jb]);
+        LimbAxis { a, b, valid: a.z > NEAR_M && b.z > NEAR_M }
+    })
+}
+
 /// Sample points along a 2D line: `(fraction along it, weight)`. Points sit
 /// at `(i + ½)·s` with spacing `s = max(spacing, len / max_points)`; the last,
 /// partial one carries the fractional part of `len / s` as its weight and
