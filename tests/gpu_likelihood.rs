@@ -149,6 +149,20 @@ fn gpu_and_cpu_likelihoods_agree() {
         }
     }
     eprintln!("worst relative difference {worst:e} on {adapter}");
+    // The pipeline is specialised to the model it was built with: a model
+    // changed afterwards is refused, not weighed with the old one's numbers.
+    lk.model.q_visible = 0.8;
+    let obs = FrameObs {
+        cues: &FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues),
+        keypoints: None,
+        prev: None,
+        camera: truth.frames[1].camera,
+        prev_camera: truth.frames[1].camera,
+        image_cues: true,
+    };
+    let one = [around(&truth.frames[1].pose, &mut rng)];
+    let e = lk.run(&obs, shape, &one, &one, false).unwrap_err().to_string();
+    assert!(e.contains("changed after its GPU pipeline was built"), "{e}");
 }
 
 #[test]
