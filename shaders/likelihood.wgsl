@@ -35,27 +35,29 @@ override LIMB_SPLIT: bool = false;
 // as the parameter block's `n_edge_scales`, `edge_scales`, `spacing`,
 // `max_points`, `q_visible`, `q_occluded`, `n_scales`, `scales`,
 // `motion_scale` and `table_at[8 + s].z`, which the CPU mirror reads.
-override N_EDGE_SCALES: u32 = 1u;
-override EDGE_SCALE_0: u32 = 0u;
-override EDGE_SCALE_1: u32 = 0u;
-override EDGE_SCALE_2: u32 = 0u;
-override EDGE_SCALE_3: u32 = 0u;
-override SPACING: f32 = 8.0;
-override MAX_POINTS: u32 = 24u;
-override Q_VISIBLE: f32 = 0.9;
-override Q_OCCLUDED: f32 = 0.05;
-override N_SCALES: u32 = 1u;
-override SCALE_0: f32 = 1.0;
-override SCALE_1: f32 = 1.0;
-override SCALE_2: f32 = 1.0;
-override SCALE_3: f32 = 1.0;
-override SCALE_4: f32 = 1.0;
-override SCALE_5: f32 = 1.0;
-override SCALE_6: f32 = 1.0;
-override SCALE_7: f32 = 1.0;
-override MOTION_SCALE: u32 = 0u;
+// No defaults: the host gives every one (those past the model's scales
+// are never read).
+override N_EDGE_SCALES: u32;
+override EDGE_SCALE_0: u32;
+override EDGE_SCALE_1: u32;
+override EDGE_SCALE_2: u32;
+override EDGE_SCALE_3: u32;
+override SPACING: f32;
+override MAX_POINTS: u32;
+override Q_VISIBLE: f32;
+override Q_OCCLUDED: f32;
+override N_SCALES: u32;
+override SCALE_0: f32;
+override SCALE_1: f32;
+override SCALE_2: f32;
+override SCALE_3: f32;
+override SCALE_4: f32;
+override SCALE_5: f32;
+override SCALE_6: f32;
+override SCALE_7: f32;
+override MOTION_SCALE: u32;
 // Bit s: ridge scale s's table is one value (likelihood::Table::constant).
-override RIDGE_CONSTANT: u32 = 0u;
+override RIDGE_CONSTANT: u32;
 
 // Host twin: `LkParams` in src/gpu/likelihood.rs.
 struct LkParams {

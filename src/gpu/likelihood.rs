@@ -105,8 +105,10 @@ fn model_constants(model: &LikelihoodModel) -> Vec<(&'static str, f64)> {
         ("N_SCALES", model.cues.scales.len() as f64),
         ("MOTION_SCALE", model.motion_scale as f64),
     ];
-    c.extend(EDGE.iter().zip(&model.edge_scales).map(|(n, &s)| (*n, s as f64)));
-    c.extend(SCALE.iter().zip(&model.cues.scales).map(|(n, &s)| (*n, s as f64)));
+    // Every override has a value (the kernel gives none): past the model's
+    // scales, ones no read reaches.
+    c.extend(EDGE.iter().enumerate().map(|(k, n)| (*n, model.edge_scales.get(k).copied().unwrap_or(0) as f64)));
+    c.extend(SCALE.iter().enumerate().map(|(k, n)| (*n, model.cues.scales.get(k).copied().unwrap_or(1.0) as f64)));
     let constant =
         model.ridge.iter().enumerate().filter(|(_, t)| t.constant().is_some()).fold(0u32, |m, (s, _)| m | 1 << s);
     c.push(("RIDGE_CONSTANT", constant as f64));
