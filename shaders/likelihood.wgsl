@@ -33,8 +33,8 @@ override LIMB_SPLIT: bool = false;
 // fold what depends on the model alone (the scales' logarithms, the
 // occlusion mix's q, which ridge tables are one value): the same numbers
 // as the parameter block's `n_edge_scales`, `edge_scales`, `spacing`,
-// `max_points`, `q_visible`, `q_occluded`, `n_scales`, `scales`,
-// `motion_scale` and `table_at[8 + s].z`, which the CPU mirror reads.
+// `max_points`, `q_visible`, `q_occluded`, `n_scales`, `scales` and
+// `motion_scale` (which the CPU mirror reads) and `table_at[8 + s].z`.
 // No defaults: the host gives every one (those past the model's scales
 // are never read).
 override N_EDGE_SCALES: u32;
