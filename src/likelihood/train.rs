@@ -409,9 +409,9 @@ fn collect(
     params: &CueParams,
     opts: &TrainOptions,
     with_motion: bool,
-    edge_scales: &[u32],
     motion_scale: usize,
 ) -> Result<Samples> {
+    let edge_scales = &opts.edge_scales[..];
     let mut rng = rand::rngs::StdRng::seed_from_u64(opts.seed);
     let mut s = Samples::new(params.scales.len());
     for seq in seqs {
@@ -503,7 +503,7 @@ pub fn train(seqs: &[TrainSeq], opts: &TrainOptions, log: &mut dyn FnMut(String)
     for &(slope, offset) in &opts.norm_grid {
         let params =
             CueParams { norm: Some(ContrastNorm { slope, offset, ..ContrastNorm::default() }), ..base.clone() };
-        let s = collect(seqs, &params, &fit_opts, false, &edge_scales, motion_scale)?;
+        let s = collect(seqs, &params, &fit_opts, false, motion_scale)?;
         let (_, _, _, eb, rb, _) = tables(&s, bins);
         let score = edge_scales.iter().map(|&k| eb[k as usize]).sum::<f32>() / edge_scales.len() as f32
             + rb.iter().sum::<f32>() / rb.len() as f32;
@@ -514,7 +514,7 @@ pub fn train(seqs: &[TrainSeq], opts: &TrainOptions, log: &mut dyn FnMut(String)
     }
     let params = CueParams { norm: Some(best.1), ..base };
     log(format!("chose slope={} offset={}", best.1.slope, best.1.offset));
-    let s = collect(seqs, &params, opts, true, &edge_scales, motion_scale)?;
+    let s = collect(seqs, &params, opts, true, motion_scale)?;
     let (edge, ridge, motion, eb, rb, mb) = tables(&s, bins);
     let counts = serde_json::json!({
         "edge_on": s.edge_on.iter().map(|v| v.len()).collect::<Vec<_>>(),

@@ -51,11 +51,8 @@ pub fn limb_views(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbV
     let sk = body::forward_kinematics(shape, pose);
     let project = |p: Vec3| Vec2::new(cam.fx * p.x / p.z + cam.cx, cam.fy * p.y / p.z + cam.cy);
     std::array::from_fn(|l| {
-        let (ja, jb) = LIMB_JOINTS[l];
-        let a = cam.to_camera(sk.joints[ja]);
-        let b = cam.to_camera(sk.joints[jb]);
+        let LimbAxis { a, b, valid } = limb_axis(&sk, cam, l);
         let (ra, rb) = (shape.radii[l][0], shape.radii[l][1]);
-        let valid = a.z > NEAR_M && b.z > NEAR_M;
         if !valid {
             let z = Vec2::ZERO;
             return LimbView {
@@ -111,15 +108,18 @@ pub struct LimbAxis {
     pub valid: bool,
 }
 
+/// Limb `l`'s axis in the camera frame (both [`limb_views`] and [`limb_axes`] place it so).
+fn limb_axis(sk: &body::Skeleton, cam: &PinholeCamera, l: usize) -> LimbAxis {
+    let (ja, jb) = LIMB_JOINTS[l];
+    let a = cam.to_camera(sk.joints[ja]);
+    let b = cam.to_camera(sk.joints[jb]);
+    LimbAxis { a, b, valid: a.z > NEAR_M && b.z > NEAR_M }
+}
+
 /// The limbs' axes of a pose, as [`limb_views`] places them.
 pub fn limb_axes(shape: &BodyShape, pose: &Pose, cam: &PinholeCamera) -> [LimbAxis; NUM_LIMBS] {
     let sk = body::forward_kinematics(shape, pose);
-    std::array::from_fn(|l| {
-        let (ja, jb) = LIMB_JOINTS[l];
-        let a = cam.to_camera(sk.joints[ja]);
-        let b = cam.to_camera(sk.joints[jb]);
-        LimbAxis { a, b, valid: a.z > NEAR_M && b.z > NEAR_M }
-    })
+    std::array::from_fn(|l| limb_axis(&sk, cam, l))
 }
 
 /// Sample points along a 2D line: `(fraction along it, weight)`. Points sit
