@@ -7,12 +7,17 @@
 # outdoor scene from a raised camera, several people), as Debian ships it
 # in its opencv-doc package (Apache-2.0 AND BSD-3-Clause by Debian's
 # copyright file; the scene appears to be from the PETS 2009 benchmark). It
-# is fetched into the git-ignored cache/ and never committed. Two walkers
+# is fetched into the git-ignored cache/ and never committed. Four walkers
 # (below): the man who walks to the right across the lawn in profile, on
 # whom the walking prior's faults were found and mended, and the woman who
-# walks away across it, measured after (not looked at while mending). Each
-# is cropped to the 480×360 around the path (at full frame the man is too
-# small for the built-in detector, which then finds him in 6 frames of 44).
+# walks away across it, measured after (not looked at while mending; since
+# then both have been looked at: the walker's sideways persistence where
+# the camera is not placed was chosen on the two); then two men on the
+# path, added on 2026-12-24 and held out from every choice: one who turns
+# round and walks away to the left, one who walks left across the path in
+# profile past the lamp post among other people. Each is cropped to the
+# 480×360 around the path (at full frame the man is too small for the
+# built-in detector, which then finds him in 6 frames of 44).
 #
 # Steps: the built-in detector on the clip (`detect --person-at`, every
 # frame: the reference, since the footage has no 3D truth); a keypoint file
@@ -25,7 +30,7 @@
 # video's rate. The walking prior with --start-boost 2 too (its noise
 # ×3 at the start, fading over the first second: `assets/walker-start.sh`
 # measures the same on rendered walks). Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 5 minutes on 2 cores.
+# python3. About 10 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -50,6 +55,8 @@ get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
 walkers=(
   "man 580 619 480:360:140:170 115,230 the man in the red and black jacket, walking right across the lawn in profile (4 s)"
   "woman 652 715 480:360:0:150 343,249 the woman in the black coat, walking away to the left across the lawn (6.4 s)"
+  "turner 212 259 480:360:288:150 381,200 the man in jeans and a black jacket, turning round on the path and walking away to the left (4.8 s; held out)"
+  "passer 262 311 480:360:160:120 372,171 the man in the black coat carrying papers, walking left across the path in profile past the lamp post (5 s; held out)"
 )
 for w in "${walkers[@]}"; do
   read -r name from to crop at what <<<"$w"

@@ -380,3 +380,50 @@ fn on_a_ground_not_seen_a_climbing_walker_keeps_climbing() {
     assert!(level.abs() < 0.005, "on the world's ground the climb stops: {level}");
     assert!((climb - 0.02 * w.rho[body::Dof::RootTx as usize]).abs() < 0.005, "unseen ground: {climb}");
 }
+
+#[test]
+fn on_a_ground_not_seen_a_crabbing_walker_keeps_its_course() {
+    // Where the camera is not placed, a walker's sideways step past the
+    // curve's (a course off its facing) carries on with a time constant of
+    // seconds; where the ground is the world's, as learned from capture,
+    // within a fraction of a second. Rolled out without noise from a walk
+    // that steps 2 cm a frame sideways as well.
+    let m = MotionModels::bundled().unwrap();
+    let mut w = m.walking.clone().unwrap();
+    let walk = w.generate(1.0, 30, &mut rand::rngs::StdRng::seed_from_u64(5));
+    let yaw = body::Dof::RootYaw as usize;
+    let side_of = |a: &Pose, b: &Pose| a[yaw].cos() * (b[0] - a[0]) - a[yaw].sin() * (b[2] - a[2]);
+    let mut crab = walk.clone();
+    for t in 1..crab.len() {
+        let (c, s) = (crab[t - 1][yaw].cos(), crab[t - 1][yaw].sin());
+        let (dx, dz) = (walk[t][0] - walk[t - 1][0], walk[t][2] - walk[t - 1][2]);
+        crab[t][0] = crab[t - 1][0] + dx + 0.02 * c;
+        crab[t][2] = crab[t - 1][2] + dz - 0.02 * s;
+    }
+    let sideways = |w: &prior::walking::WalkingModel, hist: &[Pose]| {
+        let mut st = w.fit_state(hist);
+        let (mut prev, mut pose) = (hist[hist.len() - 2], hist[hist.len() - 1]);
+        let mut total = 0.0;
+        for _ in 0..30 {
+            let (next, s) = w.advance(&pose, Some(&prev), &st, None);
+            total += side_of(&pose, &next);
+            (prev, pose, st) = (pose, next, s);
+        }
+        total
+    };
+    let carried = |w: &prior::walking::WalkingModel| sideways(w, &crab[20..28]) - sideways(w, &walk[20..28]);
+    let expected = |rho: f32| (1..=30).map(|k| 0.02 * rho.powi(k)).sum::<f32>();
+    let k = body::Dof::RootTz as usize;
+    let world = carried(&w);
+    let want_world = expected(w.rho[k]);
+    w.ground_unseen = true;
+    let unseen = carried(&w);
+    let want_unseen = expected(w.step_persistence(k));
+    eprintln!("sideways over 30 frames: {world:.3} m on the world's ground (persistence {want_world:.3}), {unseen:.3} unseen ({want_unseen:.3})");
+    // The state fit takes a share of the sidestep into the curve's own, the
+    // same share on either ground: the difference is the persistence's.
+    assert!(want_unseen > 2.0 * want_world, "{want_unseen} against {want_world}");
+    assert!(unseen > 2.0 * world, "{unseen} against {world}");
+    let (got, want) = (unseen - world, want_unseen - want_world);
+    assert!((got - want).abs() < 0.15 * want, "the unseen ground's extra {got} m against {want}");
+}

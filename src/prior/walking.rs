@@ -48,6 +48,21 @@ const RANDOM_WALK_FPS: f32 = 30.0;
 /// the rendered demo walk went 46.9 → 66.5 mm.)
 pub(crate) const LEVEL_ENTRIES: [usize; 1] = [Dof::RootTy as usize];
 
+/// Where the camera is not placed, the time constant (seconds) with which a
+/// walker's sideways step, past the curve's, carries on: a crab angle
+/// between the way it faces and the way it goes, kept rather than pulled
+/// back within the capture's ~0.4 s. A walker's facing is what a side
+/// view's keypoints and image tell least of (a detector's shoulders and
+/// hips of a small figure in profile put it 40–50° off its path on the
+/// real walkers of `assets/real-walker.sh`), its path across the image
+/// what they tell best; with the facing alone to steer its steps it
+/// walked off its path and turned back past it. Chosen among 2 s, 10 s and
+/// for ever on two real walkers; measured on two more and on rendered
+/// walks ("A real walker", README). Where a calibration or the keypoints
+/// place the camera the capture's persistence stands (in the render's own
+/// camera it cost the rendered walks 3–7 mm).
+pub(crate) const UNPLACED_SIDE_STEP_TAU_S: f32 = 10.0;
+
 /// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
 pub const MAX_RANK: usize = STATE_LEN - 2;
 /// The most Fourier harmonics a walking model may keep (the curve's
@@ -155,8 +170,10 @@ pub struct WalkingModel {
     /// The track's ground is not known (a camera neither a calibration nor
     /// the keypoints placed: its axes are the world's, the ground somewhere
     /// below and tilted): the walker's height then keeps its last step's
-    /// departure from the curve's, as the forward step does (see
-    /// [`advance`](Self::advance)). Set by the track, not learned.
+    /// departure from the curve's, as the forward step does, and its
+    /// sideways step's departure is carried on with the time constant
+    /// [`UNPLACED_SIDE_STEP_TAU_S`] (see [`advance`](Self::advance)). Set
+    /// by the track, not learned.
     #[serde(skip)]
     pub ground_unseen: bool,
 }
@@ -471,11 +488,23 @@ impl WalkingModel {
                 p[ty] += self.rho[F_FORWARD] * ((pose[ty] - pp[ty]) - (g[ty] - g0[ty]));
             }
         }
-        let step = |k: usize, i: usize| g[k] * st.rate + self.rho[k] * last[i] + spread * self.sigma[k] * z[k];
+        let step =
+            |k: usize, i: usize| g[k] * st.rate + self.step_persistence(k) * last[i] + spread * self.sigma[k] * z[k];
         let (fw, sd, tn) = (step(F_FORWARD, 0), step(F_SIDE, 1), step(F_TURN, 2));
         apply_step(&mut p, fw, sd, tn);
         enforce_limits(&mut p);
         (p, next_st)
+    }
+
+    /// How much of a step entry's last departure from the curve's step
+    /// carries on to the next: the learned persistence, but for the
+    /// sideways step where the ground is unseen ([`UNPLACED_SIDE_STEP_TAU_S`]).
+    pub fn step_persistence(&self, k: usize) -> f32 {
+        if self.ground_unseen && k == F_SIDE {
+            (-1.0 / (self.fps * UNPLACED_SIDE_STEP_TAU_S)).exp().max(self.rho[k])
+        } else {
+            self.rho[k]
+        }
     }
 
     /// The walking state that best explains a known past (newest last):
