@@ -353,15 +353,20 @@ fn a_walker_keeps_its_own_level() {
     }
 }
 
+/// The bundled walking model and a 30-frame walk it generates (seeded).
+fn bundled_walker_and_walk() -> (prior::walking::WalkingModel, Vec<Pose>) {
+    let w = MotionModels::bundled().unwrap().walking.unwrap();
+    let walk = w.generate(1.0, 30, &mut rand::rngs::StdRng::seed_from_u64(5));
+    (w, walk)
+}
+
 #[test]
 fn on_a_ground_not_seen_a_climbing_walker_keeps_climbing() {
     // A camera not placed sees the ground tilted: a walker walking away
     // climbs in its axes. Where the track says the ground is unseen, the
     // height's last step past the curve's carries on as the forward step's
     // does; where the ground is the world's, the walker stays level.
-    let m = MotionModels::bundled().unwrap();
-    let mut w = m.walking.clone().unwrap();
-    let walk = w.generate(1.0, 30, &mut rand::rngs::StdRng::seed_from_u64(5));
+    let (mut w, walk) = bundled_walker_and_walk();
     let ty = body::Dof::RootTy as usize;
     let climbing: Vec<Pose> = walk
         .iter()
@@ -388,9 +393,7 @@ fn on_a_ground_not_seen_a_crabbing_walker_keeps_its_course() {
     // seconds; where the ground is the world's, as learned from capture,
     // within a fraction of a second. Rolled out without noise from a walk
     // that steps 2 cm a frame sideways as well.
-    let m = MotionModels::bundled().unwrap();
-    let mut w = m.walking.clone().unwrap();
-    let walk = w.generate(1.0, 30, &mut rand::rngs::StdRng::seed_from_u64(5));
+    let (mut w, walk) = bundled_walker_and_walk();
     let yaw = body::Dof::RootYaw as usize;
     let side_of = |a: &Pose, b: &Pose| a[yaw].cos() * (b[0] - a[0]) - a[yaw].sin() * (b[2] - a[2]);
     let mut crab = walk.clone();

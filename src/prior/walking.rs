@@ -61,7 +61,7 @@ pub(crate) const LEVEL_ENTRIES: [usize; 1] = [Dof::RootTy as usize];
 /// walks ("A real walker", README). Where a calibration or the keypoints
 /// place the camera the capture's persistence stands (in the render's own
 /// camera it cost the rendered walks 3–7 mm).
-pub(crate) const UNPLACED_SIDE_STEP_TAU_S: f32 = 10.0;
+pub const UNPLACED_SIDE_STEP_TAU_S: f32 = 10.0;
 
 /// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
 pub const MAX_RANK: usize = STATE_LEN - 2;
