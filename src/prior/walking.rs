@@ -53,7 +53,7 @@ pub(crate) const LEVEL_ENTRIES: [usize; 1] = [Dof::RootTy as usize];
 /// between the way it faces and the way it goes, kept rather than pulled
 /// back within the capture's ~0.4 s. A walker's facing is what a side
 /// view's keypoints and image tell least of (a detector's shoulders and
-/// hips of a small figure in profile put it 40–50° off its path on the
+/// hips of a small figure in profile put it 42–54° off its path on the
 /// real walkers of `assets/real-walker.sh`), its path across the image
 /// what they tell best; with the facing alone to steer its steps it
 /// walked off its path and turned back past it. Chosen among 2 s, 10 s and
