@@ -387,6 +387,76 @@ fn on_a_ground_not_seen_a_climbing_walker_keeps_climbing() {
 }
 
 #[test]
+fn on_a_ground_not_seen_a_walker_follows_its_slope_in_depth() {
+    // Where the camera is not placed, each particle guesses the ground's
+    // slope in the camera's axes (its tilt), and its height follows that
+    // slope over its steps in depth: a walker on a ground rising b metres a
+    // metre of depth stays on it. Rolled out without noise from one state,
+    // with and without the slope: the heights differ by b × the depth,
+    // frame by frame, the rest alike.
+    let (mut w, walk) = bundled_walker_and_walk();
+    let (ty, tz) = (body::Dof::RootTy as usize, body::Dof::RootTz as usize);
+    let b = 0.6;
+    let roll = |w: &prior::walking::WalkingModel, slope: f32| {
+        let hist: Vec<Pose> = walk[20..28]
+            .iter()
+            .map(|p| {
+                let mut q = *p;
+                q[ty] += slope * q[tz];
+                q
+            })
+            .collect();
+        let mut st = w.fit_state(&walk[20..28]);
+        st.slope = slope;
+        let (mut prev, mut pose) = (hist[hist.len() - 2], hist[hist.len() - 1]);
+        let mut out = Vec::new();
+        for _ in 0..30 {
+            let (next, s) = w.advance(&pose, Some(&prev), &st, None);
+            out.push(next);
+            (prev, pose, st) = (pose, next, s);
+        }
+        out
+    };
+    w.ground_unseen = true;
+    let (level, sloped) = (roll(&w, 0.0), roll(&w, b));
+    let depth = sloped[29][tz] - walk[27][tz];
+    assert!(b * depth.abs() > 0.2, "the walk goes {depth} m in depth: too little to tell");
+    for (t, (l, s)) in level.iter().zip(&sloped).enumerate() {
+        assert!((s[tz] - l[tz]).abs() < 1e-4, "frame {t}: the slope moved the walker in depth");
+        let want = l[ty] + b * s[tz];
+        assert!((s[ty] - want).abs() < 1e-3, "frame {t}: height {} against {want} on the slope", s[ty]);
+    }
+    // Where the ground is the world's the walker stays level: no slope is
+    // drawn, and one given is not followed.
+    w.ground_unseen = false;
+    let seen = roll(&w, b);
+    let seen_level = roll(&w, 0.0);
+    for (s, l) in seen.iter().zip(&seen_level) {
+        assert!((s[ty] - (l[ty] + b * walk[27][tz])).abs() < 1e-3, "on the world's ground the height kept the history's offset only");
+    }
+    // The guesses: where the ground is unseen, spread over the tilts'
+    // range; where it is seen, none.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+    let slopes = |w: &prior::walking::WalkingModel, rng: &mut rand::rngs::StdRng| -> Vec<f32> {
+        (0..200)
+            .map(|_| {
+                let mut p = Particle::new(walk[20], walk[19]);
+                w.init(&mut p, rng);
+                prior::walking::WalkState::from_array(&p.state).slope
+            })
+            .collect()
+    };
+    assert!(slopes(&w, &mut rng).iter().all(|&s| s == 0.0), "a ground seen has no slope");
+    w.ground_unseen = true;
+    let got = slopes(&w, &mut rng);
+    let (lo, hi) = prior::walking::UNPLACED_TILT_DEG;
+    let (lo, hi) = (lo.to_radians().tan(), hi.to_radians().tan());
+    assert!(got.iter().all(|&s| (lo..=hi).contains(&s)), "slopes outside tan of the tilts' range");
+    let spread = got.iter().cloned().fold(f32::MIN, f32::max) - got.iter().cloned().fold(f32::MAX, f32::min);
+    assert!(spread > 0.8 * (hi - lo), "the slopes' guesses span {spread} of {}", hi - lo);
+}
+
+#[test]
 fn on_a_ground_not_seen_a_crabbing_walker_keeps_its_course() {
     // Where the camera is not placed, a walker's sideways step past the
     // curve's (a course off its facing) carries on with a time constant of

@@ -4,9 +4,9 @@ use crate::body::{Pose, POSE_DIM};
 
 /// Poses a particle remembers before its previous one.
 pub const OLDER: usize = 2;
-/// Numbers a prior may keep per particle (the walking prior's phase, rate
-/// and basis coefficients).
-pub const STATE_LEN: usize = 8;
+/// Numbers a prior may keep per particle (the walking prior's phase, rate,
+/// basis coefficients and ground slope).
+pub const STATE_LEN: usize = 9;
 
 /// One particle: its pose, the poses before it, and its prior's state.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -63,8 +63,22 @@ pub(crate) const LEVEL_ENTRIES: [usize; 1] = [Dof::RootTy as usize];
 /// camera it cost the rendered walks 3–7 mm).
 pub const UNPLACED_SIDE_STEP_TAU_S: f32 = 10.0;
 
-/// Most basis curves a particle's state holds (its state is ψ, ψ̇, c).
-pub const MAX_RANK: usize = STATE_LEN - 2;
+/// Where the camera is not placed, the range of the camera's downward
+/// tilt (degrees) that a walker's ground slope is drawn from, one guess a
+/// particle. The camera's axes are then the world's: a ground that the
+/// camera looks down on at θ rises tan θ metres per metre of depth in
+/// them, so that a walker coming towards such a camera sinks in them as it
+/// comes (a raised camera's walker, coming nearer, moves down the image).
+/// Each walker's height follows its own slope over its steps in depth;
+/// the image chooses among the guesses. From level to a steep 50°.
+pub const UNPLACED_TILT_DEG: (f32, f32) = (-10.0, 50.0);
+/// How far a particle's ground slope wanders per frame (at
+/// [`RANDOM_WALK_FPS`]), so that the cloud keeps guesses near the one the
+/// image has chosen.
+const SLOPE_WALK: f32 = 0.01;
+
+/// Most basis curves a particle's state holds (its state is ψ, ψ̇, c and the ground's slope).
+pub const MAX_RANK: usize = STATE_LEN - 3;
 /// The most Fourier harmonics a walking model may keep (the curve's
 /// basis is evaluated into a fixed buffer of `2·MAX_HARMONICS + 1`).
 pub const MAX_HARMONICS: usize = 31;
@@ -178,12 +192,16 @@ pub struct WalkingModel {
     pub ground_unseen: bool,
 }
 
-/// The walking state of a particle: phase (cycles), rate (cycles per frame), coefficients.
+/// The walking state of a particle: phase (cycles), rate (cycles per
+/// frame), coefficients, and where the camera is not placed the ground's
+/// slope in the camera's axes (metres of height per metre of depth; 0 on
+/// a ground seen level, [`UNPLACED_TILT_DEG`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkState {
     pub phase: f32,
     pub rate: f32,
     pub coeffs: [f32; MAX_RANK],
+    pub slope: f32,
 }
 
 impl WalkState {
@@ -191,13 +209,14 @@ impl WalkState {
         let mut s = [0.0; STATE_LEN];
         s[0] = self.phase;
         s[1] = self.rate;
-        s[2..].copy_from_slice(&self.coeffs);
+        s[2..2 + MAX_RANK].copy_from_slice(&self.coeffs);
+        s[2 + MAX_RANK] = self.slope;
         s
     }
     pub fn from_array(s: &[f32; STATE_LEN]) -> WalkState {
         let mut coeffs = [0.0; MAX_RANK];
-        coeffs.copy_from_slice(&s[2..]);
-        WalkState { phase: s[0], rate: s[1], coeffs }
+        coeffs.copy_from_slice(&s[2..2 + MAX_RANK]);
+        WalkState { phase: s[0], rate: s[1], coeffs, slope: s[2 + MAX_RANK] }
     }
 }
 
@@ -460,6 +479,9 @@ impl WalkingModel {
             for zk in z.iter_mut() {
                 *zk = normal(rng);
             }
+            if self.ground_unseen {
+                next_st.slope += SLOPE_WALK * (RANDOM_WALK_FPS / self.fps).sqrt() * normal(rng);
+            }
         } else {
             next_st.phase = st.phase + st.rate;
         }
@@ -483,15 +505,23 @@ impl WalkingModel {
             // a walker climbs or sinks in them as it walks: the height's last
             // step, past the curve's bob, carries on as the forward step's
             // departure does. Where the ground is the world's, it is level.
+            // Its slope's share (below) is not carried on twice.
             if self.ground_unseen {
-                let ty = Dof::RootTy as usize;
-                p[ty] += self.rho[F_FORWARD] * ((pose[ty] - pp[ty]) - (g[ty] - g0[ty]));
+                let (ty, tz) = (Dof::RootTy as usize, Dof::RootTz as usize);
+                let sloped = st.slope * (pose[tz] - pp[tz]);
+                p[ty] += self.rho[F_FORWARD] * ((pose[ty] - pp[ty]) - (g[ty] - g0[ty]) - sloped);
             }
         }
         let step =
             |k: usize, i: usize| g[k] * st.rate + self.step_persistence(k) * last[i] + spread * self.sigma[k] * z[k];
         let (fw, sd, tn) = (step(F_FORWARD, 0), step(F_SIDE, 1), step(F_TURN, 2));
         apply_step(&mut p, fw, sd, tn);
+        // On a ground the camera's axes see sloping (a camera not placed),
+        // the walker's height follows its slope over its step in depth.
+        if self.ground_unseen {
+            let (ty, tz) = (Dof::RootTy as usize, Dof::RootTz as usize);
+            p[ty] += next_st.slope * (p[tz] - pose[tz]);
+        }
         enforce_limits(&mut p);
         (p, next_st)
     }
@@ -523,7 +553,7 @@ impl WalkingModel {
         let hist = &history[history.len() - w..];
         let steps: Vec<(f32, f32, f32)> = hist.windows(2).map(|p| cycles::body_step(&p[0], &p[1])).collect();
         let t0 = self.period_frames;
-        let mut best = (f32::INFINITY, WalkState { phase: 0.0, rate: 1.0 / t0, coeffs: [0.0; MAX_RANK] });
+        let mut best = (f32::INFINITY, WalkState { phase: 0.0, rate: 1.0 / t0, coeffs: [0.0; MAX_RANK], slope: 0.0 });
         // One pose says nothing of the rate.
         let rates = if w >= 2 { 9 } else { 1 };
         let coarse_rates: Vec<f32> = (0..rates)
@@ -646,7 +676,7 @@ impl WalkingModel {
         for a in 0..q {
             coeffs[a] = c[a] as f32;
         }
-        (cost as f32, WalkState { phase: ph.rem_euclid(1.0), rate: r, coeffs })
+        (cost as f32, WalkState { phase: ph.rem_euclid(1.0), rate: r, coeffs, slope: 0.0 })
     }
 
     /// A walk of `frames` frames whose coefficients are `epsilon` × a draw
@@ -701,6 +731,10 @@ impl MotionPrior for WalkingModel {
         // wrong fit of the first frame can be recovered from.
         if rng.random::<f32>() < 0.2 {
             st.phase = rng.random::<f32>();
+        }
+        if self.ground_unseen {
+            let (lo, hi) = UNPLACED_TILT_DEG;
+            st.slope = (lo + (hi - lo) * rng.random::<f32>()).to_radians().tan();
         }
         p.state = st.to_array();
         // How walking-like the pose is: the fit's misfit as a Gaussian log
