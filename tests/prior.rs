@@ -432,7 +432,10 @@ fn on_a_ground_not_seen_a_walker_follows_its_slope_in_depth() {
     let seen = roll(&w, b);
     let seen_level = roll(&w, 0.0);
     for (s, l) in seen.iter().zip(&seen_level) {
-        assert!((s[ty] - (l[ty] + b * walk[27][tz])).abs() < 1e-3, "on the world's ground the height kept the history's offset only");
+        assert!(
+            (s[ty] - (l[ty] + b * walk[27][tz])).abs() < 1e-3,
+            "on the world's ground the height kept the history's offset only"
+        );
     }
     // The guesses: where the ground is unseen, spread over the tilts'
     // range; where it is seen, none.
