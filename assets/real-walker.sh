@@ -26,7 +26,8 @@
 # frame: the reference, since the footage has no 3D truth); a keypoint file
 # with its first frame only; `track` with each prior from it (no
 # calibration: the default camera; 2000 particles, the image cues after
-# the first frame), seeds 1–6; `eval --keypoints` of each track against
+# the first frame), seeds 1–6 (or the seeds in $SEEDS, e.g.
+# SEEDS="7 8 9 10 11 12"); `eval --keypoints` of each track against
 # the detector's keypoints of every frame (mean 2D distance, pixels). The
 # walking prior once more with the bundled priors file itself, learned at
 # 30 frames/s, as `track` used it before it learned the priors at the
@@ -53,6 +54,11 @@ if [[ ! -s $v ]]; then
 fi
 echo "$sha  $v" | sha256sum -c --quiet - ||
   { echo "real-walker.sh: $v is not the vtest.avi these figures were measured on" >&2; exit 1; }
+seeds=${SEEDS:-1 2 3 4 5 6}
+read -r -a seed_list <<<"$seeds"
+nseeds=${#seed_list[@]}
+seed_label="${seed_list[0]}–${seed_list[nseeds - 1]}"
+[[ $nseeds == 1 ]] && seed_label=${seed_list[0]}
 get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
 # name, first and last video frame, crop (w:h:x:y), the subject's pixel in the crop's first frame, who
 walkers=(
@@ -77,19 +83,19 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
   det=$(cat "$d/detect.txt")
   echo "**$name** (video frames $from–$to, $what; the detector found the subject in $(get "$det" found) of $(get "$det" frames) frames):"
   echo
-  echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds 1–6) | first third | last third | worst frame |"
+  echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds $seed_label) | first third | last third | worst frame |"
   echo "| --- | ---: | ---: | ---: | ---: |"
   row() {
     local label=$1 run=$2
     shift 2
     local s e all=() first=0 last=0 worst=0
-    for s in 1 2 3 4 5 6; do
+    for s in $seeds; do
       "$bin" track --quiet --video "$d/clip.mkv" --keypoints "$d/first.json" --backend cpu --seed "$s" "$@" \
         --out "$d/$run-$s" >/dev/null 2>"$d/$run-$s.err"
       e=$("$bin" eval --quiet --poses "$d/$run-$s/poses.json" --keypoints "$d/keypoints.json")
       all+=("$(get "$e" err2d_px)")
-      first=$(awk -v a="$first" -v b="$(get "$e" first_third_px)" 'BEGIN{print a+b/6}')
-      last=$(awk -v a="$last" -v b="$(get "$e" last_third_px)" 'BEGIN{print a+b/6}')
+      first=$(awk -v n="$nseeds" -v a="$first" -v b="$(get "$e" first_third_px)" 'BEGIN{print a+b/n}')
+      last=$(awk -v n="$nseeds" -v a="$last" -v b="$(get "$e" last_third_px)" 'BEGIN{print a+b/n}')
       worst=$(awk -v a="$worst" -v b="$(get "$e" worst_px)" 'BEGIN{print (b>a)?b:a}')
     done
     mean=$(printf '%s\n' "${all[@]}" | awk '{s+=$1} END{printf "%.1f", s/NR}')
