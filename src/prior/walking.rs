@@ -70,7 +70,8 @@ pub const UNPLACED_SIDE_STEP_TAU_S: f32 = 10.0;
 /// them, so that a walker coming towards such a camera sinks in them as it
 /// comes (a raised camera's walker, coming nearer, moves down the image).
 /// Each walker's height follows its own slope over its steps in depth;
-/// the image chooses among the guesses. From level to a steep 50°.
+/// the image chooses among the guesses. From looking 10° up to a steep
+/// 50° down; fixed before any track ran with it.
 pub const UNPLACED_TILT_DEG: (f32, f32) = (-10.0, 50.0);
 /// How far a particle's ground slope wanders per frame (at
 /// [`RANDOM_WALK_FPS`]), so that the cloud keeps guesses near the one the
