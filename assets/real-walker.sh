@@ -7,13 +7,13 @@
 # outdoor scene from a raised camera, several people), as Debian ships it
 # in its opencv-doc package (Apache-2.0 AND BSD-3-Clause by Debian's
 # copyright file; the scene appears to be from the PETS 2009 benchmark). It
-# is fetched into the git-ignored cache/ and never committed. Four walkers
+# is fetched into the git-ignored cache/ and never committed. Five walkers
 # (below): the man who walks to the right across the lawn in profile, on
 # whom the walking prior's faults were found and mended, and the woman who
 # walks away across it, measured after (not looked at while mending; since
 # then both have been looked at: the walker's sideways persistence where
 # the camera is not placed was chosen on the two); then two men on the
-# path, added on 2026-12-24 and held out from every choice: one who turns
+# path, added on 2026-12-24 and held out from every choice kept: one who turns
 # round and walks away to the left, one who walks left across the path in
 # profile past the lamp post among other people; then, on 2026-12-24 (later),
 # a fifth who comes towards the camera, on whom the walker was found to
