@@ -488,6 +488,8 @@ impl WalkingModel {
         }
         next_st.phase = next_st.phase.rem_euclid(1.0);
         let g1 = self.curve(next_st.phase, &next_st.coeffs[..q]);
+        // The root's height and depth (the slope and the height's carry-on).
+        let (ty, tz) = (Dof::RootTy as usize, Dof::RootTz as usize);
         let mut p = *pose;
         for k in 0..POSE_DIM {
             if STEP_ENTRIES.contains(&k) {
@@ -508,7 +510,6 @@ impl WalkingModel {
             // departure does. Where the ground is the world's, it is level.
             // Its slope's share (below) is not carried on twice.
             if self.ground_unseen {
-                let (ty, tz) = (Dof::RootTy as usize, Dof::RootTz as usize);
                 let sloped = st.slope * (pose[tz] - pp[tz]);
                 p[ty] += self.rho[F_FORWARD] * ((pose[ty] - pp[ty]) - (g[ty] - g0[ty]) - sloped);
             }
@@ -520,7 +521,6 @@ impl WalkingModel {
         // On a ground the camera's axes see sloping (a camera not placed),
         // the walker's height follows its slope over its step in depth.
         if self.ground_unseen {
-            let (ty, tz) = (Dof::RootTy as usize, Dof::RootTz as usize);
             p[ty] += next_st.slope * (p[tz] - pose[tz]);
         }
         enforce_limits(&mut p);
