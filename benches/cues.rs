@@ -2,7 +2,10 @@
 //! 8 px; exact separable kernels; contrast normalisation on), all cores.
 //! The frame is a real photograph (assets/images/coffee.png) resized. Also
 //! computed into the buffer of an old bank, as the tracker computes it,
-//! and of the channels alone that a tracker's cues read.
+//! and of the channels alone that a tracker's cues read; those also at a
+//! quarter and four times the pixels (the same photograph resized), to
+//! tell whether a pixel's time grows with the planes' size (memory) or
+//! not (arithmetic).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use sillywalk::cues::{CueParams, FrameCues, GrayImage, Isa};
@@ -10,9 +13,13 @@ use sillywalk::likelihood::{CueSet, LikelihoodModel};
 use std::path::Path;
 
 fn frame() -> GrayImage {
+    frame_of(640, 480)
+}
+
+fn frame_of(w: u32, h: u32) -> GrayImage {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/images/coffee.png");
     let img = image::open(p).expect("bundled photo").to_luma8();
-    let img = image::imageops::resize(&img, 640, 480, image::imageops::FilterType::Triangle);
+    let img = image::imageops::resize(&img, w, h, image::imageops::FilterType::Triangle);
     GrayImage::from_luma8(&img)
 }
 
@@ -46,6 +53,18 @@ fn bench(c: &mut Criterion) {
             n
         })
     });
+    for (w, h) in [(320, 240), (1280, 960)] {
+        let img = frame_of(w, h);
+        let mut spare = Some(FrameCues::compute(&img, &model.cues));
+        c.bench_function(&format!("cues/{w}x{h}/the-channels-every-cue-reads-into-an-old-buffer"), |b| {
+            b.iter(|| {
+                let f = FrameCues::compute_with(&img, &model.cues, needs, spare.take(), Isa::best());
+                let n = f.data.len();
+                spare = Some(f);
+                n
+            })
+        });
+    }
     let raw = CueParams::unnormalised(params.scales.clone());
     c.bench_function("cues/640x480/4-scales-no-contrast-norm", |b| {
         b.iter(|| FrameCues::compute(&img, &raw).data.len())
