@@ -379,6 +379,35 @@ fn the_real_footage_readers_never_panic() {
     let n =
         fuzz_reader(&m, "hints.json", &mp.to_string(), &|p| err_string(sillywalk::detect::file::read_world_joints(p)));
     assert!(n > PER_KIND, "hints.json: only {n} rejected");
+    // MMPose's predictions of a video (RTMPose's), made of the first three
+    // OpenPose frames' people: their 17 COCO keypoints as instances.
+    let mmpose: Vec<serde_json::Value> = (0..3)
+        .map(|i| {
+            let f: serde_json::Value =
+                serde_json::from_str(&read(&real(&format!("pose/cam01/cam01.{i:04}.json")))).unwrap();
+            let instances: Vec<serde_json::Value> = f["people"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    let k = p["pose_keypoints_2d"].as_array().unwrap();
+                    let points: Vec<[&serde_json::Value; 2]> = (0..17).map(|j| [&k[3 * j], &k[3 * j + 1]]).collect();
+                    let scores: Vec<&serde_json::Value> = (0..17).map(|j| &k[3 * j + 2]).collect();
+                    serde_json::json!({"keypoints": points, "keypoint_scores": scores})
+                })
+                .collect();
+            serde_json::json!({"frame_id": i, "instances": instances})
+        })
+        .collect();
+    // The same frames as MMPose's predictions of single images, a folder of them.
+    let images = m.join("mmpose-images");
+    std::fs::create_dir_all(&images).unwrap();
+    for (i, f) in mmpose.iter().enumerate() {
+        std::fs::write(images.join(format!("frame_{i:06}.json")), f["instances"].to_string()).unwrap();
+    }
+    let good = serde_json::Value::Array(mmpose).to_string();
+    let n = fuzz_reader(&m, "mmpose.json", &good, &|p| err_string(keypoints::read(p, None, PersonChoice::Auto)));
+    assert!(n > PER_KIND, "mmpose.json: only {n} rejected");
     // An OpenPose folder of three frames with the middle one mutated: the
     // error names the file or the folder.
     let op = m.join("openpose");
@@ -401,6 +430,21 @@ fn the_real_footage_readers_never_panic() {
         }
     }
     assert!(rejected > PER_KIND, "openpose: only {rejected} rejected");
+    let good = read(&images.join("frame_000001.json"));
+    let mut rejected = 0;
+    for (what, bytes) in mutations(&good, PER_KIND) {
+        std::fs::write(images.join("frame_000001.json"), &bytes).unwrap();
+        match catch_unwind(AssertUnwindSafe(|| keypoints::read(&images, None, PersonChoice::Auto))) {
+            Err(_) => panic!("mmpose images, {what}: the reader panicked"),
+            Ok(Ok(k)) => assert_eq!(k.frames.len(), 3, "mmpose images, {what}"),
+            Ok(Err(e)) => {
+                rejected += 1;
+                let e = e.to_string();
+                assert!(e.contains("mmpose-images") && !e.contains('\n'), "mmpose images, {what}: error '{e}'");
+            }
+        }
+    }
+    assert!(rejected > PER_KIND, "mmpose images: only {rejected} rejected");
     // The video: cut and flipped bytes decode or fail in one line naming it.
     let video = std::fs::read(real("videos/cam01.mp4")).unwrap();
     let path = m.join("v.mp4");

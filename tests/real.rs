@@ -115,35 +115,40 @@ fn body25b_frames(n: usize) -> Vec<Value> {
         .collect()
 }
 
-/// The same frames written as another layout (`order[k]` = the BODY_25B
-/// keypoint at position k, `None` = the mid-hip).
+/// A BODY_25B frame's people in another layout (`order[k]` = the BODY_25B
+/// keypoint at position k, `None` = the mid-hip; the positions in `zero`
+/// not seen), each as its (x, y, confidence) triples.
+fn layout_people(f: &Value, order: &[Option<usize>], zero: &[usize]) -> Vec<Vec<[f64; 3]>> {
+    f["people"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let k: Vec<f64> = p["pose_keypoints_2d"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            let at = |j: usize| [k[3 * j], k[3 * j + 1], k[3 * j + 2]];
+            order
+                .iter()
+                .enumerate()
+                .map(|(pos, o)| match o {
+                    _ if zero.contains(&pos) => [0.0; 3],
+                    Some(j) => at(*j),
+                    None => {
+                        let (a, b) = (at(11), at(12));
+                        [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, a[2].min(b[2])]
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The same frames written as another layout (as [`layout_people`]), an OpenPose folder.
 fn write_layout(dir: &Path, frames: &[Value], order: &[Option<usize>], zero: &[usize]) {
     std::fs::create_dir_all(dir).unwrap();
     for (i, f) in frames.iter().enumerate() {
-        let people: Vec<Value> = f["people"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| {
-                let k: Vec<f64> =
-                    p["pose_keypoints_2d"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-                let at = |j: usize| [k[3 * j], k[3 * j + 1], k[3 * j + 2]];
-                let mut out = Vec::new();
-                for (pos, o) in order.iter().enumerate() {
-                    let mut t = match o {
-                        Some(j) => at(*j),
-                        None => {
-                            let (a, b) = (at(11), at(12));
-                            [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, a[2].min(b[2])]
-                        }
-                    };
-                    if zero.contains(&pos) {
-                        t = [0.0; 3];
-                    }
-                    out.extend(t);
-                }
-                json!({"person_id": [-1], "pose_keypoints_2d": out})
-            })
+        let people: Vec<Value> = layout_people(f, order, zero)
+            .into_iter()
+            .map(|k| json!({"person_id": [-1], "pose_keypoints_2d": k.concat()}))
             .collect();
         std::fs::write(
             dir.join(format!("frame_{i:012}_keypoints.json")),
@@ -257,6 +262,147 @@ fn each_keypoint_layout_is_read_and_body25_is_told_from_body25b() {
         c17.at(8).joints[sillywalk::body::joint::L_SHOULDER].x < 200.0,
         "the larger person is not the one followed"
     );
+}
+
+/// A frame's people as MMPose's instances (as [`layout_people`]).
+fn mmpose_instances(f: &Value, order: &[Option<usize>], zero: &[usize]) -> Vec<Value> {
+    layout_people(f, order, zero)
+        .into_iter()
+        .map(|k| {
+            let points: Vec<[f64; 2]> = k.iter().map(|t| [t[0], t[1]]).collect();
+            let scores: Vec<f64> = k.iter().map(|t| t[2]).collect();
+            json!({"keypoints": points, "keypoint_scores": scores, "bbox": [[0.0, 0.0, 10.0, 10.0]], "bbox_score": 0.9})
+        })
+        .collect()
+}
+
+/// The same frames as MMPose's predictions of a video, numbered from `first`.
+fn write_mmpose(path: &Path, frames: &[Value], order: &[Option<usize>], zero: &[usize], first: usize) {
+    let out: Vec<Value> = frames
+        .iter()
+        .enumerate()
+        .map(|(i, f)| json!({"frame_id": first + i, "instances": mmpose_instances(f, order, zero)}))
+        .collect();
+    std::fs::write(path, Value::Array(out).to_string()).unwrap();
+}
+
+/// Halpe-26 (RTMPose's, as Pose2Sim writes it) from BODY_25B: COCO's 17,
+/// the head's top, the neck, the hips' middle, the big toes, the small
+/// toes, the heels.
+fn halpe_from_25b() -> Vec<Option<usize>> {
+    let mut o: Vec<Option<usize>> = (0..17).map(Some).collect();
+    o.extend([Some(18), Some(17), None, Some(19), Some(22), Some(20), Some(23), Some(21), Some(24)]);
+    o
+}
+
+/// COCO-WholeBody-133 from BODY_25B: COCO's 17, the feet's six, the face and hands not seen.
+fn wholebody_from_25b() -> (Vec<Option<usize>>, Vec<usize>) {
+    let mut o: Vec<Option<usize>> = (0..17).map(Some).collect();
+    o.extend([Some(19), Some(20), Some(21), Some(22), Some(23), Some(24)]);
+    o.extend(std::iter::repeat_n(Some(0), 110));
+    (o, (23..133).collect())
+}
+
+#[test]
+fn rtmpose_layouts_and_mmpose_predictions_read_as_the_same_person() {
+    use sillywalk::body::joint as J;
+    let d = tmpdir("kp-mmpose");
+    let frames = body25b_frames(6);
+    let b = keypoints::read(&real("pose/cam01"), None, PersonChoice::Auto).unwrap();
+    let near = |a: Vec2, c: Vec2, what: &str| assert!(a.distance(c) < 1e-2, "{what}: {a} vs {c}");
+    let same = |k: &keypoints::Keypoints, joints: &[usize], feet: bool, first: usize| {
+        assert_eq!((k.first_index, k.frames.len()), (first, 6), "{:?}", k.format);
+        assert!(k.max_people >= 2, "{:?}: the bystander is in these frames", k.format);
+        for t in 0..6 {
+            let (p, q) = (&b.frames[t], &k.frames[t]);
+            for &j in joints {
+                assert_eq!(p.confidence[j] > 0.0, q.confidence[j] > 0.0, "{:?} frame {t} joint {j}", k.format);
+                near(p.joints[j], q.joints[j], &format!("{:?} frame {t} joint {j}", k.format));
+            }
+            if feet {
+                for i in 0..5 {
+                    assert_eq!(b.face_feet[t].confidence[i], k.face_feet[t].confidence[i], "{:?} frame {t}", k.format);
+                    near(b.face_feet[t].points[i], k.face_feet[t].points[i], &format!("{:?} face_feet {i}", k.format));
+                }
+            }
+        }
+    };
+    let every: Vec<usize> = (0..15).collect();
+    let limbs: Vec<usize> = (0..15).filter(|&j| j != J::THORAX && j != J::HEAD).collect();
+    // Halpe-26 in an OpenPose folder (Pose2Sim, Sports2D), told by its count: every joint, neck and head's top its own.
+    write_layout(&d.join("halpe"), &frames, &halpe_from_25b(), &[]);
+    let h = keypoints::read(&d.join("halpe"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(h.format, KeypointFormat::Halpe26);
+    assert!(h.format_note.as_deref().unwrap().contains("halpe26"));
+    same(&h, &every, true, 0);
+    // MMPose's predictions of a video, Halpe-26, numbered from frame 5.
+    write_mmpose(&d.join("halpe.json"), &frames, &halpe_from_25b(), &[], 5);
+    let m = keypoints::read(&d.join("halpe.json"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(m.format, KeypointFormat::Halpe26);
+    same(&m, &every, true, 5);
+    // MMPose's predictions of single images, a file a frame in a folder.
+    let imgs = d.join("halpe-images");
+    std::fs::create_dir_all(&imgs).unwrap();
+    for (i, f) in frames.iter().enumerate() {
+        let people = Value::Array(mmpose_instances(f, &halpe_from_25b(), &[]));
+        std::fs::write(imgs.join(format!("frame_{i:06}.json")), people.to_string()).unwrap();
+    }
+    let mi = keypoints::read(&imgs, None, PersonChoice::Auto).unwrap();
+    assert_eq!(mi.format, KeypointFormat::Halpe26);
+    same(&mi, &every, true, 0);
+    // COCO-WholeBody-133: COCO's thorax and head (from the shoulders and the ears), its feet.
+    let (order, zero) = wholebody_from_25b();
+    write_mmpose(&d.join("wholebody.json"), &frames, &order, &zero, 0);
+    let w = keypoints::read(&d.join("wholebody.json"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(w.format, KeypointFormat::WholeBody133);
+    same(&w, &limbs, true, 0);
+    // COCO-17 (MMPose's `human`): the limbs, the nose alone of the face and feet.
+    let coco: Vec<Option<usize>> = (0..17).map(Some).collect();
+    write_mmpose(&d.join("coco.json"), &frames, &coco, &[], 0);
+    let c = keypoints::read(&d.join("coco.json"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(c.format, KeypointFormat::Coco17);
+    same(&c, &limbs, false, 0);
+    assert!(c.face_feet.iter().all(|f| f.confidence[1..].iter().all(|&x| x == 0.0)));
+    // The bystander is followed in the MMPose file as in the OpenPose folder.
+    let at = PersonChoice::At(Vec2::new(60.0, 500.0));
+    let (bb, mb) = (
+        keypoints::read(&real("pose/cam01"), None, at).unwrap(),
+        keypoints::read(&d.join("halpe.json"), None, at).unwrap(),
+    );
+    for t in 0..6 {
+        near(bb.frames[t].joints[J::L_HIP], mb.frames[t].joints[J::L_HIP], "the bystander's left hip");
+    }
+    // A format given that the file is not; a count that is no layout: one line naming the file.
+    let e = keypoints::read(&d.join("halpe.json"), Some(KeypointFormat::Coco17), PersonChoice::Auto)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("halpe.json") && e.contains("halpe26") && e.contains("coco17"), "{e}");
+    let twenty: Vec<Option<usize>> = (0..20).map(Some).collect();
+    write_mmpose(&d.join("twenty.json"), &frames, &twenty, &[], 0);
+    let e = keypoints::read(&d.join("twenty.json"), None, PersonChoice::Auto).unwrap_err().to_string();
+    assert!(e.contains("twenty.json") && e.contains("20 keypoints") && !e.contains('\n'), "{e}");
+    write_layout(&d.join("twenty"), &frames, &twenty, &[]);
+    let e = keypoints::read(&d.join("twenty"), None, PersonChoice::Auto).unwrap_err().to_string();
+    assert!(e.contains("20 keypoints"), "{e}");
+    // Through the command line: lift reads the MMPose file with the calibration.
+    let out = d.join("lift.json");
+    let o = sillywalk(&[
+        "lift",
+        "--keypoints",
+        &s(&d.join("halpe.json")),
+        "--calib",
+        &s(&real("calibration/Calib.toml")),
+        "--cam",
+        "cam_01",
+        "--fps",
+        "60",
+        "--out",
+        &s(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let poses: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(poses["frames"].as_array().unwrap().len(), 6);
+    assert_eq!(poses["frames"][0]["index"], 5, "the frames keep the video's numbering");
 }
 
 #[test]

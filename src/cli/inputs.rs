@@ -104,6 +104,8 @@ pub enum FormatArg {
     Body25b,
     Coco18,
     Coco17,
+    Halpe26,
+    Wholebody133,
     Mediapipe33,
     Joints2d,
 }
@@ -117,7 +119,7 @@ pub enum PersonArg {
 /// Keypoints of every frame, and whose.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct KeypointArgs {
-    /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18), a MediaPipe landmark file, COCO-17 results or joints2d.json
+    /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18; COCO-17, Halpe-26, COCO-WholeBody-133), MMPose's predictions of a video (RTMPose's), a MediaPipe landmark file, COCO-17 results or joints2d.json
     #[arg(long, aliases = ["init", "joints2d"])]
     pub keypoints: Option<PathBuf>,
     /// The keypoints' layout, where the file cannot tell (BODY_25 and BODY_25B look alike)
@@ -141,6 +143,8 @@ impl KeypointArgs {
             FormatArg::Body25b => KeypointFormat::Body25B,
             FormatArg::Coco18 => KeypointFormat::Coco18,
             FormatArg::Coco17 => KeypointFormat::Coco17,
+            FormatArg::Halpe26 => KeypointFormat::Halpe26,
+            FormatArg::Wholebody133 => KeypointFormat::WholeBody133,
             FormatArg::Mediapipe33 => KeypointFormat::MediaPipe33,
             FormatArg::Joints2d => KeypointFormat::Joints2d,
         });

@@ -1,5 +1,8 @@
 //! Keypoints of the common detectors, every frame, one person followed:
-//! OpenPose folders (one JSON a frame: BODY_25, BODY_25B or COCO-18),
+//! OpenPose folders (one JSON a frame: BODY_25, BODY_25B or COCO-18, and
+//! the same files with COCO-17, Halpe-26 or COCO-WholeBody-133 people, as
+//! Pose2Sim and Sports2D write RTMPose's), MMPose's predictions of a video
+//! (RTMPose and the rest: COCO-17, Halpe-26 or COCO-WholeBody-133),
 //! MediaPipe's 33 landmarks (the layout of the bundled `mediapipe/*.json`),
 //! and the single files [`super::joints2d`] reads (joints2d.json, COCO-17).
 //!
@@ -28,6 +31,10 @@ pub enum KeypointFormat {
     Body25B,
     Coco18,
     Coco17,
+    /// Halpe's 26: COCO's 17, then the head's top, the neck, the hips' middle, the big and small toes and the heels.
+    Halpe26,
+    /// COCO-WholeBody's 133: COCO's 17, the feet's six, then the face's 68 and the hands' 42.
+    WholeBody133,
     MediaPipe33,
     Joints2d,
 }
@@ -40,6 +47,8 @@ impl KeypointFormat {
             KeypointFormat::Body25B => "body25b",
             KeypointFormat::Coco18 => "coco18",
             KeypointFormat::Coco17 => "coco17",
+            KeypointFormat::Halpe26 => "halpe26",
+            KeypointFormat::WholeBody133 => "wholebody133",
             KeypointFormat::MediaPipe33 => "mediapipe33",
             KeypointFormat::Joints2d => "joints2d",
         }
@@ -51,6 +60,8 @@ impl KeypointFormat {
             KeypointFormat::Body25 | KeypointFormat::Body25B => 25,
             KeypointFormat::Coco18 => 18,
             KeypointFormat::Coco17 => 17,
+            KeypointFormat::Halpe26 => 26,
+            KeypointFormat::WholeBody133 => 133,
             KeypointFormat::MediaPipe33 => 33,
             KeypointFormat::Joints2d => NUM_JOINTS,
         }
@@ -152,6 +163,8 @@ fn face_feet(format: KeypointFormat, k: &Raw) -> FaceFeet {
     let idx: [Option<usize>; NUM_FACE_FEET] = match format {
         Body25 | Body25B => [Some(0), Some(19), Some(21), Some(22), Some(24)],
         Coco18 | Coco17 => [Some(0), None, None, None, None],
+        Halpe26 => [Some(0), Some(20), Some(24), Some(21), Some(25)],
+        WholeBody133 => [Some(0), Some(17), Some(19), Some(20), Some(22)],
         MediaPipe33 => [Some(0), Some(31), Some(29), Some(32), Some(30)],
         Joints2d => [None; NUM_FACE_FEET],
     };
@@ -215,9 +228,16 @@ pub(crate) fn to_joints(format: KeypointFormat, k: &Raw) -> Frame2d {
             let head = crown(mid(p(16), p(17)), p(1));
             [mid(p(8), p(11)), p(1), head, p(5), p(6), p(7), p(2), p(3), p(4), p(11), p(12), p(13), p(8), p(9), p(10)]
         }
-        Coco17 => {
+        Coco17 | WholeBody133 => {
             let thorax = mid(p(5), p(6));
             coco_limbs(k, mid(p(11), p(12)), thorax, crown(mid(p(3), p(4)), thorax))
+        }
+        Halpe26 => {
+            // Its own neck, hips' middle and head's top where seen, else as COCO's.
+            let or = |a: (Vec2, f32), b: (Vec2, f32)| if a.1 >= MIN_CONFIDENCE { a } else { b };
+            let thorax = or(p(18), mid(p(5), p(6)));
+            let head = or(p(17), crown(mid(p(3), p(4)), thorax));
+            coco_limbs(k, or(p(19), mid(p(11), p(12))), thorax, head)
         }
         MediaPipe33 => {
             let thorax = mid(p(11), p(12));
@@ -308,7 +328,9 @@ fn frame_number(p: &Path) -> Option<usize> {
     digits.parse().ok()
 }
 
-/// The people of every frame of an OpenPose folder, with the first frame's number.
+/// The people of every frame of an OpenPose folder (or of a folder of
+/// MMPose's predictions of single images, a list of people a file), with
+/// the first frame's number.
 fn read_openpose_dir(dir: &Path) -> Result<(usize, Vec<Vec<Raw>>, Vec<PathBuf>)> {
     let entries =
         std::fs::read_dir(dir).map_err(|e| Error::file(dir, format!("cannot read the keypoints folder: {e}")))?;
@@ -344,6 +366,16 @@ fn read_openpose_dir(dir: &Path) -> Result<(usize, Vec<Vec<Raw>>, Vec<PathBuf>)>
     for (_, p) in &files {
         let v: Value = serde_json::from_str(&read_text(p)?)
             .map_err(|e| Error::file(p, format!("not an OpenPose keypoint file (JSON): {e}")))?;
+        // MMPose's predictions of one image: the list of its people.
+        if let Some(instances) = v.as_array() {
+            let frame = instances
+                .iter()
+                .enumerate()
+                .map(|(j, inst)| mmpose_instance(p, inst, &format!("instance {j}")))
+                .collect::<Result<Vec<Raw>>>()?;
+            people.push(frame);
+            continue;
+        }
         let list = v.get("people").and_then(|l| l.as_array()).ok_or_else(|| Error::file(p, "no \"people\" list"))?;
         let mut frame = Vec::with_capacity(list.len());
         for (i, person) in list.iter().enumerate() {
@@ -444,6 +476,101 @@ fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
     Ok((first, frames))
 }
 
+/// The layout of a detector's people of `n` keypoints, where the count
+/// tells it (25: BODY_25, which a folder's reader tells from BODY_25B).
+fn by_count(n: usize) -> Option<KeypointFormat> {
+    use KeypointFormat::*;
+    [Body25, Coco18, Coco17, Halpe26, WholeBody133].into_iter().find(|f| f.count() == n)
+}
+
+/// One person of MMPose's predictions: `{"keypoints": [[x, y] × K],
+/// "keypoint_scores": [s × K], …}`.
+fn mmpose_instance(path: &Path, inst: &Value, what: &str) -> Result<Raw> {
+    let points = inst
+        .get("keypoints")
+        .and_then(|k| k.as_array())
+        .ok_or_else(|| Error::file(path, format!("{what}: no keypoints list")))?;
+    let scores = inst
+        .get("keypoint_scores")
+        .and_then(|k| k.as_array())
+        .ok_or_else(|| Error::file(path, format!("{what}: no keypoint_scores list")))?;
+    if scores.len() != points.len() {
+        return Err(Error::file(
+            path,
+            format!("{what}: {} keypoints but {} keypoint_scores", points.len(), scores.len()),
+        ));
+    }
+    let n = |v: Option<&Value>| {
+        v.and_then(|x| x.as_f64()).map(|x| x as f32).filter(|x| x.is_finite() && x.abs() <= MAX_COORD_PX)
+    };
+    points
+        .iter()
+        .zip(scores)
+        .enumerate()
+        .map(|(k, (p, s))| match (n(p.get(0)), n(p.get(1)), n(Some(s))) {
+            (Some(x), Some(y), Some(c)) => Ok((Vec2::new(x, y), c)),
+            _ => Err(Error::file(
+                path,
+                format!("{what}: keypoint {k} is not [x, y] and a score, finite numbers within ±{MAX_COORD_PX}"),
+            )),
+        })
+        .collect()
+}
+
+/// MMPose's predictions of a video (`MMPoseInferencer` with
+/// `pred_out_dir`; RTMPose's among them): `[{"frame_id": n, "instances":
+/// [{"keypoints": [[x, y] × K], "keypoint_scores": [s × K], …}, …]}, …]`,
+/// every person of each frame, K = 17 (COCO), 26 (Halpe) or 133
+/// (COCO-WholeBody), the frames numbered by `frame_id` from the video's first.
+fn read_mmpose(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>, KeypointFormat)> {
+    let arr = v.as_array().ok_or_else(|| Error::file(path, "not a list of MMPose frames"))?;
+    let mut by_frame: std::collections::BTreeMap<usize, Vec<Raw>> = Default::default();
+    let mut count = None;
+    for (i, f) in arr.iter().enumerate() {
+        let frame = f
+            .get("frame_id")
+            .and_then(|k| k.as_u64())
+            .filter(|n| *n <= 10_000_000)
+            .ok_or_else(|| Error::file(path, format!("entry {i}: no frame_id that is a frame number")))?
+            as usize;
+        let instances = f
+            .get("instances")
+            .and_then(|x| x.as_array())
+            .ok_or_else(|| Error::file(path, format!("frame_id {frame}: \"instances\" is not a list")))?;
+        let mut people = Vec::with_capacity(instances.len());
+        for (j, inst) in instances.iter().enumerate() {
+            let what = format!("frame_id {frame}, instance {j}");
+            let person = mmpose_instance(path, inst, &what)?;
+            if *count.get_or_insert(person.len()) != person.len() {
+                return Err(Error::file(
+                    path,
+                    format!("{what}: {} keypoints where the first instance has {}", person.len(), count.unwrap_or(0)),
+                ));
+            }
+            people.push(person);
+        }
+        if by_frame.insert(frame, people).is_some() {
+            return Err(Error::file(path, format!("frame_id {frame} twice")));
+        }
+    }
+    let (&first, _) = by_frame.iter().next().ok_or_else(|| Error::file(path, "no frames"))?;
+    let last = *by_frame.keys().last().unwrap_or(&first);
+    if last - first + 1 > 4 * by_frame.len() + 100 {
+        return Err(Error::file(
+            path,
+            format!("frame_id {first} to {last} for {} frames: not frame numbers", by_frame.len()),
+        ));
+    }
+    let n = count.ok_or_else(|| Error::file(path, "no person in any frame"))?;
+    let format = by_count(n)
+        .filter(|f| matches!(f, KeypointFormat::Coco17 | KeypointFormat::Halpe26 | KeypointFormat::WholeBody133))
+        .ok_or_else(|| {
+            Error::file(path, format!("{n} keypoints an instance: not COCO-17, Halpe-26 or COCO-WholeBody-133"))
+        })?;
+    let frames = (first..=last).map(|f| by_frame.remove(&f).unwrap_or_default()).collect();
+    Ok((first, frames, format))
+}
+
 fn bbox(f: &Frame2d) -> Option<(Vec2, Vec2)> {
     let seen: Vec<Vec2> = (0..NUM_JOINTS).filter(|&j| f.confidence[j] > 0.0).map(|j| f.joints[j]).collect();
     if seen.len() < 3 {
@@ -540,10 +667,7 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
             }
         };
         let (fmt, note) = match (format, count) {
-            (Some(f), n)
-                if f.count() == n
-                    && matches!(f, KeypointFormat::Body25 | KeypointFormat::Body25B | KeypointFormat::Coco18) =>
-            {
+            (Some(f), n) if f.count() == n && !matches!(f, KeypointFormat::MediaPipe33 | KeypointFormat::Joints2d) => {
                 (f, None)
             }
             (Some(f), n) => {
@@ -553,10 +677,17 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
                 let (f, why) = tell_25(path, &raw)?;
                 (f, Some(format!("keypoints read as {} ({why})", f.name())))
             }
-            (None, 18) => (KeypointFormat::Coco18, Some("keypoints read as coco18 (18 a person)".into())),
-            (None, n) => {
-                return Err(Error::file(&files[0], format!("{n} keypoints a person: not BODY_25, BODY_25B or COCO-18")))
-            }
+            (None, n) => match by_count(n).filter(|f| *f != KeypointFormat::Body25) {
+                Some(f) => (f, Some(format!("keypoints read as {} ({n} a person)", f.name()))),
+                None => {
+                    return Err(Error::file(
+                        &files[0],
+                        format!(
+                            "{n} keypoints a person: not BODY_25, BODY_25B, COCO-18, COCO-17, Halpe-26 or COCO-WholeBody-133"
+                        ),
+                    ))
+                }
+            },
         };
         (first, raw, fmt, note)
     } else {
@@ -568,7 +699,17 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
             .and_then(|f| f.iter().find(|x| !x.is_null()))
             .is_some_and(|f| f.get("landmarks_px").is_some());
         let is_coco = v.as_array().is_some_and(|a| a.first().is_some_and(|x| x.get("keypoints").is_some()));
-        if is_coco {
+        let is_mmpose = v.as_array().is_some_and(|a| a.first().is_some_and(|x| x.get("instances").is_some()));
+        if is_mmpose {
+            let (first, raw, found) = read_mmpose(path, &v)?;
+            if let Some(f) = format.filter(|f| *f != found) {
+                return Err(Error::file(
+                    path,
+                    format!("MMPose predictions of {} keypoints ({}), not {}", found.count(), found.name(), f.name()),
+                ));
+            }
+            (first, raw, found, Some(format!("keypoints read as MMPose's {}", found.name())))
+        } else if is_coco {
             if format.is_some_and(|f| f != KeypointFormat::Coco17) {
                 return Err(Error::file(path, "COCO-17 results, not the format given"));
             }
@@ -615,8 +756,10 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
     Ok(Keypoints { format: fmt, first_index, frames, face_feet, max_people, missing_frames, format_note: note })
 }
 
-/// Parses a format name (`body25`, `body25b`, `coco18`, `coco17`, `mediapipe33`, `joints2d`).
+/// Parses a format name (`body25`, `body25b`, `coco18`, `coco17`, `halpe26`, `wholebody133`, `mediapipe33`, `joints2d`).
 pub fn parse_format(s: &str) -> Option<KeypointFormat> {
     use KeypointFormat::*;
-    [Body25, Body25B, Coco18, Coco17, MediaPipe33, Joints2d].into_iter().find(|f| f.name() == s.to_ascii_lowercase())
+    [Body25, Body25B, Coco18, Coco17, Halpe26, WholeBody133, MediaPipe33, Joints2d]
+        .into_iter()
+        .find(|f| f.name() == s.to_ascii_lowercase())
 }
