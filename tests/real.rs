@@ -304,7 +304,7 @@ fn wholebody_from_25b() -> (Vec<Option<usize>>, Vec<usize>) {
 }
 
 #[test]
-fn rtmpose_layouts_and_mmpose_predictions_read_as_the_same_person() {
+fn rtmpose_and_alphapose_layouts_and_mmpose_predictions_read_as_the_same_person() {
     use sillywalk::body::joint as J;
     let d = tmpdir("kp-mmpose");
     let frames = body25b_frames(6);
@@ -350,6 +350,20 @@ fn rtmpose_layouts_and_mmpose_predictions_read_as_the_same_person() {
     let mi = keypoints::read(&imgs, None, PersonChoice::Auto).unwrap();
     assert_eq!(mi.format, KeypointFormat::Halpe26);
     same(&mi, &every, true, 0);
+    // AlphaPose's Halpe-26 results: COCO-style entries, the frame an image's file name.
+    let alpha: Vec<Value> = frames
+        .iter()
+        .enumerate()
+        .flat_map(|(i, f)| {
+            layout_people(f, &halpe_from_25b(), &[]).into_iter().map(move |k| {
+                json!({"image_id": format!("{i}.jpg"), "category_id": 1, "keypoints": k.concat(), "score": 2.5})
+            })
+        })
+        .collect();
+    std::fs::write(d.join("alphapose.json"), Value::Array(alpha).to_string()).unwrap();
+    let a = keypoints::read(&d.join("alphapose.json"), None, PersonChoice::Auto).unwrap();
+    assert_eq!(a.format, KeypointFormat::Halpe26);
+    same(&a, &every, true, 0);
     // COCO-WholeBody-133: COCO's thorax and head (from the shoulders and the ears), its feet.
     let (order, zero) = wholebody_from_25b();
     write_mmpose(&d.join("wholebody.json"), &frames, &order, &zero, 0);

@@ -119,7 +119,7 @@ pub enum PersonArg {
 /// Keypoints of every frame, and whose.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct KeypointArgs {
-    /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18; COCO-17, Halpe-26, COCO-WholeBody-133), MMPose's predictions of a video (RTMPose's), a MediaPipe landmark file, COCO-17 results or joints2d.json
+    /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18; COCO-17, Halpe-26, COCO-WholeBody-133), MMPose's predictions (RTMPose's), a MediaPipe landmark file, COCO-style results (COCO-17, AlphaPose's Halpe-26, COCO-WholeBody-133) or joints2d.json
     #[arg(long, aliases = ["init", "joints2d"])]
     pub keypoints: Option<PathBuf>,
     /// The keypoints' layout, where the file cannot tell (BODY_25 and BODY_25B look alike)

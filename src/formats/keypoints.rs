@@ -4,7 +4,8 @@
 //! Pose2Sim and Sports2D write RTMPose's), MMPose's predictions of a video
 //! (RTMPose and the rest: COCO-17, Halpe-26 or COCO-WholeBody-133),
 //! MediaPipe's 33 landmarks (the layout of the bundled `mediapipe/*.json`),
-//! and the single files [`super::joints2d`] reads (joints2d.json, COCO-17).
+//! COCO-style results (COCO-17, AlphaPose's Halpe-26, COCO-WholeBody-133),
+//! and joints2d.json ([`super::joints2d`]).
 //!
 //! BODY_25 and BODY_25B both have 25 keypoints in different orders. They are
 //! told apart by `format` or, where the layout is unambiguous, by where the
@@ -439,28 +440,37 @@ fn read_mediapipe(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
     Ok((first.unwrap_or(0), out))
 }
 
-/// COCO-17 results: `[{"image_id" | "frame": n, "keypoints": [x, y, v] × 17}, …]`, any
-/// number of people a frame, the frames numbered by `image_id` (or `frame`;
-/// without either, one entry a frame in order).
-fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
+/// COCO-style results: `[{"image_id" | "frame": n, "keypoints": [x, y, v] × K}, …]`,
+/// any number of people a frame, K = 17 (COCO), 26 (Halpe: AlphaPose's)
+/// or 133 (COCO-WholeBody), the frames numbered by `image_id` (or
+/// `frame`): a number, or an image's file name whose last digits are its
+/// number (AlphaPose's `"0.jpg"`); without either, one entry a frame in order.
+fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>, KeypointFormat)> {
     let arr = v.as_array().ok_or_else(|| Error::file(path, "not a list of COCO results"))?;
     let mut by_frame: std::collections::BTreeMap<usize, Vec<Raw>> = Default::default();
+    let mut count = None;
     for (i, r) in arr.iter().enumerate() {
         let key = r.get("frame").or_else(|| r.get("image_id"));
-        let frame =
-            match key {
-                Some(k) => k.as_u64().filter(|n| *n <= 10_000_000).ok_or_else(|| {
-                    Error::file(path, format!("entry {i}: image_id / frame {k} is not a frame number"))
-                })? as usize,
-                None => i,
-            };
+        let number = |k: &Value| match k {
+            Value::String(name) => frame_number(Path::new(name)),
+            k => k.as_u64().map(|n| n as usize),
+        };
+        let frame = match key {
+            Some(k) => number(k)
+                .filter(|n| *n <= 10_000_000)
+                .ok_or_else(|| Error::file(path, format!("entry {i}: image_id / frame {k} is not a frame number")))?,
+            None => i,
+        };
         let kp = r
             .get("keypoints")
             .and_then(|k| k.as_array())
             .ok_or_else(|| Error::file(path, format!("entry {i}: no keypoints list")))?;
         let person = triples(path, kp, &format!("entry {i}"))?;
-        if person.len() != 17 {
-            return Err(Error::file(path, format!("entry {i}: {} keypoints, a COCO-17 pose has 17", person.len())));
+        if *count.get_or_insert(person.len()) != person.len() {
+            return Err(Error::file(
+                path,
+                format!("entry {i}: {} keypoints where the first has {}", person.len(), count.unwrap_or(0)),
+            ));
         }
         by_frame.entry(frame).or_default().push(person);
     }
@@ -472,8 +482,14 @@ fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>)> {
             format!("frames {first} to {last} for {} results: not frame numbers", by_frame.len()),
         ));
     }
+    let n = count.unwrap_or(0);
+    let format = by_count(n)
+        .filter(|f| matches!(f, KeypointFormat::Coco17 | KeypointFormat::Halpe26 | KeypointFormat::WholeBody133))
+        .ok_or_else(|| {
+            Error::file(path, format!("{n} keypoints a result: not COCO-17, Halpe-26 or COCO-WholeBody-133"))
+        })?;
     let frames = (first..=last).map(|f| by_frame.remove(&f).unwrap_or_default()).collect();
-    Ok((first, frames))
+    Ok((first, frames, format))
 }
 
 /// The layout of a detector's people of `n` keypoints, where the count
@@ -710,11 +726,14 @@ pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -
             }
             (first, raw, found, Some(format!("keypoints read as MMPose's {}", found.name())))
         } else if is_coco {
-            if format.is_some_and(|f| f != KeypointFormat::Coco17) {
-                return Err(Error::file(path, "COCO-17 results, not the format given"));
+            let (first, raw, found) = read_coco_results(path, &v)?;
+            if let Some(f) = format.filter(|f| *f != found) {
+                return Err(Error::file(
+                    path,
+                    format!("COCO-style results of {} keypoints ({}), not {}", found.count(), found.name(), f.name()),
+                ));
             }
-            let (first, raw) = read_coco_results(path, &v)?;
-            (first, raw, KeypointFormat::Coco17, None)
+            (first, raw, found, None)
         } else if is_mediapipe {
             if format.is_some_and(|f| f != KeypointFormat::MediaPipe33) {
                 return Err(Error::file(path, "a MediaPipe landmark file, not the format given"));
