@@ -659,6 +659,40 @@ fn bad_real_inputs_fail_in_one_line() {
         &s(&track_out),
     ]);
     assert_clean_failure(&o, "cam01.mp4", "calibrated at 640×480", Some(&track_out));
+    // Keypoints found on a video of three times the size (real frames,
+    // every pixel tripled): refused by `track` and `lift`, not fitted; at
+    // 2.3 times, more than a quarter of them outside (45%), said; the same
+    // frames as found are read without a word. (At twice the size this
+    // subject, in the frame's upper left, still fits it: not told.)
+    let (thrice, twice, asis) = (d.join("thrice"), d.join("twice"), d.join("asis"));
+    for (dir, k) in [(&thrice, 3.0), (&twice, 2.3), (&asis, 1.0)] {
+        std::fs::create_dir_all(dir).unwrap();
+        for (i, mut f) in body25b_frames(4).into_iter().enumerate() {
+            for p in f["people"].as_array_mut().unwrap() {
+                for (n, v) in p["pose_keypoints_2d"].as_array_mut().unwrap().iter_mut().enumerate() {
+                    if n % 3 != 2 {
+                        *v = json!(v.as_f64().unwrap() * k);
+                    }
+                }
+            }
+            std::fs::write(dir.join(format!("cam01.{i:04}.json")), f.to_string()).unwrap();
+        }
+    }
+    let outside = "of the subject's keypoints lie outside the video's frames (1080×1920)";
+    assert_clean_failure(&track(&thrice, &["--count", "4"]), "thrice", outside, Some(&track_out));
+    let lift = |k: &Path| {
+        let (c, k, o) = (s(&calib), s(k), s(&out));
+        sillywalk(&["lift", "--keypoints", &k, "--calib", &c, "--cam", "cam_01", "--out", &o])
+    };
+    let o = lift(&thrice);
+    assert_clean_failure(&o, "thrice", "lie outside the calibration's image (1088×1920)", Some(&out));
+    let said = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).contains("keypoints lie outside");
+    let o = lift(&twice);
+    summary_line(&o, "lift");
+    assert!(said(&o), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = lift(&asis);
+    summary_line(&o, "lift");
+    assert!(!said(&o), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 #[test]

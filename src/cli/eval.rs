@@ -41,7 +41,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     }
     if let Some(kp_path) = &a.kp.keypoints {
         check_range("scale", a.scale, 0.01..=4.0)?;
-        let kp = a.kp.read(None, a.scale, p)?.expect("--keypoints given");
+        let kp = a.kp.read(None, a.scale, None, p)?.expect("--keypoints given");
         let r = sillywalk::eval::against_keypoints(&track, &kp)?;
         p.line("| joint | mean 2D px |");
         p.line("| --- | ---: |");

@@ -58,7 +58,7 @@ pub fn run(cmd: &Cmd, p: &Printer) -> anyhow::Result<Summary> {
         .num("stature_m", imported.truth.shape.stature(), 3)
         .num("fit_mean_mm", imported.fit_mean_m * 1000.0, 1)
         .num("fit_max_mm", imported.fit_max_m * 1000.0, 1);
-    if let Some(kp) = a.keypoints.read(Some(&calib), a.scale, p)? {
+    if let Some(kp) = a.keypoints.read(Some(&calib), a.scale, Some(((size(w), size(h)), "the video's frames")), p)? {
         let r = sillywalk::eval::reprojection(&imported.truth, &kp, 0.5);
         s = s
             .num("reproj_median_px", r.median_px / a.scale, 1)

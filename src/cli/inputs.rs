@@ -135,8 +135,15 @@ pub struct KeypointArgs {
 
 impl KeypointArgs {
     /// The subject's keypoints in the pixels of frames read at `scale`
-    /// (undistorted through the calibration where there is one).
-    pub fn read(&self, calib: Option<&Calibration>, scale: f32, p: &Printer) -> anyhow::Result<Option<Keypoints>> {
+    /// (undistorted through the calibration where there is one), checked
+    /// to lie in frames of `size` at `scale` (named by `frame`) where it is known.
+    pub fn read(
+        &self,
+        calib: Option<&Calibration>,
+        scale: f32,
+        size: Option<((u32, u32), &str)>,
+        p: &Printer,
+    ) -> anyhow::Result<Option<Keypoints>> {
         let Some(path) = &self.keypoints else { return Ok(None) };
         let format = self.keypoint_format.map(|f| match f {
             FormatArg::Body25 => KeypointFormat::Body25,
@@ -163,6 +170,14 @@ impl KeypointArgs {
                 kp.missing_frames,
                 kp.frames.len()
             ));
+        }
+        // In the file's pixels, those of the recording (undistortion bends
+        // points far past the frame back towards it).
+        if let Some(((w, h), frame)) = size {
+            let full = |d: u32| (d as f32 / scale).round() as u32;
+            if let Some(note) = kp.check_within(path, full(w), full(h), frame)? {
+                p.note(note);
+            }
         }
         kp.to_frame_pixels(calib, scale);
         Ok(Some(kp))

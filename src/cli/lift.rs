@@ -107,7 +107,10 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     check_range("smooth-across-px-per-m", a.smooth_across_px_per_m, 0.0..=1e5)?;
     check_range("face-feet-weight", a.face_feet_weight, 0.0..=10.0)?;
     let calib = a.camera_args.calibration()?;
-    let kp = a.keypoints.read(calib.as_ref(), 1.0, p)?.ok_or_else(|| anyhow::anyhow!("give --keypoints PATH"))?;
+    let kp = a
+        .keypoints
+        .read(calib.as_ref(), 1.0, calib.as_ref().map(|c| ((c.width, c.height), "the calibration's image")), p)?
+        .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH"))?;
     let frames = &kp.frames;
     let pp_path = a.pose_prior.clone().unwrap_or_else(sillywalk::assets::pose_prior);
     let pose_prior = sillywalk::prior::PosePrior::read(&pp_path)?;

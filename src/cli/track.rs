@@ -271,7 +271,7 @@ impl Args {
                 };
                 let keypoints = self
                     .keypoints
-                    .read(calib.as_ref(), frames.scale(), p)?
+                    .read(calib.as_ref(), frames.scale(), Some((frames.size(), "the video's frames")), p)?
                     .ok_or_else(|| anyhow::anyhow!("give --keypoints PATH (2D joints) or --truth FILE"))?;
                 check_range("depth-hint-nats", self.depth_hint_nats, 0.0..=100.0)?;
                 let depth_hints;

@@ -125,6 +125,36 @@ impl Keypoints {
         }
     }
 
+    /// Whether the subject's seen joints lie in a frame of `w × h` pixels
+    /// (within a tenth of its size past its border): keypoints found on a
+    /// video of another size, or on other footage, would be fitted without
+    /// a word. Most of them outside is an error; more than a quarter a
+    /// note for the user (a person near the frame's edge has some joints
+    /// past it, which detectors such as RTMPose place there). `frame`
+    /// names the frame for the message ("the video's frames").
+    pub fn check_within(&self, path: &Path, w: u32, h: u32, frame: &str) -> Result<Option<String>> {
+        let (mx, my) = (0.1 * w as f32, 0.1 * h as f32);
+        let (mut seen, mut outside) = (0usize, 0usize);
+        for f in &self.frames {
+            for (q, &c) in f.joints.iter().zip(&f.confidence) {
+                if c > 0.0 {
+                    seen += 1;
+                    outside += usize::from(!(q.x >= -mx && q.x <= w as f32 + mx && q.y >= -my && q.y <= h as f32 + my));
+                }
+            }
+        }
+        let say = || {
+            format!(
+                "{:.0}% of the subject's keypoints lie outside {frame} ({w}×{h}): were they found on a video of another size?",
+                100.0 * outside as f32 / seen as f32
+            )
+        };
+        if 2 * outside > seen {
+            return Err(Error::file(path, say()));
+        }
+        Ok((4 * outside > seen).then(|| format!("{}: {}", path.display(), say())))
+    }
+
     /// Into the pixels of frames read at `scale` of the recording,
     /// undistorted through `calib` where given: the detectors put pixel
     /// centres at integers (OpenCV's convention), sillywalk's own
