@@ -156,6 +156,10 @@ fn bench_writes_a_row_per_device_and_the_filter_banks_time() {
     assert_eq!(rows.len(), 2, "{rows:?}");
     for (row, n) in rows.iter().zip([16, 32]) {
         assert!(row["device"].as_str().unwrap().starts_with("cpu ("), "{row}");
+        // The processor named where Linux says which it is.
+        if let Some(name) = sillywalk::lab::likelihood_bench::processor_name() {
+            assert!(row["device"].as_str().unwrap().contains(&name), "{row} names {name}");
+        }
         assert_eq!((row["path"].as_str(), row["particles"].as_u64()), (Some("cpu"), Some(n)));
         // The median of the rounds, between the slowest and the fastest.
         let (lo, mid, hi) =

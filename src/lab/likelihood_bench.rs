@@ -201,7 +201,11 @@ pub fn bench_likelihood(
         None => None,
     };
     let mut cpu = CpuLikelihood { model: model.clone(), cues: CueSet::ALL };
-    let cpu_device = format!("cpu ({} threads)", rayon::current_num_threads());
+    // The processor named, since this machine's kind changes under it from day to day.
+    let cpu_device = match processor_name() {
+        Some(name) => format!("cpu ({name}, {} threads)", rayon::current_num_threads()),
+        None => format!("cpu ({} threads)", rayon::current_num_threads()),
+    };
     // Each (device, path, count)'s particles/s, round by round, in the order first timed.
     let mut timed: Vec<(String, &'static str, usize, Vec<f64>)> = Vec::new();
     let mut record = |device: &str, path: &'static str, n: usize, per_s: f64, log: &mut dyn FnMut(String)| {
@@ -270,4 +274,27 @@ pub fn bench_likelihood(
         bandwidth_bound_per_s: bandwidth_gb_s * 1e9 / (reads * 128.0),
         cue_upload_ms,
     })
+}
+
+/// The processor's model name and its widest vectors, where Linux's
+/// `/proc/cpuinfo` says (`AMD EPYC, AVX-512`), for the bench's CPU rows.
+pub fn processor_name() -> Option<String> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let field = |key: &str| {
+        info.lines().find_map(|l| {
+            let (k, v) = l.split_once(':')?;
+            (k.trim() == key).then(|| v.trim().to_string())
+        })
+    };
+    let name = field("model name").filter(|n| !n.is_empty())?;
+    let flags = field("flags").unwrap_or_default();
+    let has = |f: &str| flags.split_whitespace().any(|x| x == f);
+    let vectors = if has("avx512f") {
+        ", AVX-512"
+    } else if has("avx2") {
+        ", AVX2"
+    } else {
+        ""
+    };
+    Some(format!("{name}{vectors}"))
 }
