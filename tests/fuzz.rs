@@ -349,6 +349,30 @@ fn the_frame_reader_never_panics() {
     assert_clean_failure(&o, "000000.png", "pixels", Some(&out));
 }
 
+/// A keypoint folder of three frames read with its middle one, `middle`,
+/// mutated: it reads as three frames or fails in one line naming the
+/// folder (`name`, its last component), never panics.
+fn fuzz_folder(dir: &Path, middle: &str, name: &str) {
+    let good = std::fs::read_to_string(dir.join(middle)).unwrap();
+    let mut rejected = 0;
+    for (what, bytes) in mutations(&good, PER_KIND) {
+        std::fs::write(dir.join(middle), &bytes).unwrap();
+        match catch_unwind(AssertUnwindSafe(|| {
+            sillywalk::formats::keypoints::read(dir, None, sillywalk::formats::keypoints::PersonChoice::Auto)
+        })) {
+            Err(_) => panic!("{name}, {what}: the reader panicked"),
+            Ok(Ok(k)) => assert_eq!(k.frames.len(), 3, "{name}, {what}"),
+            Ok(Err(e)) => {
+                rejected += 1;
+                let e = e.to_string();
+                assert!(e.contains(name) && !e.contains('\n'), "{name}, {what}: error '{e}'");
+            }
+        }
+    }
+    assert!(rejected > PER_KIND, "{name}: only {rejected} rejected");
+    std::fs::write(dir.join(middle), good).unwrap();
+}
+
 fn real(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/real/pose2sim").join(p)
 }
@@ -415,36 +439,8 @@ fn the_real_footage_readers_never_panic() {
     for i in 0..3 {
         std::fs::copy(real(&format!("pose/cam01/cam01.{i:04}.json")), op.join(format!("cam01.{i:04}.json"))).unwrap();
     }
-    let good = read(&op.join("cam01.0001.json"));
-    let mut rejected = 0;
-    for (what, bytes) in mutations(&good, PER_KIND) {
-        std::fs::write(op.join("cam01.0001.json"), &bytes).unwrap();
-        match catch_unwind(AssertUnwindSafe(|| keypoints::read(&op, None, PersonChoice::Auto))) {
-            Err(_) => panic!("openpose, {what}: the reader panicked"),
-            Ok(Ok(k)) => assert_eq!(k.frames.len(), 3, "openpose, {what}"),
-            Ok(Err(e)) => {
-                rejected += 1;
-                let e = e.to_string();
-                assert!(e.contains("openpose") && !e.contains('\n'), "openpose, {what}: error '{e}'");
-            }
-        }
-    }
-    assert!(rejected > PER_KIND, "openpose: only {rejected} rejected");
-    let good = read(&images.join("frame_000001.json"));
-    let mut rejected = 0;
-    for (what, bytes) in mutations(&good, PER_KIND) {
-        std::fs::write(images.join("frame_000001.json"), &bytes).unwrap();
-        match catch_unwind(AssertUnwindSafe(|| keypoints::read(&images, None, PersonChoice::Auto))) {
-            Err(_) => panic!("mmpose images, {what}: the reader panicked"),
-            Ok(Ok(k)) => assert_eq!(k.frames.len(), 3, "mmpose images, {what}"),
-            Ok(Err(e)) => {
-                rejected += 1;
-                let e = e.to_string();
-                assert!(e.contains("mmpose-images") && !e.contains('\n'), "mmpose images, {what}: error '{e}'");
-            }
-        }
-    }
-    assert!(rejected > PER_KIND, "mmpose images: only {rejected} rejected");
+    fuzz_folder(&op, "cam01.0001.json", "openpose");
+    fuzz_folder(&images, "frame_000001.json", "mmpose-images");
     // The video: cut and flipped bytes decode or fail in one line naming it.
     let video = std::fs::read(real("videos/cam01.mp4")).unwrap();
     let path = m.join("v.mp4");

@@ -504,19 +504,35 @@ fn read_coco_results(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>, Ke
         }
         by_frame.entry(frame).or_default().push(person);
     }
-    let (&first, _) = by_frame.iter().next().ok_or_else(|| Error::file(path, "no results"))?;
+    if by_frame.is_empty() {
+        return Err(Error::file(path, "no results"));
+    }
+    coco_style_frames(path, by_frame, count.unwrap_or(0), "results", "a result")
+}
+
+/// The frames of a COCO-style file, its people by frame number, in order
+/// from the first (a frame between without people empty), and their
+/// layout told by `n`, the keypoints a person (`unit` names one in the
+/// messages, `many` the file's entries).
+fn coco_style_frames(
+    path: &Path,
+    mut by_frame: std::collections::BTreeMap<usize, Vec<Raw>>,
+    n: usize,
+    many: &str,
+    unit: &str,
+) -> Result<(usize, Vec<Vec<Raw>>, KeypointFormat)> {
+    let (&first, _) = by_frame.iter().next().ok_or_else(|| Error::file(path, format!("no {many}")))?;
     let last = *by_frame.keys().last().unwrap_or(&first);
     if last - first + 1 > 4 * by_frame.len() + 100 {
         return Err(Error::file(
             path,
-            format!("frames {first} to {last} for {} results: not frame numbers", by_frame.len()),
+            format!("frames {first} to {last} for {} {many}: not frame numbers", by_frame.len()),
         ));
     }
-    let n = count.unwrap_or(0);
     let format = by_count(n)
         .filter(|f| matches!(f, KeypointFormat::Coco17 | KeypointFormat::Halpe26 | KeypointFormat::WholeBody133))
         .ok_or_else(|| {
-            Error::file(path, format!("{n} keypoints a result: not COCO-17, Halpe-26 or COCO-WholeBody-133"))
+            Error::file(path, format!("{n} keypoints {unit}: not COCO-17, Halpe-26 or COCO-WholeBody-133"))
         })?;
     let frames = (first..=last).map(|f| by_frame.remove(&f).unwrap_or_default()).collect();
     Ok((first, frames, format))
@@ -599,22 +615,11 @@ fn read_mmpose(path: &Path, v: &Value) -> Result<(usize, Vec<Vec<Raw>>, Keypoint
             return Err(Error::file(path, format!("frame_id {frame} twice")));
         }
     }
-    let (&first, _) = by_frame.iter().next().ok_or_else(|| Error::file(path, "no frames"))?;
-    let last = *by_frame.keys().last().unwrap_or(&first);
-    if last - first + 1 > 4 * by_frame.len() + 100 {
-        return Err(Error::file(
-            path,
-            format!("frame_id {first} to {last} for {} frames: not frame numbers", by_frame.len()),
-        ));
+    if by_frame.is_empty() {
+        return Err(Error::file(path, "no frames"));
     }
     let n = count.ok_or_else(|| Error::file(path, "no person in any frame"))?;
-    let format = by_count(n)
-        .filter(|f| matches!(f, KeypointFormat::Coco17 | KeypointFormat::Halpe26 | KeypointFormat::WholeBody133))
-        .ok_or_else(|| {
-            Error::file(path, format!("{n} keypoints an instance: not COCO-17, Halpe-26 or COCO-WholeBody-133"))
-        })?;
-    let frames = (first..=last).map(|f| by_frame.remove(&f).unwrap_or_default()).collect();
-    Ok((first, frames, format))
+    coco_style_frames(path, by_frame, n, "frames", "an instance")
 }
 
 fn bbox(f: &Frame2d) -> Option<(Vec2, Vec2)> {
