@@ -31,7 +31,9 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
     let indices: Vec<usize> = t.frames.iter().map(|f| f.index).filter(|i| (i - first) % a.every == 0).collect();
     let calib = a.camera.calibration()?;
     let mut s = Summary::new("baseline").val("frames", indices.len());
-    if let Some(kp) = a.keypoints.read(calib.as_ref(), 1.0, Some(((t.width, t.height), "the truth's frames")), p)? {
+    // Not checked against the truth's frames: the flat skeleton is aligned
+    // in scale, so a truth imported at another scale serves as well.
+    if let Some(kp) = a.keypoints.read(calib.as_ref(), 1.0, None, p)? {
         let f = baselines::flat_skeleton(&t, &kp, &indices)
             .ok_or_else(|| anyhow::anyhow!("no frame with all 15 keypoints among the truth's"))?;
         s = s.val("flat_frames", f.frames).num("flat_pa_mpjpe_mm", f.pa_mpjpe_mm, 1);
