@@ -352,13 +352,18 @@ fn the_frame_reader_never_panics() {
 /// A keypoint folder of three frames read with its middle one, `middle`,
 /// mutated: it reads as three frames or fails in one line naming the
 /// folder (`name`, its last component), never panics.
-fn fuzz_folder(dir: &Path, middle: &str, name: &str) {
+fn fuzz_folder(dir: &Path, middle: &str, name: &str, size: Option<(u32, u32)>) {
     let good = std::fs::read_to_string(dir.join(middle)).unwrap();
     let mut rejected = 0;
     for (what, bytes) in mutations(&good, PER_KIND) {
         std::fs::write(dir.join(middle), &bytes).unwrap();
         match catch_unwind(AssertUnwindSafe(|| {
-            sillywalk::formats::keypoints::read(dir, None, sillywalk::formats::keypoints::PersonChoice::Auto)
+            sillywalk::formats::keypoints::read_sized(
+                dir,
+                None,
+                sillywalk::formats::keypoints::PersonChoice::Auto,
+                size,
+            )
         })) {
             Err(_) => panic!("{name}, {what}: the reader panicked"),
             Ok(Ok(k)) => assert_eq!(k.frames.len(), 3, "{name}, {what}"),
@@ -429,7 +434,7 @@ fn the_real_footage_readers_never_panic() {
     for (i, f) in mmpose.iter().enumerate() {
         std::fs::write(images.join(format!("frame_{i:06}.json")), f["instances"].to_string()).unwrap();
     }
-    let good = serde_json::Value::Array(mmpose).to_string();
+    let good = serde_json::Value::Array(mmpose.clone()).to_string();
     let n = fuzz_reader(&m, "mmpose.json", &good, &|p| err_string(keypoints::read(p, None, PersonChoice::Auto)));
     assert!(n > PER_KIND, "mmpose.json: only {n} rejected");
     // An OpenPose folder of three frames with the middle one mutated: the
@@ -439,8 +444,28 @@ fn the_real_footage_readers_never_panic() {
     for i in 0..3 {
         std::fs::copy(real(&format!("pose/cam01/cam01.{i:04}.json")), op.join(format!("cam01.{i:04}.json"))).unwrap();
     }
-    fuzz_folder(&op, "cam01.0001.json", "openpose");
-    fuzz_folder(&images, "frame_000001.json", "mmpose-images");
+    fuzz_folder(&op, "cam01.0001.json", "openpose", None);
+    fuzz_folder(&images, "frame_000001.json", "mmpose-images", None);
+    // The same frames' people as Ultralytics' pose labels (fractions of a
+    // 1080 × 1920 frame, 17 × (x, y, confidence)), a text file a frame.
+    let labels = m.join("yolo-labels");
+    std::fs::create_dir_all(&labels).unwrap();
+    for (i, f) in mmpose.iter().enumerate() {
+        let lines: Vec<String> = f["instances"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                let mut v = vec![0.0, 0.5, 0.5, 0.2, 0.6];
+                for (xy, c) in p["keypoints"].as_array().unwrap().iter().zip(p["keypoint_scores"].as_array().unwrap()) {
+                    v.extend([xy[0].as_f64().unwrap() / 1080.0, xy[1].as_f64().unwrap() / 1920.0, c.as_f64().unwrap()]);
+                }
+                v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(" ")
+            })
+            .collect();
+        std::fs::write(labels.join(format!("clip_{}.txt", i + 1)), lines.join("\n")).unwrap();
+    }
+    fuzz_folder(&labels, "clip_2.txt", "yolo-labels", Some((1080, 1920)));
     // The video: cut and flipped bytes decode or fail in one line naming it.
     let video = std::fs::read(real("videos/cam01.mp4")).unwrap();
     let path = m.join("v.mp4");

@@ -419,6 +419,98 @@ fn rtmpose_and_alphapose_layouts_and_mmpose_predictions_read_as_the_same_person(
     assert_eq!(poses["frames"][0]["index"], 5, "the frames keep the video's numbering");
 }
 
+/// Ultralytics' pose labels of BODY_25B frames (COCO's 17 first): a file a
+/// frame `cam01_<N>.txt`, N from 1 as Ultralytics numbers a video's frames,
+/// a line a person (class 0, the box, 17 × (x, y, confidence), the box's
+/// confidence), every coordinate a fraction of a `w × h` frame, six
+/// digits as `%g` writes them; no file for the frames in `skip` (nobody).
+fn write_yolo(dir: &Path, frames: &[Value], (w, h): (f64, f64), skip: &[usize]) {
+    std::fs::create_dir_all(dir).unwrap();
+    for (i, f) in frames.iter().enumerate().filter(|(i, _)| !skip.contains(i)) {
+        let lines: Vec<String> = layout_people(f, &(0..17).map(Some).collect::<Vec<_>>(), &[])
+            .iter()
+            .map(|k| {
+                let seen: Vec<&[f64; 3]> = k.iter().filter(|p| p[2] > 0.0).collect();
+                let (x0, x1) = seen.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+                let (y0, y1) = seen.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+                let mut v = vec![0.0, (x0 + x1) / 2.0 / w, (y0 + y1) / 2.0 / h, (x1 - x0) / w, (y1 - y0) / h];
+                v.extend(k.iter().flat_map(|p| [p[0] / w, p[1] / h, p[2]]));
+                v.push(0.87);
+                v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(" ")
+            })
+            .collect();
+        std::fs::write(dir.join(format!("cam01_{}.txt", i + 1)), lines.join("\n") + "\n").unwrap();
+    }
+}
+
+#[test]
+fn ultralytics_pose_labels_read_as_the_same_person_in_the_videos_pixels() {
+    use sillywalk::body::joint as J;
+    let d = tmpdir("kp-yolo");
+    let frames = body25b_frames(6);
+    let b = keypoints::read(&real("pose/cam01"), None, PersonChoice::Auto).unwrap();
+    let limbs: Vec<usize> = (0..15).filter(|&j| j != J::THORAX && j != J::HEAD).collect();
+    // The video's frames are 1080 × 1920; frame 3 has no file (Ultralytics writes none for nobody).
+    let labels = d.join("labels");
+    write_yolo(&labels, &frames, (1080.0, 1920.0), &[3]);
+    let y = keypoints::read_sized(&labels, None, PersonChoice::Auto, Some((1080, 1920))).unwrap();
+    assert_eq!((y.format, y.first_index, y.frames.len()), (KeypointFormat::Coco17, 0, 6));
+    assert!(y.max_people >= 2 && y.format_note.as_deref().unwrap().contains("Ultralytics"));
+    for t in [0, 1, 2, 4, 5] {
+        for &j in &limbs {
+            let (p, q) = (&b.frames[t], &y.frames[t]);
+            assert_eq!(p.confidence[j] > 0.0, q.confidence[j] > 0.0, "frame {t} joint {j}");
+            // Six digits of a fraction of 1920 px: within 0.01 px.
+            assert!(
+                p.joints[j].distance(q.joints[j]) < 1e-2,
+                "frame {t} joint {j}: {} vs {}",
+                p.joints[j],
+                q.joints[j]
+            );
+        }
+    }
+    assert!(y.frames[3].confidence.iter().all(|&c| c == 0.0), "frame 3 has nobody");
+    // Without the frame's size they cannot be put in pixels: one line saying so.
+    let e = keypoints::read(&labels, None, PersonChoice::Auto).unwrap_err().to_string();
+    assert!(e.contains("labels") && e.contains("fractions of the frame") && !e.contains('\n'), "{e}");
+    // A line of another length: one line naming the file and the line.
+    let bad = d.join("bad");
+    write_yolo(&bad, &frames[..2], (1080.0, 1920.0), &[]);
+    std::fs::write(bad.join("cam01_2.txt"), "0 0.5 0.5 0.1 0.2 0.4 0.3\n").unwrap();
+    let e = keypoints::read_sized(&bad, None, PersonChoice::Auto, Some((1080, 1920))).unwrap_err().to_string();
+    assert!(e.contains("cam01_2.txt") && e.contains("line 1: 7 numbers"), "{e}");
+    // Through the command line: `track` puts them in the video's pixels (and
+    // checks they lie in its frames), `lift` in the calibration's image.
+    let (calib, video) = (s(&real("calibration/Calib.toml")), s(&real("videos/cam01.mp4")));
+    let out = d.join("lift.json");
+    let o = sillywalk(&["lift", "--keypoints", &s(&labels), "--calib", &calib, "--cam", "cam_01", "--out", &s(&out)]);
+    let l = summary_line(&o, "lift");
+    assert!(l.contains(" frames=6 "), "{l}");
+    let track_out = d.join("track");
+    let o = sillywalk(&[
+        "track",
+        "--video",
+        &video,
+        "--keypoints",
+        &s(&labels),
+        "--count",
+        "6",
+        "--scale",
+        "0.5",
+        "--backend",
+        "cpu",
+        "--particles",
+        "100",
+        "--no-depth-hints",
+        "--out",
+        &s(&track_out),
+    ]);
+    let l = summary_line(&o, "track");
+    assert!(l.contains(" frames=6 "), "{l}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("Ultralytics' pose labels (coco17) of 1080×1920 frames"), "{err}");
+}
+
 #[test]
 fn the_subject_is_followed_past_the_bystander() {
     // The bystander stands at the left edge (x ≈ 10–120 px); the subject near the middle.

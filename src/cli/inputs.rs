@@ -119,7 +119,7 @@ pub enum PersonArg {
 /// Keypoints of every frame, and whose.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct KeypointArgs {
-    /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18; COCO-17, Halpe-26, COCO-WholeBody-133), MMPose's predictions (RTMPose's), a MediaPipe landmark file, COCO-style results (COCO-17, AlphaPose's Halpe-26, COCO-WholeBody-133) or joints2d.json
+    /// Keypoints: an OpenPose folder (BODY_25, BODY_25B, COCO-18; COCO-17, Halpe-26, COCO-WholeBody-133), MMPose's predictions (RTMPose's), Ultralytics' pose labels (YOLO-pose: a folder of .txt), a MediaPipe landmark file, COCO-style results (COCO-17, AlphaPose's Halpe-26, COCO-WholeBody-133) or joints2d.json
     #[arg(long, aliases = ["init", "joints2d"])]
     pub keypoints: Option<PathBuf>,
     /// The keypoints' layout, where the file cannot tell (BODY_25 and BODY_25B look alike)
@@ -159,7 +159,15 @@ impl KeypointArgs {
             None => PersonChoice::Auto,
             Some(s) => PersonChoice::At(parse_person_at(s)?),
         };
-        let mut kp = keypoints::read(path, format, person)?;
+        // The recording's size, as the detector saw it: the frames' at scale
+        // 1, else the calibration's (for keypoints in fractions of the frame).
+        let full = |d: u32| (d as f32 / scale).round() as u32;
+        let recording = match (size, calib) {
+            (Some(((w, h), _)), _) => Some((full(w), full(h))),
+            (None, Some(c)) => Some((c.width, c.height)),
+            (None, None) => None,
+        };
+        let mut kp = keypoints::read_sized(path, format, person, recording)?;
         if let Some(n) = &kp.format_note {
             p.note(n);
         }
@@ -173,9 +181,8 @@ impl KeypointArgs {
         }
         // In the file's pixels, those of the recording (undistortion bends
         // points far past the frame back towards it).
-        if let Some(((w, h), frame)) = size {
-            let full = |d: u32| (d as f32 / scale).round() as u32;
-            if let Some(note) = kp.check_within(path, full(w), full(h), frame)? {
+        if let (Some((_, frame)), Some((w, h))) = (size, recording) {
+            if let Some(note) = kp.check_within(path, w, h, frame)? {
                 p.note(note);
             }
         }

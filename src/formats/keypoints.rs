@@ -5,7 +5,9 @@
 //! (RTMPose and the rest: COCO-17, Halpe-26 or COCO-WholeBody-133),
 //! MediaPipe's 33 landmarks (the layout of the bundled `mediapipe/*.json`),
 //! COCO-style results (COCO-17, AlphaPose's Halpe-26, COCO-WholeBody-133),
-//! and joints2d.json ([`super::joints2d`]).
+//! Ultralytics' pose labels (YOLO-pose's `save_txt`, COCO-17 in fractions
+//! of the frame: [`read_sized`] puts them in pixels), and joints2d.json
+//! ([`super::joints2d`]).
 //!
 //! BODY_25 and BODY_25B both have 25 keypoints in different orders. They are
 //! told apart by `format` or, where the layout is unambiguous, by where the
@@ -363,24 +365,8 @@ fn frame_number(p: &Path) -> Option<usize> {
 /// MMPose's predictions of single images, a list of people a file), with
 /// the first frame's number.
 fn read_openpose_dir(dir: &Path) -> Result<(usize, Vec<Vec<Raw>>, Vec<PathBuf>)> {
-    let entries =
-        std::fs::read_dir(dir).map_err(|e| Error::file(dir, format!("cannot read the keypoints folder: {e}")))?;
-    let mut files: Vec<(usize, PathBuf)> = Vec::new();
-    for e in entries.filter_map(|e| e.ok()) {
-        let p = e.path();
-        if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("json")) {
-            let n = frame_number(&p).ok_or_else(|| Error::file(&p, "no frame number in the file's name"))?;
-            files.push((n, p));
-        }
-    }
-    files.sort();
-    if files.is_empty() {
-        return Err(Error::file(dir, "no keypoint files (*.json) in the folder"));
-    }
+    let files = text_files(dir, "json")?;
     for w in files.windows(2) {
-        if w[1].0 == w[0].0 {
-            return Err(Error::file(&w[1].1, format!("frame {} again (also {})", w[1].0, w[0].1.display())));
-        }
         if w[1].0 != w[0].0 + 1 {
             return Err(Error::file(
                 dir,
@@ -536,6 +522,82 @@ fn coco_style_frames(
         })?;
     let frames = (first..=last).map(|f| by_frame.remove(&f).unwrap_or_default()).collect();
     Ok((first, frames, format))
+}
+
+/// Ultralytics' pose labels (YOLO-pose, `save_txt`): a folder of one text
+/// file a frame, `<stem>_<N>.txt`, a line a person: the class, the box's
+/// centre and size, then the 17 COCO keypoints' x, y and confidence
+/// (without the confidences where the model gives none), and perhaps the
+/// box's confidence and a track's number, every coordinate a fraction of
+/// the frame's width or height, put in pixels of a frame `w × h`.
+/// Ultralytics numbers a video's frames from 1 and writes no file for a
+/// frame without people: a folder with no file numbered 0 starts at 1
+/// (the video's frame 0 here), and a frame without its file has nobody.
+fn read_yolo_dir(dir: &Path, (w, h): (u32, u32)) -> Result<(usize, Vec<Vec<Raw>>, KeypointFormat)> {
+    let files = text_files(dir, "txt")?;
+    let from_one = files.iter().all(|(n, _)| *n > 0);
+    let mut by_frame: std::collections::BTreeMap<usize, Vec<Raw>> = Default::default();
+    for (n, p) in &files {
+        let mut people = Vec::new();
+        for (i, line) in read_text(p)?.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let v = line
+                .split_whitespace()
+                .map(|t| t.parse::<f32>().ok().filter(|x| x.is_finite() && x.abs() <= 100.0))
+                .collect::<Option<Vec<f32>>>()
+                .ok_or_else(|| Error::file(p, format!("line {}: not numbers (fractions of the frame)", i + 1)))?;
+            let per = match v.len() {
+                56..=58 => 3,
+                39..=41 => 2,
+                n => {
+                    return Err(Error::file(
+                        p,
+                        format!("line {}: {n} numbers, not a pose label of 17 keypoints (5 + 17 × 3, or 5 + 17 × 2, and the box's confidence and a track's number)", i + 1),
+                    ))
+                }
+            };
+            people.push(
+                v[5..5 + 17 * per]
+                    .chunks_exact(per)
+                    .map(|k| (Vec2::new(k[0] * w as f32, k[1] * h as f32), if per == 3 { k[2] } else { 1.0 }))
+                    .collect(),
+            );
+        }
+        by_frame.insert(if from_one { n - 1 } else { *n }, people);
+    }
+    coco_style_frames(dir, by_frame, 17, "label files", "a label")
+}
+
+/// The files of a folder ending in `.ext`, by the frame number in their
+/// names, in order; none, or a number twice, an error.
+fn text_files(dir: &Path, ext: &str) -> Result<Vec<(usize, PathBuf)>> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| Error::file(dir, format!("cannot read the keypoints folder: {e}")))?;
+    let mut files: Vec<(usize, PathBuf)> = Vec::new();
+    for e in entries.filter_map(|e| e.ok()) {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x.eq_ignore_ascii_case(ext)) {
+            let n = frame_number(&p).ok_or_else(|| Error::file(&p, "no frame number in the file's name"))?;
+            files.push((n, p));
+        }
+    }
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::file(dir, format!("no keypoint files (*.{ext}) in the folder")));
+    }
+    if let Some(w) = files.windows(2).find(|w| w[1].0 == w[0].0) {
+        return Err(Error::file(&w[1].1, format!("frame {} again (also {})", w[1].0, w[0].1.display())));
+    }
+    Ok(files)
+}
+
+/// Whether a folder holds Ultralytics' labels (text files, no JSON).
+fn is_label_folder(dir: &Path) -> bool {
+    let has = |ext: &str| {
+        std::fs::read_dir(dir).is_ok_and(|es| {
+            es.filter_map(|e| e.ok()).any(|e| e.path().extension().is_some_and(|x| x.eq_ignore_ascii_case(ext)))
+        })
+    };
+    has("txt") && !has("json")
 }
 
 /// The layout of a detector's people of `n` keypoints, where the count
@@ -704,7 +766,36 @@ fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<
 /// file [`joints2d::read`] reads; `format` says which layout a folder's
 /// 25 keypoints are (or any file's), else it is told from the file.
 pub fn read(path: &Path, format: Option<KeypointFormat>, person: PersonChoice) -> Result<Keypoints> {
-    let (first_index, raw, fmt, note) = if path.is_dir() {
+    read_sized(path, format, person, None)
+}
+
+/// [`read`], where keypoints given as fractions of the frame (Ultralytics'
+/// labels) are put in pixels of a frame of `size` (the recording's, as the
+/// detector saw it); without a size they are an error.
+pub fn read_sized(
+    path: &Path,
+    format: Option<KeypointFormat>,
+    person: PersonChoice,
+    size: Option<(u32, u32)>,
+) -> Result<Keypoints> {
+    let (first_index, raw, fmt, note) = if path.is_dir() && is_label_folder(path) {
+        let size = size.ok_or_else(|| {
+            Error::file(
+                path,
+                "Ultralytics' labels are fractions of the frame: give the video or a calibration, for its size",
+            )
+        })?;
+        let (first, raw, found) = read_yolo_dir(path, size)?;
+        if let Some(f) = format.filter(|f| *f != found) {
+            return Err(Error::file(path, format!("Ultralytics' pose labels (coco17), not {}", f.name())));
+        }
+        (
+            first,
+            raw,
+            found,
+            Some(format!("keypoints read as Ultralytics' pose labels (coco17) of {}×{} frames", size.0, size.1)),
+        )
+    } else if path.is_dir() {
         let (first, raw, files) = read_openpose_dir(path)?;
         let counts: std::collections::BTreeSet<usize> = raw.iter().flatten().map(|p| p.len()).collect();
         let count = match counts.len() {
