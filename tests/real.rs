@@ -670,7 +670,9 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
         assert!(svg.contains(text), "the plot has no '{text}'");
     }
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("| joint | root-aligned mm | PA mm |") && table.contains("| r_ankle |"), "{table}");
+    assert!(table.contains("| joint | root-aligned mm | PA mm | depth against its parent: wrong side |"), "{table}");
+    assert!(table.contains("| r_ankle |") && table.contains("| pelvis | 0.0 |"), "{table}");
+    assert!((0.0..=1.0).contains(&field(&l, "limb_depth_sign_wrong")), "{l}");
     assert_eq!(field(&l, "frames"), 10.0);
     assert!(field(&l, "pa_mpjpe_mm") > 0.0 && field(&l, "pa_mpjpe_mm") < 1000.0, "{l}");
 }

@@ -61,10 +61,11 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         a.truth.as_ref().ok_or_else(|| anyhow::anyhow!("give --truth FILE, --against FILE or --keypoints PATH"))?;
     let t = truth::read(truth_path)?;
     let r = sillywalk::eval::evaluate(&t, &track)?;
-    p.line("| joint | root-aligned mm | PA mm |");
-    p.line("| --- | ---: | ---: |");
+    p.line("| joint | root-aligned mm | PA mm | depth against its parent: wrong side |");
+    p.line("| --- | ---: | ---: | ---: |");
     for (j, name) in sillywalk::body::JOINT_NAMES.iter().enumerate() {
-        p.line(format!("| {name} | {:.1} | {:.1} |", r.per_joint_rel_mm[j], r.per_joint_pa_mm[j]));
+        let w = r.per_joint_depth_sign_wrong[j].map_or("–".to_string(), |w| format!("{:.0}%", 100.0 * w));
+        p.line(format!("| {name} | {:.1} | {:.1} | {w} |", r.per_joint_rel_mm[j], r.per_joint_pa_mm[j]));
     }
     if let Some(p) = &a.plot {
         sillywalk::eval::write_plot(p, &r)?;
@@ -79,5 +80,6 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         .val("off_person_frames", r.off_person_frames)
         .num("accel_mm", r.accel_mm, 1)
         .num("truth_accel_mm", r.truth_accel_mm, 1)
-        .num("limb_cv_pct", r.limb_length_cv_pct, 2))
+        .num("limb_cv_pct", r.limb_length_cv_pct, 2)
+        .opt_num("limb_depth_sign_wrong", r.limb_depth_sign_wrong.map(f64::from), 3))
 }

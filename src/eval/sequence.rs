@@ -37,7 +37,25 @@ pub struct EvalReport {
     /// of their extent: the test the tracker applies to keypoints, here
     /// against the truth (how many frames were really lost).
     pub off_person_frames: usize,
+    /// Each joint's depth sign against its parent's, after the Procrustes
+    /// alignment, in the truth frame's camera axes: of the frames where
+    /// the truth's joint lies at least [`DEPTH_SIGN_MIN_M`] nearer or
+    /// farther than its parent, the fraction where the estimate's lies on
+    /// the other side (none for the pelvis and where no frame counts) —
+    /// the monocular ambiguity a limb's reprojection cannot tell.
+    pub per_joint_depth_sign_wrong: [Option<f32>; NUM_JOINTS],
+    /// The same over the limbs' joints (elbows, wrists, knees, ankles) together.
+    pub limb_depth_sign_wrong: Option<f32>,
 }
+
+/// How far in depth (m) a joint must lie from its parent for its depth sign to count.
+pub const DEPTH_SIGN_MIN_M: f32 = 0.05;
+
+/// The limbs' joints, whose depth signs the keypoints leave open.
+const LIMB_JOINTS: [usize; 8] = {
+    use crate::body::joint::*;
+    [L_ELBOW, L_WRIST, R_ELBOW, R_WRIST, L_KNEE, L_ANKLE, R_KNEE, R_ANKLE]
+};
 
 /// Mean `|j(t+1) − 2 j(t) + j(t−1)|` of root-relative joints, mm (0 under three frames).
 pub fn root_relative_acceleration_mm(frames: &[[Vec3; NUM_JOINTS]]) -> f32 {
@@ -71,6 +89,11 @@ pub fn limb_length_cv_pct(frames: &[[Vec3; NUM_JOINTS]]) -> f32 {
     (total / (NUM_JOINTS - 1) as f64 * 100.0) as f32
 }
 
+/// `part` of `whole` as a fraction, none of nothing.
+fn share(part: usize, whole: usize) -> Option<f32> {
+    (whole > 0).then(|| part as f32 / whole as f32)
+}
+
 /// Compares the frames both files have, matched by their video frame
 /// index (a track of every second frame is scored on those frames).
 pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
@@ -87,6 +110,7 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
     let (mut a, mut r, mut p, mut e2, mut pck, mut off) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize, 0usize);
     let (mut per, mut per_pa, mut idx) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut joint_rel, mut joint_pa) = ([0.0f64; NUM_JOINTS], [0.0f64; NUM_JOINTS]);
+    let (mut sign_seen, mut sign_wrong) = ([0usize; NUM_JOINTS], [0usize; NUM_JOINTS]);
     for &(k, t) in &pairs {
         let est = poses.frames[k].joints3d_m();
         let tf = &truth.frames[t];
@@ -105,6 +129,15 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         for j in 0..NUM_JOINTS {
             joint_rel[j] += ((est[j] + d).distance(tru[j]) * 1000.0) as f64;
             joint_pa[j] += (aligned[j].distance(tru[j]) * 1000.0) as f64;
+        }
+        let to_cam = tf.camera.rotation_matrix();
+        for j in 1..NUM_JOINTS {
+            let q = crate::body::JOINT_PARENT[j].expect("every joint but the pelvis has a parent");
+            let dz = (to_cam * (tru[j] - tru[q])).z;
+            if dz.abs() >= DEPTH_SIGN_MIN_M {
+                sign_seen[j] += 1;
+                sign_wrong[j] += ((to_cam * (aligned[j] - aligned[q])).z * dz < 0.0) as usize;
+            }
         }
         // In the image: the estimate's own pixels (its joints as the camera
         // it was made in sees them), which are the truth camera's where the
@@ -147,6 +180,11 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         per_frame_pa_mm: per_pa,
         per_joint_rel_mm: joint_rel.map(|v| (v / nf) as f32),
         per_joint_pa_mm: joint_pa.map(|v| (v / nf) as f32),
+        per_joint_depth_sign_wrong: std::array::from_fn(|j| share(sign_wrong[j], sign_seen[j])),
+        limb_depth_sign_wrong: share(
+            LIMB_JOINTS.iter().map(|&j| sign_wrong[j]).sum(),
+            LIMB_JOINTS.iter().map(|&j| sign_seen[j]).sum(),
+        ),
     })
 }
 
@@ -282,5 +320,73 @@ mod tests {
         }
         let cv = limb_length_cv_pct(&stretched);
         assert!((cv - 100.0 * 0.05 / 1.05).abs() < 0.01, "{cv}");
+    }
+
+    #[test]
+    fn a_forearm_mirrored_in_depth_is_counted_as_its_wrists_wrong_sign_and_nothing_else() {
+        use crate::body::joint::{L_ELBOW, L_WRIST, R_WRIST};
+        use crate::formats::{PoseFrame, TruthFrame};
+        let shape = crate::body::BodyShape::default();
+        let pose = crate::body::rest_pose(Vec3::new(0.0, 0.95, 0.0));
+        let cam =
+            crate::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 800.0, 640, 480);
+        let toward = (cam.center() - Vec3::new(0.0, 1.0, 0.0)).normalize();
+        // The truth reaches towards the camera: its left wrist 0.2 m nearer than its elbow.
+        let mut joints = crate::body::forward_kinematics(&shape, &pose).joints;
+        joints[L_WRIST] = joints[L_ELBOW] + Vec3::new(0.0, -0.15, 0.0) + toward * 0.2;
+        // The estimate: the same forearm mirrored in depth about the elbow.
+        let mut mirrored = joints;
+        mirrored[L_WRIST] = joints[L_ELBOW] + Vec3::new(0.0, -0.15, 0.0) - toward * 0.2;
+        let mm = |j: &[Vec3; NUM_JOINTS]| j.iter().map(|p| (*p * 1000.0).to_array()).collect::<Vec<_>>();
+        let frames = 3;
+        let truth = Truth {
+            fps: 30.0,
+            width: 640,
+            height: 480,
+            camera: cam,
+            joint_names: crate::body::JOINT_NAMES.iter().map(|n| n.to_string()).collect(),
+            shape: shape.clone(),
+            motion: String::new(),
+            background: String::new(),
+            seed: 0,
+            frames: (0..frames)
+                .map(|index| TruthFrame {
+                    index,
+                    joints3d_mm: mm(&joints),
+                    joints2d_px: joints.iter().map(|p| cam.project(*p).map_or([0.0; 2], |q| [q.x, q.y])).collect(),
+                    visible: vec![true; NUM_JOINTS],
+                    pose: pose.to_vec(),
+                    camera: cam,
+                })
+                .collect(),
+        };
+        let track = |j: [Vec3; NUM_JOINTS]| PosesFile {
+            fps: 30.0,
+            joint_names: truth.joint_names.clone(),
+            backend: "cpu".into(),
+            particles: 0,
+            shape: None,
+            frames: (0..frames)
+                .map(|index| PoseFrame {
+                    joints3d_mm: mm(&j),
+                    joints2d_px: j.iter().map(|p| cam.project(*p).map(|q| [q.x, q.y])).collect(),
+                    ..PoseFrame::of_pose(index, &shape, &pose, |_| None)
+                })
+                .collect(),
+        };
+        let right = evaluate(&truth, &track(joints)).unwrap();
+        assert_eq!(right.limb_depth_sign_wrong, Some(0.0));
+        let wrong = evaluate(&truth, &track(mirrored)).unwrap();
+        assert_eq!(wrong.per_joint_depth_sign_wrong[L_WRIST], Some(1.0));
+        for j in 1..NUM_JOINTS {
+            if j != L_WRIST {
+                assert!(matches!(wrong.per_joint_depth_sign_wrong[j], None | Some(0.0)), "joint {j}");
+            }
+        }
+        // The right wrist hangs level with its elbow in depth: not counted.
+        assert_eq!(wrong.per_joint_depth_sign_wrong[R_WRIST], None);
+        let counted = LIMB_JOINTS.iter().filter(|&&j| wrong.per_joint_depth_sign_wrong[j].is_some()).count();
+        let limbs = wrong.limb_depth_sign_wrong.expect("the left wrist counts");
+        assert!((limbs - 1.0 / counted as f32).abs() < 1e-6, "{limbs} over {counted} limb joints counted");
     }
 }
