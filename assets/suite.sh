@@ -14,8 +14,10 @@
 #   - tracked from the image alone (from the true first pose, image cues),
 #   - and the likelihood probed (how often the truth outscores a perturbed
 #     pose, and its limbs' depth mirrors, which reproject alike).
-# Root-aligned MPJPE and PA-MPJPE (mm) per sequence, then the mean and the
-# worst. About 8 minutes on 2 cores.
+# Root-aligned MPJPE and PA-MPJPE (mm) per sequence, and how often the
+# lifting's and the keypoint track's limb joints lie on the wrong side of
+# their parents in depth (`eval`'s limb_depth_sign_wrong), then the mean
+# and the worst. About 8 minutes on 2 cores.
 #   usage: bash assets/suite.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -49,8 +51,8 @@ sequences=(
   "spin-30 humanoid3d_spin 30 4 grass 211"
   "spin-80 humanoid3d_spin 80 4.5 gravel 212"
 )
-echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, every cue on every frame (--cues all): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins | probe: truth beats its limbs' depth mirrors |"
-echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+echo "| sequence | frames | lift from keypoints: root-aligned / PA mm | track from keypoints: root-aligned / PA mm | track, every cue on every frame (--cues all): root-aligned / PA mm | track from the image alone: root-aligned / PA mm | probe: truth wins | probe: truth beats its limbs' depth mirrors | limbs' depth on the wrong side: lift / track from keypoints |"
+echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
 acc=""
 for s in "${sequences[@]}"; do
   read -r name clip view dist bg seed extra <<<"$s"
@@ -74,12 +76,13 @@ for s in "${sequences[@]}"; do
   n=$(get "$ek" frames)
   row=("$(get "$el" rel_mpjpe_mm)" "$(get "$el" pa_mpjpe_mm)" "$(get "$ek" rel_mpjpe_mm)" "$(get "$ek" pa_mpjpe_mm)"
     "$(get "$ep" rel_mpjpe_mm)" "$(get "$ep" pa_mpjpe_mm)"
-    "$(get "$ei" rel_mpjpe_mm)" "$(get "$ei" pa_mpjpe_mm)" "$(get "$pr" true_wins)" "$(get "$pr" true_wins_mirrors)")
-  echo "| $name | $n | ${row[0]} / ${row[1]} | ${row[2]} / ${row[3]} | ${row[4]} / ${row[5]} | ${row[6]} / ${row[7]} | ${row[8]} | ${row[9]} |"
+    "$(get "$ei" rel_mpjpe_mm)" "$(get "$ei" pa_mpjpe_mm)" "$(get "$pr" true_wins)" "$(get "$pr" true_wins_mirrors)"
+    "$(get "$el" limb_depth_sign_wrong)" "$(get "$ek" limb_depth_sign_wrong)")
+  echo "| $name | $n | ${row[0]} / ${row[1]} | ${row[2]} / ${row[3]} | ${row[4]} / ${row[5]} | ${row[6]} / ${row[7]} | ${row[8]} | ${row[9]} | ${row[10]} / ${row[11]} |"
   acc+="${row[*]}"$'\n'
 done
-awk 'NF==10 { for (i=1;i<=10;i++) { s[i]+=$i; if (n==0 || $i>x[i]) x[i]=$i; if (n==0 || $i<lo[i]) lo[i]=$i } n++ }
+awk 'NF==12 { for (i=1;i<=12;i++) { s[i]+=$i; if (n==0 || $i>x[i]) x[i]=$i; if (n==0 || $i<lo[i]) lo[i]=$i } n++ }
   END {
-    printf "| **mean** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f | %.3f |\n", s[1]/n, s[2]/n, s[3]/n, s[4]/n, s[5]/n, s[6]/n, s[7]/n, s[8]/n, s[9]/n, s[10]/n
-    printf "| **worst** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f | %.3f |\n", x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], lo[9], lo[10]
+    printf "| **mean** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f | %.3f | %.3f / %.3f |\n", s[1]/n, s[2]/n, s[3]/n, s[4]/n, s[5]/n, s[6]/n, s[7]/n, s[8]/n, s[9]/n, s[10]/n, s[11]/n, s[12]/n
+    printf "| **worst** | | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f | %.3f | %.3f | %.3f / %.3f |\n", x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], lo[9], lo[10], x[11], x[12]
   }' <<<"$acc"
