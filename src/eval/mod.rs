@@ -8,5 +8,5 @@ pub use plot::{plot, write_plot, Series};
 pub use reprojection::{reprojection, Reprojection};
 pub use sequence::{
     against_keypoints, compare, evaluate, limb_length_cv_pct, root_relative_acceleration_mm, CompareReport, EvalReport,
-    KeypointReport, KEYPOINT_MIN_CONFIDENCE,
+    KeypointReport, DEPTH_SIGN_MIN_M, KEYPOINT_MIN_CONFIDENCE,
 };
