@@ -71,8 +71,10 @@ for cam in 01 02; do
   done
 done
 [[ -d $root/cache/suite ]] || { echo; echo "(no cache/suite: run bash assets/suite.sh for the suite's rows)"; exit 0; }
-names=(walk-front walk-side dance-30 dance-60 jump-15 jump-75 kick-45 kick-90 punch-0 punch-60 spin-30 spin-80)
-clips=(walk walk dance_a dance_a jump jump kick kick punch punch spin spin)
+# The suite's sequences and their clips, as suite.sh defines them (read as suite-seeds.sh reads them).
+names=() clips=()
+while read -r name clip _; do names+=("$name") clips+=("$clip"); done < <(
+  sed -n '/^sequences=(/,/^)/p' "$root/assets/suite.sh" | sed '1d;$d' | sed 's/^ *"//; s/"$//')
 echo
 echo "| the suite, lifted from its keypoints | mean root-aligned mm | worst sequence |"
 echo "| --- | ---: | ---: |"
@@ -83,7 +85,7 @@ for draw in 0 1 2 3 4 5; do
     k="$d/keypoints.json"
     if [[ $draw -gt 0 ]]; then move "$k" "$c/keypoints.json" 0.001 "$draw"; k="$c/keypoints.json"; fi
     "$bin" lift --quiet --keypoints "$k" --camera "$d/truth.json" --fps 30 \
-      --pose-parts "$root/cache/suite/parts-humanoid3d_${clips[$i]}.json" --out "$c/lift.json" >/dev/null
+      --pose-parts "$root/cache/suite/parts-${clips[$i]}.json" --out "$c/lift.json" >/dev/null
     acc+="$(get "$("$bin" eval --quiet --truth "$d/truth.json" --poses "$c/lift.json")" rel_mpjpe_mm)"$'\n'
   done
   what="as rendered"
