@@ -662,6 +662,30 @@ fn a_real_video_is_tracked_at_its_own_rate_and_scored_on_its_own_frames() {
     let (wins, pairs) = per.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
     assert!(pairs > 0.0 && per.iter().all(|p| p.0 <= p.1), "{text}");
     assert!((wins / pairs - field(&l, "true_wins_per_joint")).abs() < 6e-4, "{text}\n{l}");
+    // The same frames with their OpenPose keypoints (undistorted through
+    // the calibration, as `track` reads them), the keypoint term alone: a
+    // pose with every joint moved misses the keypoints the truth projects
+    // onto, in nearly every pair; without keypoints, `--cues keypoints` is refused.
+    let (video, kp, calib) = (s(&real("videos/cam01.mp4")), s(&real("pose/cam01")), s(&real("calibration/Calib.toml")));
+    let probe_kp = |cues: &str, with_kp: bool| {
+        let t = s(&truth);
+        let mut args = vec!["probe", "--video", &video, "--every", "10", "--count", "3", "--scale", "0.25"];
+        args.extend(["--truth", &t, "--probe-frames", "2", "--cues", cues]);
+        if with_kp {
+            args.extend(["--keypoints", &kp, "--calib", &calib, "--cam", "cam_01"]);
+        }
+        sillywalk(&args)
+    };
+    let lk = summary_line(&probe_kp("keypoints", true), "probe");
+    assert!(lk.contains(" cues=keypoints keypoints=scored "), "{lk}");
+    assert!(field(&lk, "true_wins_all_at_once") >= 0.9, "{lk}");
+    assert_eq!(field(&lk, "pairs"), field(&l, "pairs"), "{lk}\n{l}");
+    let la = summary_line(&probe_kp("all", true), "probe");
+    assert!(la.contains(" cues=all keypoints=scored "), "{la}");
+    assert!(l.contains(" keypoints=none "), "{l}");
+    let o = probe_kp("keypoints", false);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--cues keypoints: give the keypoints"), "{err}");
     let plot = d.join("error.svg");
     let o = sillywalk(&["eval", "--truth", &s(&truth), "--poses", &s(&out.join("poses.json")), "--plot", &s(&plot)]);
     let l = summary_line(&o, "eval");

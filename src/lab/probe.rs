@@ -10,6 +10,7 @@
 use crate::body::{BodyShape, Pose, NUM_JOINTS, POSE_DIM, POSE_TABLE};
 use crate::cues::{self, FrameCues};
 use crate::error::{Error, Result};
+use crate::formats::keypoints::Keypoints;
 use crate::formats::Truth;
 use crate::likelihood::{evaluate, CueSet, FrameObs, LikelihoodModel};
 use crate::random::normal;
@@ -111,12 +112,15 @@ fn clamp_pose(p: &mut Pose) {
 }
 
 /// Probes a sequence (rendered, or real with an imported truth): the
-/// frames are matched to the truth's by their video frame index.
+/// frames are matched to the truth's by their video frame index, and to
+/// `keypoints`' (the subject's, in the frames' pixels) the same way; their
+/// term is scored where `cueset` has it.
 pub fn probe(
     model: &LikelihoodModel,
     frames: &FrameSource,
     truth: &Truth,
     cueset: CueSet,
+    keypoints: Option<&Keypoints>,
     n_frames: usize,
     seed: u64,
 ) -> Result<ProbeReport> {
@@ -153,9 +157,10 @@ pub fn probe(
         previous = Some(img);
         let tf = at(frames.indices()[k])?;
         let tp = if k > 0 { at(frames.indices()[k - 1])? } else { tf };
+        let kp = keypoints.map(|kps| kps.at(frames.indices()[k]));
         let obs = FrameObs {
             cues: &now,
-            keypoints: None,
+            keypoints: kp.as_ref(),
             prev: prev.as_ref(),
             camera: tf.camera,
             prev_camera: tp.camera,
