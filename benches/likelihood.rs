@@ -23,6 +23,7 @@ fn bench(c: &mut Criterion) {
     let obs = FrameObs {
         cues: &now,
         keypoints: None,
+        face_feet: None,
         prev: Some(&prev),
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[0].camera,

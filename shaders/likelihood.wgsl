@@ -90,9 +90,13 @@ struct LkParams {
     // The texture layer of group g's scale s (0 edge, 1 ridge, 2 smooth) at
     // layers[2g + s/4][s % 4]: its rank among the group's computed scales.
     layers: array<vec4<u32>, 6>,
-    // The frame's keypoints (u, v, confidence, 0) and the term's (σ px, ν, weight, 0).
+    // The frame's keypoints (u, v, confidence, 0) and the term's (σ px, ν,
+    // weight, the nose's, toes' and heels' weight against a joint's).
     kp: array<vec4<f32>, 15>,
     kp_term: vec4<f32>,
+    // The frame's nose, toes and heels (u, v, confidence, 0), in
+    // FaceFeet::NAMES' order; confidence 0 where not seen.
+    ff: array<vec4<f32>, 5>,
 }
 
 @group(0) @binding(0) var<uniform> params: LkParams;
@@ -524,8 +528,35 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, occ_mask: u32, p
     return acc;
 }
 
-// likelihood::keypoint_term: each joint against its keypoint through a 2D
-// Student-t error, a missing keypoint (confidence 0) neutral.
+// body::face_feet_points: the nose in front of the head segment's middle,
+// each toe in front of and below its ankle, each heel behind it.
+fn face_feet_point(sk: Skeleton, i: u32) -> vec3<f32> {
+    if (i == 0u) {
+        let head = limb_length(body, 1u);
+        return sk.joints[1] + sk.frames[1] * vec3<f32>(0.0, 0.5 * head, 0.35 * head);
+    }
+    // Toe, heel of the left foot (limb 7, the left shin; joint 11, the left
+    // ankle), then of the right (limb 9; joint 14).
+    let left = i < 3u;
+    let limb = select(9u, 7u, left);
+    let ankle = select(14u, 11u, left);
+    let along = select(-0.12, 0.35, i == 1u || i == 3u);
+    return sk.joints[ankle] + sk.frames[limb] * (limb_length(body, limb) * vec3<f32>(0.0, -0.15, along));
+}
+
+// How far a point misses its keypoint, squared px (a point behind the camera: far).
+fn keypoint_miss(cam: Camera, p: vec3<f32>, seen: vec2<f32>) -> f32 {
+    let xc = to_camera(cam, p);
+    if (xc.z < NEAR_M) {
+        return KEYPOINT_FAR_PX * KEYPOINT_FAR_PX;
+    }
+    let d = project(cam, xc) - seen;
+    return dot(d, d);
+}
+
+// likelihood::keypoint_term: each joint against its keypoint, then the
+// nose, toes and heels against theirs, through a 2D Student-t error, a
+// missing keypoint (confidence 0) neutral.
 fn keypoint_term(sk: Skeleton, cam: Camera) -> f32 {
     let sigma = params.kp_term.x;
     let nu = params.kp_term.y;
@@ -533,16 +564,16 @@ fn keypoint_term(sk: Skeleton, cam: Camera) -> f32 {
     var acc = 0.0;
     for (var j = 0u; j < NUM_JOINTS; j++) {
         let k = params.kp[j];
-        if (k.z <= 0.0) {
-            continue;
+        if (k.z > 0.0) {
+            acc += k.z * log(1.0 + keypoint_miss(cam, sk.joints[j], k.xy) * inv);
         }
-        let xc = to_camera(cam, sk.joints[j]);
-        var d2 = KEYPOINT_FAR_PX * KEYPOINT_FAR_PX;
-        if (xc.z >= NEAR_M) {
-            let d = project(cam, xc) - k.xy;
-            d2 = dot(d, d);
+    }
+    for (var i = 0u; i < 5u; i++) {
+        let k = params.ff[i];
+        let c = k.z * params.kp_term.w;
+        if (c > 0.0) {
+            acc += c * log(1.0 + keypoint_miss(cam, face_feet_point(sk, i), k.xy) * inv);
         }
-        acc += k.z * log(1.0 + d2 * inv);
     }
     return -params.kp_term.z * 0.5 * (nu + 2.0) * acc;
 }

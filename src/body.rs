@@ -549,3 +549,24 @@ pub fn enforce_limits(p: &mut Pose) {
         p[k] = v.clamp(d.lower, d.upper);
     }
 }
+
+/// Where a pose puts the nose, the toes and the heels ([`crate::formats::keypoints::FaceFeet::NAMES`]'s
+/// order): the nose in front of the head segment's middle, each toe in
+/// front of and below its ankle, each heel behind it, in the frames of the
+/// neck and the shins (a foot at right angles to its shin: the body has no
+/// ankle joint), in proportion to the segments.
+pub fn face_feet_points(sk: &Skeleton, shape: &BodyShape) -> [Vec3; crate::formats::keypoints::NUM_FACE_FEET] {
+    use joint as J;
+    let neck = sk.limb_frames[1];
+    let nose = sk.joints[J::THORAX] + neck * Vec3::new(0.0, 0.5 * shape.head, 0.35 * shape.head);
+    let foot = |limb: usize, ankle: usize, side: usize, along: f32| {
+        sk.joints[ankle] + sk.limb_frames[limb] * (shape.shin[side] * Vec3::new(0.0, -0.15, along))
+    };
+    [
+        nose,
+        foot(7, J::L_ANKLE, 0, 0.35),
+        foot(7, J::L_ANKLE, 0, -0.12),
+        foot(9, J::R_ANKLE, 1, 0.35),
+        foot(9, J::R_ANKLE, 1, -0.12),
+    ]
+}

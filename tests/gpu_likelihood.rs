@@ -4,6 +4,7 @@
 use rand::SeedableRng;
 use sillywalk::body::{Pose, LIMB_NAMES, NUM_LIMBS};
 use sillywalk::cues::{self, FrameCues};
+use sillywalk::formats::keypoints::FaceFeet;
 use sillywalk::gpu::forward_kinematics::GpuBody;
 use sillywalk::gpu::likelihood::{cue_layers, flatten_tables, params_for, GpuLikelihood};
 use sillywalk::gpu::{mirror, GpuContext};
@@ -29,6 +30,24 @@ fn keypoints_of(j2d: &[[f32; 2]], k: usize) -> sillywalk::formats::Frame2d {
     f.confidence[J::L_WRIST] = 0.0;
     f.joints[J::R_ANKLE].x += 150.0;
     f
+}
+
+/// The nose, toes and heels of a truth frame as a detector gives them:
+/// where its pose puts them, ±2 px, the left heel missing, the right toe
+/// 120 px off.
+fn face_feet_of(f: &sillywalk::formats::TruthFrame, shape: &sillywalk::body::BodyShape, k: usize) -> FaceFeet {
+    let sk = sillywalk::body::forward_kinematics(shape, &f.pose());
+    let points = sillywalk::body::face_feet_points(&sk, shape);
+    let mut ff = FaceFeet {
+        points: std::array::from_fn(|i| {
+            let w = (i * 5 + k) as f32;
+            f.camera.project(points[i]).expect("in front of the camera") + glam::Vec2::new(2.0 * w.sin(), 2.0 * w.cos())
+        }),
+        confidence: std::array::from_fn(|i| 0.6 + 0.05 * i as f32),
+    };
+    ff.confidence[2] = 0.0;
+    ff.points[3].x += 120.0;
+    ff
 }
 
 fn around(p: &[f32], rng: &mut impl rand::Rng) -> Pose {
@@ -80,9 +99,11 @@ fn gpu_and_cpu_likelihoods_agree() {
         // Keypoints as a detector gives them: the truth's joints moved a few
         // pixels, one missing, one on the wrong side of the body.
         let kp = keypoints_of(&truth.frames[k].joints2d_px, k);
+        let ff = face_feet_of(&truth.frames[k], shape, k);
         let obs = FrameObs {
             cues: &now,
             keypoints: Some(&kp),
+            face_feet: Some(&ff),
             prev: Some(&prev),
             camera: truth.frames[k].camera,
             prev_camera: truth.frames[k - 1].camera,
@@ -155,6 +176,7 @@ fn gpu_and_cpu_likelihoods_agree() {
     let obs = FrameObs {
         cues: &FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues),
         keypoints: None,
+        face_feet: None,
         prev: None,
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[1].camera,
@@ -173,9 +195,11 @@ fn the_per_limb_decomposition_gives_the_same_numbers() {
     let now = FrameCues::compute(&cues::load_gray(&frames[1]).unwrap(), &model.cues);
     let prev = FrameCues::compute(&cues::load_gray(&frames[0]).unwrap(), &model.cues);
     let kp = keypoints_of(&truth.frames[1].joints2d_px, 1);
+    let ff = face_feet_of(&truth.frames[1], &truth.shape, 1);
     let obs = FrameObs {
         cues: &now,
         keypoints: Some(&kp),
+        face_feet: Some(&ff),
         prev: Some(&prev),
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[0].camera,
@@ -233,6 +257,7 @@ fn frames_of_another_size_get_textures_of_their_own() {
         let obs = FrameObs {
             cues: &now,
             keypoints: None,
+            face_feet: None,
             prev: Some(&prev),
             camera: cam(1),
             prev_camera: cam(0),

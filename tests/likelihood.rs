@@ -56,7 +56,15 @@ fn drawn_thigh() -> (LikelihoodModel, BodyShape, PinholeCamera, Pose, FrameCues)
 #[test]
 fn a_drawn_limb_scores_best_in_its_place() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs { cues: &cues, keypoints: None, prev: None, camera: cam, prev_camera: cam, image_cues: true };
+    let obs = FrameObs {
+        cues: &cues,
+        keypoints: None,
+        face_feet: None,
+        prev: None,
+        camera: cam,
+        prev_camera: cam,
+        image_cues: true,
+    };
     // (cues, the margin by which the true place must win)
     for (cueset, margin) in [
         (CueSet::EDGE, 1.0),
@@ -78,8 +86,15 @@ fn a_drawn_limb_scores_best_in_its_place() {
 #[test]
 fn finite_for_any_valid_pose() {
     let (m, shape, cam, _, cues) = drawn_thigh();
-    let obs =
-        FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam, image_cues: true };
+    let obs = FrameObs {
+        cues: &cues,
+        keypoints: None,
+        face_feet: None,
+        prev: Some(&cues),
+        camera: cam,
+        prev_camera: cam,
+        image_cues: true,
+    };
     let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
     use rand::RngExt;
     for i in 0..400 {
@@ -102,8 +117,15 @@ fn finite_for_any_valid_pose() {
 #[test]
 fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs =
-        FrameObs { cues: &cues, keypoints: None, prev: Some(&cues), camera: cam, prev_camera: cam, image_cues: true };
+    let obs = FrameObs {
+        cues: &cues,
+        keypoints: None,
+        face_feet: None,
+        prev: Some(&cues),
+        camera: cam,
+        prev_camera: cam,
+        image_cues: true,
+    };
     let poses: Vec<Pose> = (0..64)
         .map(|i| {
             let mut q = p;
@@ -159,21 +181,42 @@ fn the_keypoint_term_is_a_students_t_a_reader_can_work_out() {
         sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 500.0, 640, 480);
     let joints = sillywalk::body::forward_kinematics(&shape, &pose).joints;
     let mut kp = sillywalk::formats::Frame2d { joints: joints.map(|j| cam.project(j).unwrap()), confidence: [1.0; 15] };
-    let t = KeypointTerm { sigma_px: 5.0, nu: 3.0, weight: 2.0 };
-    assert!(keypoint_term(&t, &kp, &shape, &pose, &cam).abs() < 1e-4, "keypoints on the joints: no penalty");
+    let t = KeypointTerm { sigma_px: 5.0, nu: 3.0, weight: 2.0, face_feet_weight: 0.5 };
+    assert!(keypoint_term(&t, &kp, None, &shape, &pose, &cam).abs() < 1e-4, "keypoints on the joints: no penalty");
     // One joint 10 px off with confidence 0.5: −w·c·(ν+2)/2·ln(1 + d²/(ν σ²)) = −2·0.5·2.5·ln(1 + 100/75).
     kp.joints[3].x += 10.0;
     kp.confidence[3] = 0.5;
     let want = -2.0 * 0.5 * 2.5 * (1.0f32 + 100.0 / 75.0).ln();
-    let got = keypoint_term(&t, &kp, &shape, &pose, &cam);
+    let got = keypoint_term(&t, &kp, None, &shape, &pose, &cam);
     assert!((got - want).abs() < 1e-3, "{got} against {want}");
     // Heavy tails: 1000 px costs about 11 times the 10 px penalty, where a Gaussian's would be 10 000 times.
     kp.joints[3].x += 990.0;
-    let far = keypoint_term(&t, &kp, &shape, &pose, &cam);
+    let far = keypoint_term(&t, &kp, None, &shape, &pose, &cam);
     assert!(far < got && far > 20.0 * got, "a blunder of 1000 px: {far} (10 px: {got})");
     // A missing keypoint is neutral.
     kp.confidence[3] = 0.0;
-    assert!(keypoint_term(&t, &kp, &shape, &pose, &cam).abs() < 1e-4);
+    assert!(keypoint_term(&t, &kp, None, &shape, &pose, &cam).abs() < 1e-4);
+    // The nose, toes and heels where the pose puts them: no penalty; the
+    // nose 10 px off with confidence 0.8 costs as a joint of confidence
+    // 0.8 × the face-feet weight 0.5 would.
+    let sk = sillywalk::body::forward_kinematics(&shape, &pose);
+    let points = sillywalk::body::face_feet_points(&sk, &shape);
+    let mut ff = sillywalk::formats::keypoints::FaceFeet {
+        points: points.map(|p| cam.project(p).unwrap()),
+        confidence: [1.0; sillywalk::formats::keypoints::NUM_FACE_FEET],
+    };
+    assert!(keypoint_term(&t, &kp, Some(&ff), &shape, &pose, &cam).abs() < 1e-4, "on their points: no penalty");
+    ff.points[0].y -= 10.0;
+    ff.confidence[0] = 0.8;
+    let want = -2.0 * 0.8 * 0.5 * 2.5 * (1.0f32 + 100.0 / 75.0).ln();
+    let got = keypoint_term(&t, &kp, Some(&ff), &shape, &pose, &cam);
+    assert!((got - want).abs() < 1e-3, "{got} against {want}");
+    // The nose is the head's: turning the head about its axis moves it (and no joint), and costs.
+    let mut turned = pose;
+    turned[sillywalk::body::Dof::NeckTwist as usize] += 0.3;
+    ff.points[0].y += 10.0;
+    let turned_cost = keypoint_term(&t, &kp, Some(&ff), &shape, &turned, &cam);
+    assert!(turned_cost < -0.1 && keypoint_term(&t, &kp, None, &shape, &turned, &cam).abs() < 1e-4, "{turned_cost}");
 }
 
 #[test]
@@ -187,6 +230,7 @@ fn a_frame_left_to_its_keypoints_weighs_them_alone() {
     let obs = |image_cues| FrameObs {
         cues: &cues,
         keypoints: Some(&kp),
+        face_feet: None,
         prev: Some(&cues),
         camera: cam,
         prev_camera: cam,
@@ -305,8 +349,15 @@ fn the_cpu_path_in_batches_is_the_reference_to_the_bit() {
         FrameCues::compute(&img, &m.cues)
     };
     let (now, before) = (noise(1), noise(2));
-    let obs =
-        FrameObs { cues: &now, keypoints: None, prev: Some(&before), camera: cam, prev_camera: cam, image_cues: true };
+    let obs = FrameObs {
+        cues: &now,
+        keypoints: None,
+        face_feet: None,
+        prev: Some(&before),
+        camera: cam,
+        prev_camera: cam,
+        image_cues: true,
+    };
     let poses = random_poses(333, 5);
     let prev: Vec<Pose> = poses.iter().rev().copied().collect();
     for cues in [CueSet::ALL, CueSet::EDGE, CueSet::RIDGE, CueSet::MOTION] {
@@ -343,8 +394,15 @@ fn a_ridge_scale_whose_table_is_one_value_is_neither_computed_nor_read() {
     let part = FrameCues::compute_with(&img, &m.cues, lean, None, Isa::best());
     // Not computed: σ = 1 holds nothing, σ = 2 its edges and smoothed frame, σ = 4 five, σ = 8 the ridges.
     assert_eq!(part.data.len(), (3 + 5 + 3) * (cam.width * cam.height) as usize);
-    let obs =
-        |c| FrameObs { cues: c, keypoints: None, prev: Some(&before), camera: cam, prev_camera: cam, image_cues: true };
+    let obs = |c| FrameObs {
+        cues: c,
+        keypoints: None,
+        face_feet: None,
+        prev: Some(&before),
+        camera: cam,
+        prev_camera: cam,
+        image_cues: true,
+    };
     // Poses near and far (up to 20 m: limbs under 5 px wide read σ = 1 and 2).
     let mut poses = random_poses(200, 8);
     for (i, p) in poses.iter_mut().enumerate().skip(100) {

@@ -124,7 +124,7 @@ fn likelihood_params_match_naga_layout() {
         ($t:ty; $($f:ident),*) => { vec![$((stringify!($f), offset_of!($t, $f))),*] };
     }
     let f = fields!(LkParams; count, flags, n_scales, max_points, width, height, motion_scale, n_edge_scales, edge_scales,
-        spacing, q_visible, q_occluded, _pad0, scales, cam_k, cam_r, cam_c, prev_k, prev_r, prev_c, table_range, table_at, layers, kp, kp_term);
+        spacing, q_visible, q_occluded, _pad0, scales, cam_k, cam_r, cam_c, prev_k, prev_r, prev_c, table_range, table_at, layers, kp, kp_term, ff);
     check("likelihood.wgsl", "LkParams", size_of::<LkParams>(), &f);
     check(
         "likelihood.wgsl",

@@ -143,6 +143,7 @@ pub fn track_sequence<'l>(
             let obs = FrameObs {
                 cues: &now,
                 keypoints,
+                face_feet: keypoints.and(setup.face_feet.get(k)),
                 prev: prev_cues.as_ref(),
                 camera: cam,
                 prev_camera: prev_cam,

@@ -14,6 +14,7 @@ use crate::body::{BodyShape, Pose, NUM_JOINTS, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::cues::{Channel, FrameCues, NUM_CHANNELS};
 use crate::error::{Error, Result};
+use crate::formats::keypoints::NUM_FACE_FEET;
 use crate::likelihood::{CueSet, FrameObs, Likelihood, LikelihoodModel};
 use bytemuck::{Pod, Zeroable};
 use std::borrow::Cow;
@@ -53,8 +54,10 @@ pub struct LkParams {
     pub layers: [[u32; 4]; 6],
     /// The frame's keypoints: (u, v, confidence, 0) per joint.
     pub kp: [[f32; 4]; NUM_JOINTS],
-    /// The keypoint term: (σ px, ν, weight, 0).
+    /// The keypoint term: (σ px, ν, weight, the nose's, toes' and heels' weight).
     pub kp_term: [f32; 4],
+    /// The frame's nose, toes and heels: (u, v, confidence, 0) each, confidence 0 where not seen.
+    pub ff: [[f32; 4]; NUM_FACE_FEET],
 }
 
 pub const FLAG_EDGE: u32 = 1;
@@ -169,8 +172,13 @@ pub fn params_for(
             p.kp[j] = [kp.joints[j].x, kp.joints[j].y, kp.confidence[j], 0.0];
         }
     }
+    if let (Some(_), Some(ff)) = (frame.keypoints, frame.face_feet) {
+        for i in 0..NUM_FACE_FEET {
+            p.ff[i] = [ff.points[i].x, ff.points[i].y, ff.confidence[i], 0.0];
+        }
+    }
     let t = &model.keypoints;
-    p.kp_term = [t.sigma_px, t.nu, t.weight, 0.0];
+    p.kp_term = [t.sigma_px, t.nu, t.weight, t.face_feet_weight];
     if let Some(prev) = frame.prev {
         if prev.index != frame.cues.index {
             return Err(Error::Invalid("the previous frame's cues have another layout (frame sizes differ?)".into()));

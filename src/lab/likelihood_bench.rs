@@ -142,6 +142,7 @@ pub fn bench_likelihood(
     let obs = FrameObs {
         cues: &now,
         keypoints: None,
+        face_feet: None,
         prev: Some(&prev),
         camera: truth.frames[1].camera,
         prev_camera: truth.frames[0].camera,
@@ -189,6 +190,7 @@ pub fn bench_likelihood(
             let o = FrameObs {
                 cues: &fresh,
                 keypoints: None,
+                face_feet: None,
                 prev: Some(&now),
                 camera: obs.camera,
                 prev_camera: obs.prev_camera,

@@ -158,9 +158,11 @@ pub fn probe(
         let tf = at(frames.indices()[k])?;
         let tp = if k > 0 { at(frames.indices()[k - 1])? } else { tf };
         let kp = keypoints.map(|kps| kps.at(frames.indices()[k]));
+        let ff = keypoints.map(|kps| kps.face_feet_at(frames.indices()[k]));
         let obs = FrameObs {
             cues: &now,
             keypoints: kp.as_ref(),
+            face_feet: ff.as_ref(),
             prev: prev.as_ref(),
             camera: tf.camera,
             prev_camera: tp.camera,

@@ -7,6 +7,7 @@
 //! (`sillywalk lift --calib`), and the tracker's keypoint proposals.
 
 use super::{levenberg_marquardt, levenberg_marquardt_over, start_hypotheses, Frame2d, LIMB_CHAINS};
+pub use crate::body::face_feet_points;
 use crate::body::{forward_kinematics, BodyShape, Pose, NUM_JOINTS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::formats::keypoints::{FaceFeet, NUM_FACE_FEET};
@@ -396,27 +397,6 @@ pub struct Fit {
     pub weights: Vec<Vec<f32>>,
     /// The standing ankles' height the fit stood the feet on ([`Ground`]), if any.
     pub ground: Option<f32>,
-}
-
-/// Where a pose puts the nose, the toes and the heels ([`FaceFeet::NAMES`]'s
-/// order): the nose in front of the head segment's middle, each toe in
-/// front of and below its ankle, each heel behind it, in the frames of the
-/// neck and the shins (a foot at right angles to its shin: the body has no
-/// ankle joint), in proportion to the segments.
-pub fn face_feet_points(sk: &crate::body::Skeleton, shape: &BodyShape) -> [Vec3; NUM_FACE_FEET] {
-    use crate::body::joint as J;
-    let neck = sk.limb_frames[1];
-    let nose = sk.joints[J::THORAX] + neck * Vec3::new(0.0, 0.5 * shape.head, 0.35 * shape.head);
-    let foot = |limb: usize, ankle: usize, side: usize, along: f32| {
-        sk.joints[ankle] + sk.limb_frames[limb] * (shape.shin[side] * Vec3::new(0.0, -0.15, along))
-    };
-    [
-        nose,
-        foot(7, J::L_ANKLE, 0, 0.35),
-        foot(7, J::L_ANKLE, 0, -0.12),
-        foot(9, J::R_ANKLE, 1, 0.35),
-        foot(9, J::R_ANKLE, 1, -0.12),
-    ]
 }
 
 /// Pushes the reprojection residuals of `points` against `seen` (pixels,

@@ -99,7 +99,7 @@ impl Seen {
 /// them) and the frame have it, else 0.
 fn keypoints_of(model: &LikelihoodModel, frame: &FrameObs, shape: &BodyShape, pose: &Pose, cues: CueSet) -> f32 {
     match (cues.keypoints, frame.keypoints) {
-        (true, Some(kp)) => keypoint_term(&model.keypoints, kp, shape, pose, &frame.camera),
+        (true, Some(kp)) => keypoint_term(&model.keypoints, kp, frame.face_feet, shape, pose, &frame.camera),
         _ => 0.0,
     }
 }
@@ -286,30 +286,41 @@ pub(crate) fn limb_terms(
     (edge, ridge, motion)
 }
 
-/// The keypoint term of one pose (see [`KeypointTerm`]).
+/// The keypoint term of one pose (see [`KeypointTerm`]): its joints
+/// against `kp`, its nose, toes and heels against `face_feet` where given.
 pub fn keypoint_term(
     term: &KeypointTerm,
     kp: &crate::formats::Frame2d,
+    face_feet: Option<&crate::formats::keypoints::FaceFeet>,
     shape: &BodyShape,
     pose: &Pose,
     cam: &PinholeCamera,
 ) -> f32 {
-    let joints = body::forward_kinematics(shape, pose).joints;
+    let sk = body::forward_kinematics(shape, pose);
     let inv = 1.0 / (term.nu * term.sigma_px * term.sigma_px);
+    let miss = |p: glam::Vec3, seen: Vec2| {
+        let xc = cam.to_camera(p);
+        if xc.z < NEAR_M {
+            KEYPOINT_FAR_PX * KEYPOINT_FAR_PX
+        } else {
+            Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy).distance_squared(seen)
+        }
+    };
     let mut acc = 0.0f32;
     for j in 0..NUM_JOINTS {
         let c = kp.confidence[j];
-        if c <= 0.0 {
-            continue;
+        if c > 0.0 {
+            acc += c * (1.0 + miss(sk.joints[j], kp.joints[j]) * inv).ln();
         }
-        let xc = cam.to_camera(joints[j]);
-        let d2 = if xc.z < NEAR_M {
-            KEYPOINT_FAR_PX * KEYPOINT_FAR_PX
-        } else {
-            let q = Vec2::new(cam.fx * xc.x / xc.z + cam.cx, cam.fy * xc.y / xc.z + cam.cy);
-            q.distance_squared(kp.joints[j])
-        };
-        acc += c * (1.0 + d2 * inv).ln();
+    }
+    if let Some(ff) = face_feet {
+        let points = body::face_feet_points(&sk, shape);
+        for (i, p) in points.iter().enumerate() {
+            let c = ff.confidence[i] * term.face_feet_weight;
+            if c > 0.0 {
+                acc += c * (1.0 + miss(*p, ff.points[i]) * inv).ln();
+            }
+        }
     }
     -term.weight * 0.5 * (term.nu + 2.0) * acc
 }

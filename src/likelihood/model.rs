@@ -136,19 +136,34 @@ pub struct LikelihoodModel {
 /// compared with the particle's projected joint through a 2D Student-t
 /// error of scale `sigma_px` and `nu` degrees of freedom (heavy-tailed: a
 /// detector is sometimes wildly wrong),
-/// `weight · Σ_j c_j · −(ν + 2)/2 · ln(1 + d_j² / (ν σ²))`; a missing joint
-/// (c = 0) adds nothing, a joint behind the camera counts as
-/// [`KEYPOINT_FAR_PX`] away.
+/// `weight · Σ_j c_j · −(ν + 2)/2 · ln(1 + d_j² / (ν σ²))`, and the same of
+/// the nose, toes and heels where the frame has them (where
+/// [`crate::body::face_feet_points`] puts them), each `c` scaled by
+/// `face_feet_weight`; a missing keypoint (c = 0) adds nothing, a point
+/// behind the camera counts as [`KEYPOINT_FAR_PX`] away.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct KeypointTerm {
     pub sigma_px: f32,
     pub nu: f32,
     pub weight: f32,
+    /// The nose's, toes' and heels' weight against a joint's (absent from
+    /// older files: the fit's, [`crate::lift::FACE_FEET_WEIGHT`]).
+    #[serde(default = "face_feet_weight")]
+    pub face_feet_weight: f32,
+}
+
+fn face_feet_weight() -> f32 {
+    crate::lift::FACE_FEET_WEIGHT
 }
 
 impl Default for KeypointTerm {
     fn default() -> Self {
-        KeypointTerm { sigma_px: KEYPOINT_SIGMA_PX, nu: KEYPOINT_NU, weight: KEYPOINT_WEIGHT }
+        KeypointTerm {
+            sigma_px: KEYPOINT_SIGMA_PX,
+            nu: KEYPOINT_NU,
+            weight: KEYPOINT_WEIGHT,
+            face_feet_weight: face_feet_weight(),
+        }
     }
 }
 

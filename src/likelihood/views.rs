@@ -11,6 +11,8 @@ pub struct FrameObs<'a> {
     pub cues: &'a FrameCues,
     /// The frame's 2D keypoints of the subject (in the frame's pixels), if any.
     pub keypoints: Option<&'a crate::formats::Frame2d>,
+    /// Its nose, toes and heels (in the frame's pixels), where the keypoints have them.
+    pub face_feet: Option<&'a crate::formats::keypoints::FaceFeet>,
     pub prev: Option<&'a FrameCues>,
     pub camera: PinholeCamera,
     pub prev_camera: PinholeCamera,

@@ -6,6 +6,7 @@
 use crate::body::{Pose, NUM_LIMBS, POSE_DIM};
 use crate::camera::PinholeCamera;
 use crate::cues::{BankNeeds, CueParams, FrameCues, NUM_CHANNELS};
+use crate::formats::keypoints::FaceFeet;
 use crate::formats::Frame2d;
 use crate::gpu::forward_kinematics::GpuBody;
 use crate::gpu::likelihood::{CueLayer, LkParams, FLAG_EDGE, FLAG_HAS_PREV, FLAG_KEYPOINTS, FLAG_MOTION, FLAG_RIDGE};
@@ -53,7 +54,12 @@ pub fn likelihood(
         ridge: (0..n_scales).map(|k| table(8 + k)).collect(),
         motion: table(16),
         notes: serde_json::Value::Null,
-        keypoints: KeypointTerm { sigma_px: p.kp_term[0], nu: p.kp_term[1], weight: p.kp_term[2] },
+        keypoints: KeypointTerm {
+            sigma_px: p.kp_term[0],
+            nu: p.kp_term[1],
+            weight: p.kp_term[2],
+            face_feet_weight: p.kp_term[3],
+        },
     };
     let keypoints = Frame2d {
         joints: std::array::from_fn(|j| glam::Vec2::new(p.kp[j][0], p.kp[j][1])),
@@ -81,9 +87,14 @@ pub fn likelihood(
     };
     let now = frame(cues_now);
     let prev = if p.flags & FLAG_HAS_PREV != 0 { Some(frame(cues_prev)) } else { None };
+    let face_feet = FaceFeet {
+        points: std::array::from_fn(|i| glam::Vec2::new(p.ff[i][0], p.ff[i][1])),
+        confidence: std::array::from_fn(|i| p.ff[i][2]),
+    };
     let obs = FrameObs {
         cues: &now,
         keypoints: (p.flags & FLAG_KEYPOINTS != 0).then_some(&keypoints),
+        face_feet: (p.flags & FLAG_KEYPOINTS != 0).then_some(&face_feet),
         prev: prev.as_ref(),
         camera: camera(p.cam_k, p.cam_r, p.cam_c, p.width, p.height),
         prev_camera: camera(p.prev_k, p.prev_r, p.prev_c, p.width, p.height),
