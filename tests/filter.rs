@@ -85,15 +85,7 @@ fn an_impossible_frame_is_reported_not_nan() {
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
     let cam =
         sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
-    let obs = FrameObs {
-        cues: &cues,
-        keypoints: None,
-        face_feet: None,
-        prev: None,
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = FrameObs::image_only(&cues, None, cam);
     let mut lk = Impossible;
     let e = f.step(&prior, Some(&mut lk), &obs, &BodyShape::default()).unwrap();
     assert!(e.lost && e.ess == 0.0);
@@ -306,15 +298,7 @@ fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
     let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
     let cam =
         sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
-    let obs = FrameObs {
-        cues: &cues,
-        keypoints: None,
-        face_feet: None,
-        prev: None,
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = FrameObs::image_only(&cues, None, cam);
     let poses = vec![body::rest_pose(Vec3::ZERO); 4000];
     let mut out = vec![0.0f32; poses.len()];
     let mut c = Constant(-200.0);

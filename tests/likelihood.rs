@@ -56,15 +56,7 @@ fn drawn_thigh() -> (LikelihoodModel, BodyShape, PinholeCamera, Pose, FrameCues)
 #[test]
 fn a_drawn_limb_scores_best_in_its_place() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs {
-        cues: &cues,
-        keypoints: None,
-        face_feet: None,
-        prev: None,
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = FrameObs::image_only(&cues, None, cam);
     // (cues, the margin by which the true place must win)
     for (cueset, margin) in [
         (CueSet::EDGE, 1.0),
@@ -86,15 +78,7 @@ fn a_drawn_limb_scores_best_in_its_place() {
 #[test]
 fn finite_for_any_valid_pose() {
     let (m, shape, cam, _, cues) = drawn_thigh();
-    let obs = FrameObs {
-        cues: &cues,
-        keypoints: None,
-        face_feet: None,
-        prev: Some(&cues),
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = FrameObs::image_only(&cues, Some(&cues), cam);
     let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(3);
     use rand::RngExt;
     for i in 0..400 {
@@ -117,15 +101,7 @@ fn finite_for_any_valid_pose() {
 #[test]
 fn the_same_inputs_give_the_same_numbers_and_the_surface_is_continuous() {
     let (m, shape, cam, p, cues) = drawn_thigh();
-    let obs = FrameObs {
-        cues: &cues,
-        keypoints: None,
-        face_feet: None,
-        prev: Some(&cues),
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = FrameObs::image_only(&cues, Some(&cues), cam);
     let poses: Vec<Pose> = (0..64)
         .map(|i| {
             let mut q = p;
@@ -349,15 +325,7 @@ fn the_cpu_path_in_batches_is_the_reference_to_the_bit() {
         FrameCues::compute(&img, &m.cues)
     };
     let (now, before) = (noise(1), noise(2));
-    let obs = FrameObs {
-        cues: &now,
-        keypoints: None,
-        face_feet: None,
-        prev: Some(&before),
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = FrameObs::image_only(&now, Some(&before), cam);
     let poses = random_poses(333, 5);
     let prev: Vec<Pose> = poses.iter().rev().copied().collect();
     for cues in [CueSet::ALL, CueSet::EDGE, CueSet::RIDGE, CueSet::MOTION] {
@@ -394,15 +362,7 @@ fn a_ridge_scale_whose_table_is_one_value_is_neither_computed_nor_read() {
     let part = FrameCues::compute_with(&img, &m.cues, lean, None, Isa::best());
     // Not computed: σ = 1 holds nothing, σ = 2 its edges and smoothed frame, σ = 4 five, σ = 8 the ridges.
     assert_eq!(part.data.len(), (3 + 5 + 3) * (cam.width * cam.height) as usize);
-    let obs = |c| FrameObs {
-        cues: c,
-        keypoints: None,
-        face_feet: None,
-        prev: Some(&before),
-        camera: cam,
-        prev_camera: cam,
-        image_cues: true,
-    };
+    let obs = |c| FrameObs::image_only(c, Some(&before), cam);
     // Poses near and far (up to 20 m: limbs under 5 px wide read σ = 1 and 2).
     let mut poses = random_poses(200, 8);
     for (i, p) in poses.iter_mut().enumerate().skip(100) {

@@ -21,6 +21,14 @@ pub struct FrameObs<'a> {
     pub image_cues: bool,
 }
 
+impl<'a> FrameObs<'a> {
+    /// A frame seen through `camera` (the previous frame through the same),
+    /// its image cues alone: no keypoints.
+    pub fn image_only(cues: &'a FrameCues, prev: Option<&'a FrameCues>, camera: PinholeCamera) -> FrameObs<'a> {
+        FrameObs { cues, keypoints: None, face_feet: None, prev, camera, prev_camera: camera, image_cues: true }
+    }
+}
+
 /// Near plane: limbs with an end closer to the camera than this are left out.
 pub const NEAR_M: f32 = 0.05;
 
