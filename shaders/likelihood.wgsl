@@ -25,6 +25,19 @@ const PER_LIMB: u32 = 16u;
 const CUE_KEYPOINTS: u32 = 32u;
 const NUM_JOINTS: u32 = 15u;
 const KEYPOINT_FAR_PX: f32 = 10000.0;
+// body::face_feet_points: the joints and limbs it hangs the nose, toes
+// and heels on, and where, as fractions of the head and the shins.
+const J_THORAX: u32 = 1u;
+const J_L_ANKLE: u32 = 11u;
+const J_R_ANKLE: u32 = 14u;
+const LIMB_HEAD: u32 = 1u;
+const LIMB_L_SHIN: u32 = 7u;
+const LIMB_R_SHIN: u32 = 9u;
+const NOSE_ALONG_HEAD: f32 = 0.5;
+const NOSE_FORWARD_HEAD: f32 = 0.35;
+const FOOT_BELOW_SHIN: f32 = 0.15;
+const TOE_FORWARD_SHIN: f32 = 0.35;
+const HEEL_BACK_SHIN: f32 = 0.12;
 
 override LIMB_SPLIT: bool = false;
 
@@ -532,16 +545,15 @@ fn edge_line(views: ptr<function, array<LimbView, 10>>, l: u32, occ_mask: u32, p
 // each toe in front of and below its ankle, each heel behind it.
 fn face_feet_point(sk: Skeleton, i: u32) -> vec3<f32> {
     if (i == 0u) {
-        let head = limb_length(body, 1u);
-        return sk.joints[1] + sk.frames[1] * vec3<f32>(0.0, 0.5 * head, 0.35 * head);
+        let head = limb_length(body, LIMB_HEAD);
+        return sk.joints[J_THORAX] + sk.frames[LIMB_HEAD] * vec3<f32>(0.0, NOSE_ALONG_HEAD * head, NOSE_FORWARD_HEAD * head);
     }
-    // Toe, heel of the left foot (limb 7, the left shin; joint 11, the left
-    // ankle), then of the right (limb 9; joint 14).
+    // Toe, heel of the left foot, then of the right.
     let left = i < 3u;
-    let limb = select(9u, 7u, left);
-    let ankle = select(14u, 11u, left);
-    let along = select(-0.12, 0.35, i == 1u || i == 3u);
-    return sk.joints[ankle] + sk.frames[limb] * (limb_length(body, limb) * vec3<f32>(0.0, -0.15, along));
+    let limb = select(LIMB_R_SHIN, LIMB_L_SHIN, left);
+    let ankle = select(J_R_ANKLE, J_L_ANKLE, left);
+    let along = select(-HEEL_BACK_SHIN, TOE_FORWARD_SHIN, i == 1u || i == 3u);
+    return sk.joints[ankle] + sk.frames[limb] * (limb_length(body, limb) * vec3<f32>(0.0, -FOOT_BELOW_SHIN, along));
 }
 
 // How far a point misses its keypoint, squared px (a point behind the camera: far).

@@ -557,16 +557,28 @@ pub fn enforce_limits(p: &mut Pose) {
 /// ankle joint), in proportion to the segments.
 pub fn face_feet_points(sk: &Skeleton, shape: &BodyShape) -> [Vec3; crate::formats::keypoints::NUM_FACE_FEET] {
     use joint as J;
-    let neck = sk.limb_frames[1];
-    let nose = sk.joints[J::THORAX] + neck * Vec3::new(0.0, 0.5 * shape.head, 0.35 * shape.head);
+    let neck = sk.limb_frames[limb::HEAD];
+    let nose =
+        sk.joints[J::THORAX] + neck * Vec3::new(0.0, NOSE_ALONG_HEAD * shape.head, NOSE_FORWARD_HEAD * shape.head);
     let foot = |limb: usize, ankle: usize, side: usize, along: f32| {
-        sk.joints[ankle] + sk.limb_frames[limb] * (shape.shin[side] * Vec3::new(0.0, -0.15, along))
+        sk.joints[ankle] + sk.limb_frames[limb] * (shape.shin[side] * Vec3::new(0.0, -FOOT_BELOW_SHIN, along))
     };
     [
         nose,
-        foot(7, J::L_ANKLE, 0, 0.35),
-        foot(7, J::L_ANKLE, 0, -0.12),
-        foot(9, J::R_ANKLE, 1, 0.35),
-        foot(9, J::R_ANKLE, 1, -0.12),
+        foot(limb::L_SHIN, J::L_ANKLE, 0, TOE_FORWARD_SHIN),
+        foot(limb::L_SHIN, J::L_ANKLE, 0, -HEEL_BACK_SHIN),
+        foot(limb::R_SHIN, J::R_ANKLE, 1, TOE_FORWARD_SHIN),
+        foot(limb::R_SHIN, J::R_ANKLE, 1, -HEEL_BACK_SHIN),
     ]
 }
+
+/// Where [`face_feet_points`] puts the nose, as fractions of the head
+/// segment: along it from the neck point, and forward of it (shared with
+/// `shaders/likelihood.wgsl`).
+pub const NOSE_ALONG_HEAD: f32 = 0.5;
+pub const NOSE_FORWARD_HEAD: f32 = 0.35;
+/// Where it puts the toes and heels, as fractions of the shin: below the
+/// ankle, and forward of it (a toe) or behind it (a heel).
+pub const FOOT_BELOW_SHIN: f32 = 0.15;
+pub const TOE_FORWARD_SHIN: f32 = 0.35;
+pub const HEEL_BACK_SHIN: f32 = 0.12;
