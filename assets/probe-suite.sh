@@ -31,8 +31,9 @@ get() { tr ' ' '\n' <<<"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
 echo "| sequence | edges alone | ridges alone | motion alone | edges and ridges | every image cue | every image cue and the keypoints | the keypoints alone |"
 echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
 acc=""
-joints=$(mktemp)
-trap 'rm -f "$joints"' EXIT
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+joints="$tmp/joints"
 for n in "${names[@]}"; do
   row=()
   for k in "${!cols[@]}"; do
@@ -67,8 +68,6 @@ awk -v nc="$ncol" '{ w[$2" "$1]+=$3; p[$2" "$1]+=$4; u[$2" "$1]+=$5; if (!($2 in
     }
   }' "$joints"
 echo
-tmp=$(mktemp -d)
-trap 'rm -f "$joints"; rm -rf "$tmp"' EXIT
 echo "| real camera (every second frame, half size) | every image cue | every image cue and the keypoints | the keypoints alone |"
 echo "| --- | ---: | ---: | ---: |"
 for cam in 01 02; do

@@ -51,11 +51,12 @@ pub struct EvalReport {
 /// How far in depth (m) a joint must lie from its parent for its depth sign to count.
 pub const DEPTH_SIGN_MIN_M: f32 = 0.05;
 
-/// The limbs' joints, whose depth signs the keypoints leave open.
-const LIMB_JOINTS: [usize; 8] = {
-    use crate::body::joint::*;
-    [L_ELBOW, L_WRIST, R_ELBOW, R_WRIST, L_KNEE, L_ANKLE, R_KNEE, R_ANKLE]
-};
+/// The limbs' joints, whose depth signs the keypoints leave open: the
+/// middle and end joints of the lifting's limb chains (elbows, wrists,
+/// knees, ankles).
+fn limb_joints() -> impl Iterator<Item = usize> {
+    crate::lift::LIMB_CHAINS.into_iter().flat_map(|(mid, end, _)| [mid, end])
+}
 
 /// Mean `|j(t+1) − 2 j(t) + j(t−1)|` of root-relative joints, mm (0 under three frames).
 pub fn root_relative_acceleration_mm(frames: &[[Vec3; NUM_JOINTS]]) -> f32 {
@@ -182,8 +183,8 @@ pub fn evaluate(truth: &Truth, poses: &PosesFile) -> Result<EvalReport> {
         per_joint_pa_mm: joint_pa.map(|v| (v / nf) as f32),
         per_joint_depth_sign_wrong: std::array::from_fn(|j| share(sign_wrong[j], sign_seen[j])),
         limb_depth_sign_wrong: share(
-            LIMB_JOINTS.iter().map(|&j| sign_wrong[j]).sum(),
-            LIMB_JOINTS.iter().map(|&j| sign_seen[j]).sum(),
+            limb_joints().map(|j| sign_wrong[j]).sum(),
+            limb_joints().map(|j| sign_seen[j]).sum(),
         ),
     })
 }
@@ -385,7 +386,7 @@ mod tests {
         }
         // The right wrist hangs level with its elbow in depth: not counted.
         assert_eq!(wrong.per_joint_depth_sign_wrong[R_WRIST], None);
-        let counted = LIMB_JOINTS.iter().filter(|&&j| wrong.per_joint_depth_sign_wrong[j].is_some()).count();
+        let counted = limb_joints().filter(|&j| wrong.per_joint_depth_sign_wrong[j].is_some()).count();
         let limbs = wrong.limb_depth_sign_wrong.expect("the left wrist counts");
         assert!((limbs - 1.0 / counted as f32).abs() < 1e-6, "{limbs} over {counted} limb joints counted");
     }

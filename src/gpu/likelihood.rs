@@ -172,7 +172,7 @@ pub fn params_for(
             p.kp[j] = [kp.joints[j].x, kp.joints[j].y, kp.confidence[j], 0.0];
         }
     }
-    if let (Some(_), Some(ff)) = (frame.keypoints, frame.face_feet) {
+    if let Some(ff) = frame.face_feet {
         for i in 0..NUM_FACE_FEET {
             p.ff[i] = [ff.points[i].x, ff.points[i].y, ff.confidence[i], 0.0];
         }

@@ -152,8 +152,12 @@ pub fn probe(
             previous = Some(img);
             continue;
         }
-        let now = FrameCues::compute(&img, &model.cues);
-        let prev = previous.as_ref().map(|p| FrameCues::compute(p, &model.cues));
+        // The channels the cues read (none for the keypoints alone): the same numbers as the whole bank's.
+        let bank = |im: &cues::GrayImage| {
+            FrameCues::compute_with(im, &model.cues, model.bank_needs(cueset), None, cues::Isa::best())
+        };
+        let now = bank(&img);
+        let prev = previous.as_ref().map(bank);
         previous = Some(img);
         let tf = at(frames.indices()[k])?;
         let tp = if k > 0 { at(frames.indices()[k - 1])? } else { tf };
