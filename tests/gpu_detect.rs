@@ -264,7 +264,12 @@ fn detect_on_the_gpu_finds_the_landmarks_the_cpu_finds() {
     image::RgbImage::from_raw(w, h, data).unwrap().save(frames.join("000000.png")).unwrap();
     let run = |backend: &str| -> serde_json::Value {
         let out = dir.join(format!("{backend}.json"));
+        // Headless, as CI is: without a display server's runtime folder
+        // Mesa's device-select layer would print `error: XDG_RUNTIME_DIR …`
+        // on every GPU start, which sillywalk switches off (src/main.rs).
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_sillywalk"))
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("NODEVICE_SELECT")
             .args([
                 "detect",
                 "--frames",
@@ -276,8 +281,10 @@ fn detect_on_the_gpu_finds_the_landmarks_the_cpu_finds() {
             ])
             .output()
             .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{stderr}");
         assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("backend={backend}")));
+        assert!(!stderr.contains("error"), "{backend}: a successful run printed an error: {stderr}");
         serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
     };
     let (g, c) = (run("gpu"), run("cpu"));
