@@ -18,7 +18,12 @@
 # profile past the lamp post among other people; then, on 2026-12-24 (later),
 # a fifth who comes towards the camera, on whom the walker was found to
 # stay level in the camera's axes where the ground it walks on slopes in
-# them (the walker's ground slope was built for it). Each is cropped to the
+# them (the walker's ground slope was built for it); then, on 2026-12-25,
+# two more men on the path, held out and measured before any change: one
+# who walks away to the left up it (past the lamp post, which hides him
+# from the detector for four frames), one who walks right down it (each
+# clip starts where the detector first finds him among the people near
+# the lamp post). Each is cropped to the
 # 480×360 around the path (at full frame the man is too small for the
 # built-in detector, which then finds him in 6 frames of 44).
 #
@@ -34,7 +39,7 @@
 # video's rate. The walking prior with --start-boost 2 too (its noise
 # ×3 at the start, fading over the first second: `assets/walker-start.sh`
 # measures the same on rendered walks). Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 12 minutes on 2 cores.
+# python3. About 15 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -67,6 +72,8 @@ walkers=(
   "turner 212 259 480:360:288:150 381,200 the man in jeans and a black jacket, turning round on the path and walking away to the left (4.8 s; held out)"
   "passer 262 311 480:360:160:120 372,171 the man in the black coat carrying papers, walking left across the path in profile past the lamp post (5 s; held out)"
   "comer 766 794 480:360:100:150 185,108 the man in the red jacket, coming off the path towards the camera and turning right across the lawn (2.9 s; found after the other four)"
+  "leaver 665 699 480:360:250:100 387,238 the man in the blue jacket, walking away to the left up the path (3.5 s; held out, added 2026-12-25)"
+  "strider 368 400 480:360:260:100 246,204 the man in the dark jacket and jeans, walking right down the path (3.3 s; held out, added 2026-12-25)"
 )
 for w in "${walkers[@]}"; do
   read -r name from to crop at what <<<"$w"
