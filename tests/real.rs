@@ -534,6 +534,66 @@ fn the_subject_is_followed_past_the_bystander() {
     }
 }
 
+/// A standing figure 95 px tall in BODY_25's 25 keypoints, its mid-hip at (x, y).
+fn body25_figure(x: f64, y: f64) -> Vec<f64> {
+    const AT: [(f64, f64); 25] = [
+        (0.0, -45.0),
+        (0.0, -35.0),
+        (-10.0, -35.0),
+        (-12.0, -20.0),
+        (-13.0, -5.0),
+        (10.0, -35.0),
+        (12.0, -20.0),
+        (13.0, -5.0),
+        (0.0, 0.0),
+        (-6.0, 0.0),
+        (-6.0, 22.0),
+        (-6.0, 45.0),
+        (6.0, 0.0),
+        (6.0, 22.0),
+        (6.0, 45.0),
+        (-2.0, -47.0),
+        (2.0, -47.0),
+        (-4.0, -46.0),
+        (4.0, -46.0),
+        (8.0, 48.0),
+        (9.0, 48.0),
+        (6.0, 47.0),
+        (-8.0, 48.0),
+        (-9.0, 48.0),
+        (-6.0, 47.0),
+    ];
+    AT.iter().flat_map(|(dx, dy)| [x + dx, y + dy, 0.9]).collect()
+}
+
+#[test]
+fn the_subject_is_followed_past_frames_the_detector_missed() {
+    // An OpenPose folder: the subject walks 30 px a frame (his box's
+    // half-diagonal is about 49 px), unseen in frames 8–11 (an occlusion),
+    // while a bystander stands 800 px to the right. After the four frames
+    // he is 150 px from where he was last seen: still the subject.
+    let d = tmpdir("follow-gap");
+    let x = |t: usize| 100.0 + 30.0 * t as f64;
+    for t in 0..20 {
+        let mut people = vec![json!({"person_id": [-1], "pose_keypoints_2d": body25_figure(900.0, 300.0)})];
+        if !(8..12).contains(&t) {
+            people.push(json!({"person_id": [-1], "pose_keypoints_2d": body25_figure(x(t), 300.0)}));
+        }
+        let f = json!({"version": 1.3, "people": people});
+        std::fs::write(d.join(format!("walk_{t:012}_keypoints.json")), f.to_string()).unwrap();
+    }
+    let kp = keypoints::read(&d, Some(KeypointFormat::Body25), PersonChoice::At(Vec2::new(100.0, 300.0))).unwrap();
+    assert_eq!((kp.frames.len(), kp.missing_frames), (20, 4));
+    for (t, f) in kp.frames.iter().enumerate() {
+        if (8..12).contains(&t) {
+            assert!(f.confidence.iter().all(|&c| c == 0.0), "frame {t}: nobody to follow");
+        } else {
+            let px = f.joints[0].x as f64;
+            assert!(f.confidence[0] > 0.0 && (px - x(t)).abs() < 1.0, "frame {t}: the pelvis at x {px}, not {}", x(t));
+        }
+    }
+}
+
 #[test]
 fn the_imported_truth_lands_on_the_openpose_keypoints() {
     let trc = sillywalk::mocap::trc::read(&real("Balancing_for_IK.trc")).unwrap();

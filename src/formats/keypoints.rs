@@ -707,9 +707,16 @@ fn distance(a: &Frame2d, b: &Frame2d) -> Option<f32> {
     (d.len() >= 3).then(|| d.iter().sum::<f32>() / d.len() as f32)
 }
 
+/// The most frames unseen that widen the subject's gate ([`follow`]):
+/// after that a person found is as likely another as the subject.
+const FOLLOW_MAX_UNSEEN: usize = 10;
+
 /// Chooses the subject in the first frame that has anyone, then follows
 /// them: in each frame the person nearest the subject's last place, if
-/// within half the diagonal of the subject's box; else the frame is missing.
+/// within half the diagonal of the subject's box for every frame since
+/// they were last seen (a person moves less than that a frame; an
+/// occlusion or a detector's miss of a few frames must not lose them for
+/// good), up to [`FOLLOW_MAX_UNSEEN`] frames; else the frame is missing.
 fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<(Vec<Option<usize>>, usize)> {
     let start = people
         .iter()
@@ -736,12 +743,14 @@ fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<
     };
     let (k0, p0) = *first.expect("a frame with a person has a candidate");
     let mut last = p0.clone();
+    let mut unseen = 0usize;
     let mut out = vec![None; start];
     let mut lost = start;
     out.push(Some(k0));
     for frame in &people[start + 1..] {
+        unseen += 1;
         let (lo, hi) = bbox(&last).unwrap_or_default();
-        let gate = 0.5 * (hi - lo).length();
+        let gate = 0.5 * (hi - lo).length() * unseen.min(FOLLOW_MAX_UNSEEN) as f32;
         let best = frame
             .iter()
             .enumerate()
@@ -751,6 +760,7 @@ fn follow(path: &Path, people: &[Vec<Frame2d>], choice: PersonChoice) -> Result<
         match best {
             Some((_, (k, p))) => {
                 last = p.clone();
+                unseen = 0;
                 out.push(Some(k));
             }
             None => {
