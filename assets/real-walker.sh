@@ -38,8 +38,10 @@
 # 30 frames/s, as `track` used it before it learned the priors at the
 # video's rate. The walking prior with --start-boost 2 too (its noise
 # ×3 at the start, fading over the first second: `assets/walker-start.sh`
-# measures the same on rendered walks). Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 15 minutes on 2 cores.
+# measures the same on rendered walks). The walking prior with two
+# annealing layers whose search moves the root alone too. WALKERS="leaver
+# strider" tracks those walkers only. Needs apt-get (Debian) for the download, ffmpeg and
+# python3. About 20 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -77,6 +79,7 @@ walkers=(
 )
 for w in "${walkers[@]}"; do
   read -r name from to crop at what <<<"$w"
+  [[ -n ${WALKERS:-} && " $WALKERS " != *" $name "* ]] && continue
   d="$c/$name"
   mkdir -p "$d"
   ffmpeg -v error -y -i "$v" -vf "select='between(n\,$from\,$to)',setpts=N/10/TB,crop=$crop" -r 10 -c:v ffv1 \
@@ -114,6 +117,8 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
   row "textural" textural --prior textural
   row "walking, --start-boost 2 (its noise ×3 at the start, fading over the first second)" walking-boost --prior walking \
     --start-boost 2 --start-frames 10
+  row "walking, two annealing layers searching the root (--layers 2 --layer-root-only)" walking-root --prior walking \
+    --layers 2 --layer-root-only
   row "walking, the bundled priors as learned (30 frames/s)" walking30 --prior walking \
     --prior-model "$root/assets/models/motion_priors.json"
   echo

@@ -92,6 +92,60 @@ fn an_impossible_frame_is_reported_not_nan() {
     assert!(e.mean.iter().all(|v| v.is_finite()));
 }
 
+/// A likelihood that prefers poses near one point (every entry 0.1),
+/// sharply enough that the weights of a spread cloud differ.
+struct Bowl;
+impl Likelihood for Bowl {
+    fn log_likelihood(
+        &mut self,
+        _: &FrameObs,
+        _: &BodyShape,
+        poses: &[Pose],
+        _: &[Pose],
+        out: &mut [f32],
+    ) -> sillywalk::Result<()> {
+        for (o, p) in out.iter_mut().zip(poses) {
+            *o = -50.0 * p.iter().map(|v| (v - 0.1).powi(2)).sum::<f32>();
+        }
+        Ok(())
+    }
+    fn backend(&self) -> String {
+        "bowl".into()
+    }
+}
+
+#[test]
+fn a_root_only_layer_searches_the_root_and_leaves_the_limbs_to_the_prior() {
+    // The smooth prior without noise from a cloud at rest: each particle is
+    // predicted where it stands, so the limbs of every particle after the
+    // frame are some starting particle's exactly unless a layer moved them.
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
+    let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
+    let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
+    let cam =
+        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    let obs = FrameObs::image_only(&cues, None, cam);
+    let root = |p: &Pose| p[..body::ROOT_DIM].to_vec();
+    let limbs = |p: &Pose| p[body::ROOT_DIM..].to_vec();
+    for root_only in [true, false] {
+        let opts = FilterOptions {
+            particles: 64,
+            layers: 2,
+            layer_root_only: root_only,
+            prior_spread: 0.0,
+            ..Default::default()
+        };
+        let mut f = ParticleFilter::new(&pose, opts);
+        let before: Vec<Pose> = f.particles.iter().map(|p| p.pose).collect();
+        f.step(&prior, Some(&mut Bowl), &obs, &BodyShape::default()).unwrap();
+        let roots_moved = f.particles.iter().any(|p| before.iter().all(|b| root(b) != root(&p.pose)));
+        let limbs_kept = f.particles.iter().all(|p| before.iter().any(|b| limbs(b) == limbs(&p.pose)));
+        assert!(roots_moved, "root_only={root_only}: the layer searched the root");
+        assert_eq!(limbs_kept, root_only, "root_only={root_only}: the limbs as the prior left them");
+    }
+}
+
 /// Four frames of the walk rendered into a fresh folder `name`, and the
 /// set-up that tracks them from the true first pose.
 fn short_sequence(

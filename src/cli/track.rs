@@ -59,6 +59,9 @@ pub struct Args {
     /// Annealing layers of the first frame (a search from the initial cloud)
     #[arg(long, default_value_t = 1)]
     pub first_layers: usize,
+    /// With --layers 2 or more: each layer's search moves the root alone (its place and turn), the limbs left to the prior
+    #[arg(long)]
+    pub layer_root_only: bool,
     /// Where the likelihood runs
     #[arg(long, value_enum, default_value_t = BackendArg::Gpu)]
     pub backend: BackendArg,
@@ -151,6 +154,7 @@ impl Args {
             no_pose_parts: false,
             layers: 1,
             first_layers: 1,
+            layer_root_only: false,
             backend: if cpu { BackendArg::Cpu } else { BackendArg::Gpu },
             no_likelihood: false,
             cues: Some(vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion]),
@@ -304,6 +308,7 @@ impl Args {
             particles: self.particles,
             layers: self.layers,
             first_layers: self.first_layers,
+            layer_root_only: self.layer_root_only,
             seed: self.seed,
             prior_spread: self.prior_spread,
             start_boost: self.start_boost,
@@ -435,6 +440,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("frames", r.estimates.len())
         .val("particles", a.particles)
         .val("layers", opts.layers)
+        .val("layer_search", if opts.layer_root_only { "root" } else { "all" })
         .val("prior", prepared.prior.name())
         .val("backend", &backend)
         .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&cue_args) })

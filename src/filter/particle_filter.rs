@@ -3,7 +3,7 @@
 use super::{anneal_beta, ess, normalise, spread_of, systematic_resample, weighted_mean, Particle};
 use crate::body::enforce_limits;
 use crate::body::BodyShape;
-use crate::body::{Pose, NUM_TRANSLATION, POSE_DIM};
+use crate::body::{Pose, NUM_TRANSLATION, POSE_DIM, ROOT_DIM};
 use crate::error::{Error, Result};
 use crate::likelihood::{FrameObs, Likelihood};
 use crate::prior::MotionPrior;
@@ -30,6 +30,12 @@ pub struct FilterOptions {
     pub first_layers: usize,
     /// Diffusion of each further layer relative to the one before.
     pub layer_shrink: f32,
+    /// An annealing layer's diffusion moves the root alone (its place,
+    /// yaw, pitch and roll), the limbs left where the prior put them: a
+    /// search for where the person is and which way they go, for a figure
+    /// too small for its limbs' image to steer them ("A real walker",
+    /// README). Off: every entry is diffused.
+    pub layer_root_only: bool,
     /// Spread of the initial cloud: σ of the translation (m) and of every angle (rad).
     pub init_spread: (f32, f32),
     /// σ of the initial cloud's velocities per frame (m, rad): the first
@@ -65,6 +71,7 @@ impl Default for FilterOptions {
             layers: 1,
             first_layers: 1,
             layer_shrink: 0.5,
+            layer_root_only: false,
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
             prior_spread: 1.0,
@@ -332,9 +339,10 @@ impl ParticleFilter {
             let sd = spread_of(&self.particles, &w);
             self.resample(&w);
             spread *= self.opts.layer_shrink;
+            let searched = if self.opts.layer_root_only { ROOT_DIM } else { POSE_DIM };
             for p in self.particles.iter_mut() {
                 let mut q = p.pose;
-                for k in 0..POSE_DIM {
+                for k in 0..searched {
                     q[k] += spread * sd[k] * normal(&mut self.rng);
                 }
                 enforce_limits(&mut q);
