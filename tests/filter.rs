@@ -57,45 +57,9 @@ fn the_mean_of_angles_across_pi() {
     assert!(m[Dof::RootYaw as usize] > 3.1 || m[Dof::RootYaw as usize] < -3.1);
 }
 
-/// A likelihood under which every particle is impossible.
-struct Impossible;
-impl Likelihood for Impossible {
-    fn log_likelihood(
-        &mut self,
-        _: &FrameObs,
-        _: &BodyShape,
-        _: &[Pose],
-        _: &[Pose],
-        out: &mut [f32],
-    ) -> sillywalk::Result<()> {
-        out.fill(f32::NEG_INFINITY);
-        Ok(())
-    }
-    fn backend(&self) -> String {
-        "impossible".into()
-    }
-}
-
-#[test]
-fn an_impossible_frame_is_reported_not_nan() {
-    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
-    let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
-    let mut f = ParticleFilter::new(&pose, FilterOptions { particles: 64, ..Default::default() });
-    let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
-    let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
-    let cam =
-        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
-    let obs = FrameObs::image_only(&cues, None, cam);
-    let mut lk = Impossible;
-    let e = f.step(&prior, Some(&mut lk), &obs, &BodyShape::default()).unwrap();
-    assert!(e.lost && e.ess == 0.0);
-    assert!(e.mean.iter().all(|v| v.is_finite()));
-}
-
-/// A likelihood that prefers poses near one point (every entry 0.1),
-/// sharply enough that the weights of a spread cloud differ.
-struct Bowl;
-impl Likelihood for Bowl {
+/// A likelihood of each pose alone, whatever the frame: its log and its name.
+struct PerPose(fn(&Pose) -> f32, &'static str);
+impl Likelihood for PerPose {
     fn log_likelihood(
         &mut self,
         _: &FrameObs,
@@ -105,13 +69,35 @@ impl Likelihood for Bowl {
         out: &mut [f32],
     ) -> sillywalk::Result<()> {
         for (o, p) in out.iter_mut().zip(poses) {
-            *o = -50.0 * p.iter().map(|v| (v - 0.1).powi(2)).sum::<f32>();
+            *o = (self.0)(p);
         }
         Ok(())
     }
     fn backend(&self) -> String {
-        "bowl".into()
+        self.1.into()
     }
+}
+
+/// A blank 32×24 frame's cues and a camera 4 m off looking at it.
+fn blank_frame() -> (sillywalk::cues::FrameCues, sillywalk::camera::PinholeCamera) {
+    let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
+    let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
+    let cam =
+        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    (cues, cam)
+}
+
+#[test]
+fn an_impossible_frame_is_reported_not_nan() {
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
+    let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    let mut f = ParticleFilter::new(&pose, FilterOptions { particles: 64, ..Default::default() });
+    let (cues, cam) = blank_frame();
+    let obs = FrameObs::image_only(&cues, None, cam);
+    let mut lk = PerPose(|_| f32::NEG_INFINITY, "impossible");
+    let e = f.step(&prior, Some(&mut lk), &obs, &BodyShape::default()).unwrap();
+    assert!(e.lost && e.ess == 0.0);
+    assert!(e.mean.iter().all(|v| v.is_finite()));
 }
 
 #[test]
@@ -121,13 +107,13 @@ fn a_root_only_layer_searches_the_root_and_leaves_the_limbs_to_the_prior() {
     // frame are some starting particle's exactly unless a layer moved them.
     let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
     let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
-    let img = sillywalk::cues::GrayImage::filled(32, 24, 0.5);
-    let cues = sillywalk::cues::FrameCues::compute(&img, &Default::default());
-    let cam =
-        sillywalk::camera::PinholeCamera::look_at(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 1.0, 0.0), 40.0, 32, 24);
+    let (cues, cam) = blank_frame();
     let obs = FrameObs::image_only(&cues, None, cam);
     let root = |p: &Pose| p[..body::ROOT_DIM].to_vec();
     let limbs = |p: &Pose| p[body::ROOT_DIM..].to_vec();
+    // Weights that prefer poses near one point (every entry 0.1), sharply
+    // enough that a spread cloud's differ.
+    let mut bowl = PerPose(|p| -50.0 * p.iter().map(|v| (v - 0.1).powi(2)).sum::<f32>(), "bowl");
     for root_only in [true, false] {
         let opts = FilterOptions {
             particles: 64,
@@ -138,7 +124,7 @@ fn a_root_only_layer_searches_the_root_and_leaves_the_limbs_to_the_prior() {
         };
         let mut f = ParticleFilter::new(&pose, opts);
         let before: Vec<Pose> = f.particles.iter().map(|p| p.pose).collect();
-        f.step(&prior, Some(&mut Bowl), &obs, &BodyShape::default()).unwrap();
+        f.step(&prior, Some(&mut bowl), &obs, &BodyShape::default()).unwrap();
         let roots_moved = f.particles.iter().any(|p| before.iter().all(|b| root(b) != root(&p.pose)));
         let limbs_kept = f.particles.iter().all(|p| before.iter().any(|b| limbs(b) == limbs(&p.pose)));
         assert!(roots_moved, "root_only={root_only}: the layer searched the root");
@@ -364,7 +350,7 @@ fn a_perturbed_likelihood_moves_each_value_by_its_relative_amount() {
     assert!((rms - 1e-3).abs() < 1e-4, "relative rms {rms}");
     assert!(rel.iter().all(|r| r.abs() < 6e-3));
     // An impossible particle stays impossible.
-    let mut i = Impossible;
+    let mut i = PerPose(|_| f32::NEG_INFINITY, "impossible");
     Perturbed::new(&mut i, 1e-3, 5).log_likelihood(&obs, &BodyShape::default(), &poses, &poses, &mut out).unwrap();
     assert!(out.iter().all(|v| *v == f32::NEG_INFINITY));
 }
