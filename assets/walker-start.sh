@@ -11,9 +11,9 @@
 # first second (--start-frames 30), the setting assets/real-walker.sh
 # measures on the real walkers, and with two annealing layers whose search
 # moves the root alone (--layers 2 --layer-root-only). Then the walking and
-# smooth priors (the boost and the layers too) without the camera, as the real walkers are tracked (the default
-# camera: the root-aligned error then includes the camera's wrong focal
-# length, the 2D error does not). Root-aligned MPJPE (mm) and the 2D error
+# smooth priors (the boost and the layers too) without the camera, as the
+# real walkers are tracked (the default camera: the root-aligned error then
+# includes the camera's wrong focal length, the 2D error does not). Root-aligned MPJPE (mm) and the 2D error
 # against the true joints (px), the mean over the seeds. About 7 minutes
 # on 2 cores.
 #   usage: bash assets/walker-start.sh [path/to/sillywalk]
