@@ -38,10 +38,12 @@
 # 30 frames/s, as `track` used it before it learned the priors at the
 # video's rate. The walking prior with --start-boost 2 too (its noise
 # ×3 at the start, fading over the first second: `assets/walker-start.sh`
-# measures the same on rendered walks). The walking prior with two
-# annealing layers whose search moves the root alone too. WALKERS="leaver
+# measures the same on rendered walks). The walking prior without the
+# search of its root's place that it runs by default on the frames the
+# image alone steers (--root-search 0, as it ran before 2026-12-25), and
+# the smooth prior with that search (--root-search 1). WALKERS="leaver
 # strider" tracks those walkers only. Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 20 minutes on 2 cores.
+# python3. About 18 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -112,13 +114,14 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
     printf '| %s | %s (%s) | %.1f | %.1f | %.1f |\n' "$label" "$mean" "$(IFS=,; echo "${all[*]}" | sed 's/,/, /g')" \
       "$first" "$last" "$worst"
   }
-  row "walking" walking --prior walking
+  row "walking (searching the root's place on the frames the image alone steers, the default)" walking --prior walking
+  row "walking, --root-search 0 (no search: the walking prior before 2026-12-25)" walking-nosearch --prior walking \
+    --root-search 0
   row "smooth" smooth --prior smooth
+  row "smooth, --root-search 1 (the walking prior's search)" smooth-search --prior smooth --root-search 1
   row "textural" textural --prior textural
   row "walking, --start-boost 2 (its noise ×3 at the start, fading over the first second)" walking-boost --prior walking \
     --start-boost 2 --start-frames 10
-  row "walking, two annealing layers searching the root (--layers 2 --layer-root-only)" walking-root --prior walking \
-    --layers 2 --layer-root-only
   row "walking, the bundled priors as learned (30 frames/s)" walking30 --prior walking \
     --prior-model "$root/assets/models/motion_priors.json"
   echo

@@ -202,9 +202,6 @@ pub const POSE_DIM: usize = POSE_TABLE.len();
 /// The pose entries before this one are the root's translation (metres),
 /// the rest angles (radians).
 pub const NUM_TRANSLATION: usize = 3;
-/// The pose entries before this one are the root's: its translation, then
-/// its yaw, pitch and roll; the rest are the joints'.
-pub const ROOT_DIM: usize = Dof::RootRoll as usize + 1;
 
 /// A pose: the values of [`POSE_TABLE`] in order.
 pub type Pose = [f32; POSE_DIM];

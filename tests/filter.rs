@@ -101,34 +101,48 @@ fn an_impossible_frame_is_reported_not_nan() {
 }
 
 #[test]
-fn a_root_only_layer_searches_the_root_and_leaves_the_limbs_to_the_prior() {
+fn a_root_search_moves_the_root_s_place_alone_and_only_where_the_image_alone_steers() {
     // The smooth prior without noise from a cloud at rest: each particle is
-    // predicted where it stands, so the limbs of every particle after the
-    // frame are some starting particle's exactly unless a layer moved them.
+    // predicted where it stands, so every particle after the frame is some
+    // starting particle exactly, in whatever entries no layer moved.
     let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
     let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
     let (cues, cam) = blank_frame();
-    let obs = FrameObs::image_only(&cues, None, cam);
-    let root = |p: &Pose| p[..body::ROOT_DIM].to_vec();
-    let limbs = |p: &Pose| p[body::ROOT_DIM..].to_vec();
+    let place = |p: &Pose| p[..body::NUM_TRANSLATION].to_vec();
+    let rest = |p: &Pose| p[body::NUM_TRANSLATION..].to_vec();
     // Weights that prefer poses near one point (every entry 0.1), sharply
     // enough that a spread cloud's differ.
     let mut bowl = PerPose(|p| -50.0 * p.iter().map(|v| (v - 0.1).powi(2)).sum::<f32>(), "bowl");
-    for root_only in [true, false] {
-        let opts = FilterOptions {
-            particles: 64,
-            layers: 2,
-            layer_root_only: root_only,
-            prior_spread: 0.0,
-            ..Default::default()
-        };
+    // Keypoints enough to fit (wherever they lie: the bowl does not read them).
+    let kp = sillywalk::formats::Frame2d {
+        joints: [glam::Vec2::new(16.0, 12.0); body::NUM_JOINTS],
+        confidence: [1.0; body::NUM_JOINTS],
+    };
+    // (root-search layers, annealing layers, keypoints on the frame) →
+    // (the place moved, the limbs and the facing moved).
+    let cases = [
+        (1, 1, false, (true, false)),
+        (1, 1, true, (false, false)),
+        (0, 2, false, (true, true)),
+        (0, 1, false, (false, false)),
+    ];
+    for (root_search, layers, with_keypoints, expected) in cases {
+        let opts = FilterOptions { particles: 64, layers, root_search, prior_spread: 0.0, ..Default::default() };
         let mut f = ParticleFilter::new(&pose, opts);
         let before: Vec<Pose> = f.particles.iter().map(|p| p.pose).collect();
+        let mut obs = FrameObs::image_only(&cues, None, cam);
+        if with_keypoints {
+            obs.keypoints = Some(&kp);
+        }
         f.step(&prior, Some(&mut bowl), &obs, &BodyShape::default()).unwrap();
-        let roots_moved = f.particles.iter().any(|p| before.iter().all(|b| root(b) != root(&p.pose)));
-        let limbs_kept = f.particles.iter().all(|p| before.iter().any(|b| limbs(b) == limbs(&p.pose)));
-        assert!(roots_moved, "root_only={root_only}: the layer searched the root");
-        assert_eq!(limbs_kept, root_only, "root_only={root_only}: the limbs as the prior left them");
+        let moved = |part: &dyn Fn(&Pose) -> Vec<f32>| {
+            f.particles.iter().any(|p| before.iter().all(|b| part(b) != part(&p.pose)))
+        };
+        let got = (moved(&place), moved(&rest));
+        assert_eq!(
+            got, expected,
+            "root_search={root_search} layers={layers} keypoints={with_keypoints}: (place moved, the rest moved)"
+        );
     }
 }
 

@@ -3,7 +3,7 @@
 use super::{anneal_beta, ess, normalise, spread_of, systematic_resample, weighted_mean, Particle};
 use crate::body::enforce_limits;
 use crate::body::BodyShape;
-use crate::body::{Pose, NUM_TRANSLATION, POSE_DIM, ROOT_DIM};
+use crate::body::{Pose, NUM_TRANSLATION, POSE_DIM};
 use crate::error::{Error, Result};
 use crate::likelihood::{FrameObs, Likelihood};
 use crate::prior::MotionPrior;
@@ -18,6 +18,18 @@ pub(crate) const START_KEEP: f32 = 0.25;
 /// The fraction of the cloud an intermediate annealing layer keeps
 /// (Deutscher et al.'s survival rate α = 0.5).
 pub(crate) const LAYER_KEEP: f32 = 0.5;
+/// The fraction of the cloud a root-search layer keeps: a gentle
+/// selection, so that the limbs (which it does not diffuse) and the
+/// prior's states keep their variety (at [`LAYER_KEEP`] the rendered side
+/// walk lost 69.9 → 78.2 mm in its camera; chosen among 0.5, 0.8 and 0.95
+/// on it and on the real walkers the walking prior lost, "A real walker",
+/// README).
+pub const ROOT_SEARCH_KEEP: f32 = 0.95;
+/// Root-search layers the walking prior runs by default
+/// ([`FilterOptions::root_search`]); the other priors run none (the smooth
+/// prior's root already wanders freely, and searched it went astray on
+/// the real walkers: "A real walker", README).
+pub const WALKING_ROOT_SEARCH: usize = 1;
 
 /// Options of the filter.
 #[derive(Debug, Clone)]
@@ -30,12 +42,16 @@ pub struct FilterOptions {
     pub first_layers: usize,
     /// Diffusion of each further layer relative to the one before.
     pub layer_shrink: f32,
-    /// An annealing layer's diffusion moves the root alone (its place,
-    /// yaw, pitch and roll), the limbs left where the prior put them: a
-    /// search for where the person is and which way they go, for a figure
-    /// too small for its limbs' image to steer them ("A real walker",
-    /// README). Off: every entry is diffused.
-    pub layer_root_only: bool,
+    /// Root-search layers: on a frame that the image alone steers (no
+    /// keypoints enough to fit), this many annealing layers before the
+    /// others whose diffusion moves the root's place alone, the limbs and
+    /// the facing left where the prior put them, each keeping
+    /// [`ROOT_SEARCH_KEEP`] of the cloud: a search for where the person
+    /// is, for a prior whose steps follow a facing that the image of a
+    /// small figure hardly tells (the walking prior: "A real walker",
+    /// README; its facing searched too, a frontal walk turned round). 0:
+    /// none.
+    pub root_search: usize,
     /// Spread of the initial cloud: σ of the translation (m) and of every angle (rad).
     pub init_spread: (f32, f32),
     /// σ of the initial cloud's velocities per frame (m, rad): the first
@@ -71,7 +87,7 @@ impl Default for FilterOptions {
             layers: 1,
             first_layers: 1,
             layer_shrink: 0.5,
-            layer_root_only: false,
+            root_search: 0,
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
             prior_spread: 1.0,
@@ -290,8 +306,11 @@ impl ParticleFilter {
                 judged: false,
             });
         };
-        let layers =
-            if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
+        let image_alone = frame.image_cues && !frame.keypoints.is_some_and(crate::lift::enough_keypoints);
+        let root_layers = if image_alone { self.opts.root_search } else { 0 };
+        let layers = root_layers
+            + if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }
+                .max(1);
         let mut logw = vec![0.0f32; n];
         let mut spread = 1.0f32;
         for layer in 0..layers {
@@ -314,7 +333,9 @@ impl ParticleFilter {
             }
             let last = layer + 1 == layers;
             let floor = self.opts.min_ess_fraction.clamp(0.0, 1.0);
-            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, LAYER_KEEP) };
+            let searching_root = layer < root_layers;
+            let keep = if searching_root { ROOT_SEARCH_KEEP } else { LAYER_KEEP };
+            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, keep) };
             let scaled: Vec<f32> = logw.iter().map(|v| v * beta).collect();
             let w = normalise(&scaled).ok_or_else(|| Error::Invalid("no finite log-weight".into()))?;
             if last {
@@ -335,11 +356,12 @@ impl ParticleFilter {
             }
             // An annealing layer (Deutscher et al.): resample at temperature
             // β, then diffuse each entry by the cloud's own spread in it,
-            // shrinking layer by layer.
+            // shrinking layer by layer (a root-search layer: the root's
+            // place alone).
             let sd = spread_of(&self.particles, &w);
             self.resample(&w);
             spread *= self.opts.layer_shrink;
-            let searched = if self.opts.layer_root_only { ROOT_DIM } else { POSE_DIM };
+            let searched = if searching_root { NUM_TRANSLATION } else { POSE_DIM };
             for p in self.particles.iter_mut() {
                 let mut q = p.pose;
                 for k in 0..searched {
