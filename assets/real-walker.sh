@@ -39,9 +39,9 @@
 # video's rate. The walking prior with --start-boost 2 too (its noise
 # ×3 at the start, fading over the first second: `assets/walker-start.sh`
 # measures the same on rendered walks). The walking prior without the
-# search of its root's place that it runs by default on the frames the
-# image alone steers (--root-search 0, as it ran before 2026-12-25), and
-# the smooth prior with that search (--root-search 1). WALKERS="leaver
+# spread of its root's place that it runs with by default on the frames
+# the image alone steers (--place-spread 0, as it ran before 2026-12-25),
+# and the smooth prior with that spread (--place-spread 0.5). WALKERS="leaver
 # strider" tracks those walkers only. Needs apt-get (Debian) for the download, ffmpeg and
 # python3. About 18 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
@@ -114,11 +114,11 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
     printf '| %s | %s (%s) | %.1f | %.1f | %.1f |\n' "$label" "$mean" "$(IFS=,; echo "${all[*]}" | sed 's/,/, /g')" \
       "$first" "$last" "$worst"
   }
-  row "walking (searching the root's place on the frames the image alone steers, the default)" walking --prior walking
-  row "walking, --root-search 0 (no search: the walking prior before 2026-12-25)" walking-nosearch --prior walking \
-    --root-search 0
+  row "walking (its root's place spread on the frames the image alone steers, the default)" walking --prior walking
+  row "walking, --place-spread 0 (the walking prior before 2026-12-25)" walking-nospread --prior walking \
+    --place-spread 0
   row "smooth" smooth --prior smooth
-  row "smooth, --root-search 1 (the walking prior's search)" smooth-search --prior smooth --root-search 1
+  row "smooth, --place-spread 0.5 (the walking prior's spread)" smooth-spread --prior smooth --place-spread 0.5
   row "textural" textural --prior textural
   row "walking, --start-boost 2 (its noise ×3 at the start, fading over the first second)" walking-boost --prior walking \
     --start-boost 2 --start-frames 10

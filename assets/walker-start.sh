@@ -7,12 +7,12 @@
 # camera, 30 fps, 38 frames). The keypoint file keeps its first frame only
 # (synth's noisy keypoints: σ = 3 px, 5% missed, 2% of the left–right
 # pairs swapped); the camera is the render's; 2000 particles, CPU path,
-# seeds 1–4. The walking prior by default searches its root's place on
-# the frames the image alone steers; it runs again without that search
-# (--root-search 0, as before 2026-12-25), and with --start-boost 2 over
+# seeds 1–4. The walking prior by default spreads its root's place on
+# the frames the image alone steers; it runs again without that spread
+# (--place-spread 0, as before 2026-12-25), and with --start-boost 2 over
 # the first second (--start-frames 30), the setting assets/real-walker.sh
 # measures on the real walkers. Then the walking and smooth priors (the
-# boost and no search too) without the camera, as the
+# boost and no spread too) without the camera, as the
 # real walkers are tracked (the default camera: the root-aligned error then
 # includes the camera's wrong focal length, the 2D error does not). Root-aligned MPJPE (mm) and the 2D error
 # against the true joints (px), the mean over the seeds. About 7 minutes
@@ -63,9 +63,9 @@ json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
   row given "smooth" smooth --prior smooth
   row given "textural" textural --prior textural
   row given "walking, --start-boost 2 over the first second" walking-boost --prior walking --start-boost 2 --start-frames 30
-  row given "walking, --root-search 0 (no search of the root)" walking-nosearch --prior walking --root-search 0
+  row given "walking, --place-spread 0 (the root's place not spread)" walking-nospread --prior walking --place-spread 0
   row none "walking" walking --prior walking
   row none "smooth" smooth --prior smooth
   row none "walking, --start-boost 2 over the first second" walking-boost --prior walking --start-boost 2 --start-frames 30
-  row none "walking, --root-search 0 (no search of the root)" walking-nosearch --prior walking --root-search 0
+  row none "walking, --place-spread 0 (the root's place not spread)" walking-nospread --prior walking --place-spread 0
 done

@@ -101,7 +101,7 @@ fn an_impossible_frame_is_reported_not_nan() {
 }
 
 #[test]
-fn a_root_search_moves_the_root_s_place_alone_and_only_where_the_image_alone_steers() {
+fn the_place_spread_moves_the_root_s_place_alone_and_only_where_the_image_alone_steers() {
     // The smooth prior without noise from a cloud at rest: each particle is
     // predicted where it stands, so every particle after the frame is some
     // starting particle exactly, in whatever entries no layer moved.
@@ -118,16 +118,16 @@ fn a_root_search_moves_the_root_s_place_alone_and_only_where_the_image_alone_ste
         joints: [glam::Vec2::new(16.0, 12.0); body::NUM_JOINTS],
         confidence: [1.0; body::NUM_JOINTS],
     };
-    // (root-search layers, annealing layers, keypoints on the frame) →
-    // (the place moved, the limbs and the facing moved).
+    // (place spread, annealing layers, keypoints on the frame) → (the
+    // place moved, the limbs and the facing moved).
     let cases = [
-        (1, 1, false, (true, false)),
-        (1, 1, true, (false, false)),
-        (0, 2, false, (true, true)),
-        (0, 1, false, (false, false)),
+        (0.5, 1, false, (true, false)),
+        (0.5, 1, true, (false, false)),
+        (0.0, 2, false, (true, true)),
+        (0.0, 1, false, (false, false)),
     ];
-    for (root_search, layers, with_keypoints, expected) in cases {
-        let opts = FilterOptions { particles: 64, layers, root_search, prior_spread: 0.0, ..Default::default() };
+    for (place_spread, layers, with_keypoints, expected) in cases {
+        let opts = FilterOptions { particles: 64, layers, place_spread, prior_spread: 0.0, ..Default::default() };
         let mut f = ParticleFilter::new(&pose, opts);
         let before: Vec<Pose> = f.particles.iter().map(|p| p.pose).collect();
         let mut obs = FrameObs::image_only(&cues, None, cam);
@@ -141,7 +141,7 @@ fn a_root_search_moves_the_root_s_place_alone_and_only_where_the_image_alone_ste
         let got = (moved(&place), moved(&rest));
         assert_eq!(
             got, expected,
-            "root_search={root_search} layers={layers} keypoints={with_keypoints}: (place moved, the rest moved)"
+            "place_spread={place_spread} layers={layers} keypoints={with_keypoints}: (place moved, the rest moved)"
         );
     }
 }

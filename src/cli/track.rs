@@ -59,9 +59,9 @@ pub struct Args {
     /// Annealing layers of the first frame (a search from the initial cloud)
     #[arg(long, default_value_t = 1)]
     pub first_layers: usize,
-    /// Root-search layers on frames the image alone steers (no keypoints): annealing layers that move the root's place alone, before the others (default: 1 with the walking prior, 0 with the others)
+    /// On frames the image alone steers (no keypoints): each particle's root place spread further by this × the predicted cloud's spread in it, before the frame is weighed (default: 0.5 with the walking prior, 0 with the others)
     #[arg(long)]
-    pub root_search: Option<usize>,
+    pub place_spread: Option<f32>,
     /// Where the likelihood runs
     #[arg(long, value_enum, default_value_t = BackendArg::Gpu)]
     pub backend: BackendArg,
@@ -154,7 +154,7 @@ impl Args {
             no_pose_parts: false,
             layers: 1,
             first_layers: 1,
-            root_search: None,
+            place_spread: None,
             backend: if cpu { BackendArg::Cpu } else { BackendArg::Gpu },
             no_likelihood: false,
             cues: Some(vec![CueArg::Edge, CueArg::Ridge, CueArg::Motion]),
@@ -240,8 +240,8 @@ impl Args {
         check_count("particles", self.particles, 1..=sillywalk::filter::MAX_PARTICLES)?;
         check_count("layers", self.layers, 1..=50)?;
         check_count("first-layers", self.first_layers, 1..=50)?;
-        if let Some(r) = self.root_search {
-            check_count("root-search", r, 0..=50)?;
+        if let Some(x) = self.place_spread {
+            check_range("place-spread", x, 0.0..=100.0)?;
         }
         check_range("min-ess-fraction", self.min_ess_fraction, 0.0..=0.99)?;
         check_range("proposals", self.proposals, 0.0..=1.0)?;
@@ -311,10 +311,7 @@ impl Args {
             particles: self.particles,
             layers: self.layers,
             first_layers: self.first_layers,
-            root_search: self.root_search.unwrap_or(match self.prior {
-                PriorArg::Walking => sillywalk::filter::WALKING_ROOT_SEARCH,
-                PriorArg::Smooth | PriorArg::Textural => 0,
-            }),
+            place_spread: self.place_spread.unwrap_or(sillywalk::filter::default_place_spread(self.prior.name())),
             seed: self.seed,
             prior_spread: self.prior_spread,
             start_boost: self.start_boost,
@@ -446,7 +443,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         .val("frames", r.estimates.len())
         .val("particles", a.particles)
         .val("layers", opts.layers)
-        .val("root_search", opts.root_search)
+        .num("place_spread", opts.place_spread, 2)
         .val("prior", prepared.prior.name())
         .val("backend", &backend)
         .val("cues", if a.no_likelihood { "none".to_string() } else { cue_names(&cue_args) })

@@ -18,18 +18,21 @@ pub(crate) const START_KEEP: f32 = 0.25;
 /// The fraction of the cloud an intermediate annealing layer keeps
 /// (Deutscher et al.'s survival rate α = 0.5).
 pub(crate) const LAYER_KEEP: f32 = 0.5;
-/// The fraction of the cloud a root-search layer keeps: a gentle
-/// selection, so that the limbs (which it does not diffuse) and the
-/// prior's states keep their variety (at [`LAYER_KEEP`] the rendered side
-/// walk lost 69.9 → 78.2 mm in its camera; chosen among 0.5, 0.8 and 0.95
-/// on it and on the real walkers the walking prior lost, "A real walker",
-/// README).
-pub const ROOT_SEARCH_KEEP: f32 = 0.95;
-/// Root-search layers the walking prior runs by default
-/// ([`FilterOptions::root_search`]); the other priors run none (the smooth
-/// prior's root already wanders freely, and searched it went astray on
-/// the real walkers: "A real walker", README).
-pub const WALKING_ROOT_SEARCH: usize = 1;
+/// The walking prior's [`FilterOptions::place_spread`] by default; the
+/// other priors spread nothing more (the smooth prior's place already
+/// wanders freely, and spread further it went astray on the real walkers:
+/// "A real walker", README).
+pub const WALKING_PLACE_SPREAD: f32 = 0.5;
+
+/// The [`FilterOptions::place_spread`] a prior (by its name) runs with by
+/// default: [`WALKING_PLACE_SPREAD`] for the walking prior, 0 for the others.
+pub fn default_place_spread(prior: &str) -> f32 {
+    if prior == "walking" {
+        WALKING_PLACE_SPREAD
+    } else {
+        0.0
+    }
+}
 
 /// Options of the filter.
 #[derive(Debug, Clone)]
@@ -42,16 +45,15 @@ pub struct FilterOptions {
     pub first_layers: usize,
     /// Diffusion of each further layer relative to the one before.
     pub layer_shrink: f32,
-    /// Root-search layers: on a frame that the image alone steers (no
-    /// keypoints enough to fit), this many annealing layers before the
-    /// others whose diffusion moves the root's place alone, the limbs and
-    /// the facing left where the prior put them, each keeping
-    /// [`ROOT_SEARCH_KEEP`] of the cloud: a search for where the person
-    /// is, for a prior whose steps follow a facing that the image of a
-    /// small figure hardly tells (the walking prior: "A real walker",
-    /// README; its facing searched too, a frontal walk turned round). 0:
-    /// none.
-    pub root_search: usize,
+    /// On a frame that the image alone steers (no keypoints enough to
+    /// fit), each predicted particle's root place is spread further by
+    /// this × the predicted cloud's own spread in it (each axis), before
+    /// the frame is weighed: room to find where the person is for a prior
+    /// whose steps follow a facing that the image of a small figure hardly
+    /// tells (the walking prior: "A real walker", README). The limbs and
+    /// the facing are left where the prior put them (its facing spread
+    /// too, a frontal walk turned round). 0: nothing more.
+    pub place_spread: f32,
     /// Spread of the initial cloud: σ of the translation (m) and of every angle (rad).
     pub init_spread: (f32, f32),
     /// σ of the initial cloud's velocities per frame (m, rad): the first
@@ -87,7 +89,7 @@ impl Default for FilterOptions {
             layers: 1,
             first_layers: 1,
             layer_shrink: 0.5,
-            root_search: 0,
+            place_spread: 0.0,
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
             prior_spread: 1.0,
@@ -306,11 +308,22 @@ impl ParticleFilter {
                 judged: false,
             });
         };
+        // Where the image alone steers, the root's place spread further
+        // (by the predicted cloud's own spread in it), the history with it.
         let image_alone = frame.image_cues && !frame.keypoints.is_some_and(crate::lift::enough_keypoints);
-        let root_layers = if image_alone { self.opts.root_search } else { 0 };
-        let layers = root_layers
-            + if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }
-                .max(1);
+        if image_alone && self.opts.place_spread > 0.0 {
+            let sd = spread_of(&self.particles, &vec![1.0 / n as f32; n]);
+            for p in self.particles.iter_mut() {
+                let mut q = p.pose;
+                for (v, s) in q.iter_mut().zip(&sd).take(NUM_TRANSLATION) {
+                    *v += self.opts.place_spread * s * normal(&mut self.rng);
+                }
+                enforce_limits(&mut q);
+                p.shift_to(q);
+            }
+        }
+        let layers =
+            if self.frames_done == 1 { self.opts.layers.max(self.opts.first_layers) } else { self.opts.layers }.max(1);
         let mut logw = vec![0.0f32; n];
         let mut spread = 1.0f32;
         for layer in 0..layers {
@@ -333,9 +346,7 @@ impl ParticleFilter {
             }
             let last = layer + 1 == layers;
             let floor = self.opts.min_ess_fraction.clamp(0.0, 1.0);
-            let searching_root = layer < root_layers;
-            let keep = if searching_root { ROOT_SEARCH_KEEP } else { LAYER_KEEP };
-            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, keep) };
+            let beta = if last { anneal_beta(&logw, floor) } else { anneal_beta(&logw, LAYER_KEEP) };
             let scaled: Vec<f32> = logw.iter().map(|v| v * beta).collect();
             let w = normalise(&scaled).ok_or_else(|| Error::Invalid("no finite log-weight".into()))?;
             if last {
@@ -356,15 +367,13 @@ impl ParticleFilter {
             }
             // An annealing layer (Deutscher et al.): resample at temperature
             // β, then diffuse each entry by the cloud's own spread in it,
-            // shrinking layer by layer (a root-search layer: the root's
-            // place alone).
+            // shrinking layer by layer.
             let sd = spread_of(&self.particles, &w);
             self.resample(&w);
             spread *= self.opts.layer_shrink;
-            let searched = if searching_root { NUM_TRANSLATION } else { POSE_DIM };
             for p in self.particles.iter_mut() {
                 let mut q = p.pose;
-                for k in 0..searched {
+                for k in 0..POSE_DIM {
                     q[k] += spread * sd[k] * normal(&mut self.rng);
                 }
                 enforce_limits(&mut q);
