@@ -228,7 +228,6 @@ pub fn agreement(opts: &AgreementOptions, progress: &mut dyn FnMut(usize, usize)
             particles: opts.particles,
             seed,
             min_ess_fraction: opts.min_ess_fraction,
-            place_spread: crate::filter::default_place_spread(&opts.prior),
             ..Default::default()
         };
         let ctx = crate::gpu::GpuContext::new()
