@@ -146,6 +146,42 @@ fn the_place_spread_moves_the_root_s_place_alone_and_only_where_the_image_alone_
     }
 }
 
+#[test]
+fn the_place_spread_is_capped() {
+    // A cloud spread a metre about its place: half its spread would move
+    // each particle by half a metre; capped at a millimetre, each moves by
+    // at most a few. Each particle's origin is the starting particle with
+    // its limbs (the prior predicts without noise, the spread leaves them).
+    let prior = sillywalk::prior::MotionModels::bundled().map(|m| m.smooth).unwrap();
+    let pose = body::rest_pose(Vec3::new(0.0, 1.0, 0.0));
+    let (cues, cam) = blank_frame();
+    let obs = FrameObs::image_only(&cues, None, cam);
+    let mut flat = PerPose(|_| 0.0, "flat");
+    for (cap, within) in [(0.001, true), (f32::INFINITY, false)] {
+        let opts = FilterOptions {
+            particles: 64,
+            init_spread: (1.0, 0.1),
+            place_spread: 0.5,
+            place_spread_max_m: cap,
+            prior_spread: 0.0,
+            ..Default::default()
+        };
+        let mut f = ParticleFilter::new(&pose, opts);
+        let before: Vec<Pose> = f.particles.iter().map(|p| p.pose).collect();
+        f.step(&prior, Some(&mut flat), &obs, &BodyShape::default()).unwrap();
+        let most = f
+            .particles
+            .iter()
+            .map(|p| {
+                let origin = before.iter().find(|b| b[body::NUM_TRANSLATION..] == p.pose[body::NUM_TRANSLATION..]);
+                let o = origin.expect("every particle's limbs are a starting particle's");
+                (0..body::NUM_TRANSLATION).map(|k| (p.pose[k] - o[k]).abs()).fold(0.0f32, f32::max)
+            })
+            .fold(0.0f32, f32::max);
+        assert_eq!(most < 0.006, within, "cap {cap}: the most a place moved, {most} m");
+    }
+}
+
 /// Four frames of the walk rendered into a fresh folder `name`, and the
 /// set-up that tracks them from the true first pose.
 fn short_sequence(

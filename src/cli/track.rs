@@ -59,7 +59,7 @@ pub struct Args {
     /// Annealing layers of the first frame (a search from the initial cloud)
     #[arg(long, default_value_t = 1)]
     pub first_layers: usize,
-    /// On frames the image alone steers (no keypoints): each particle's root place spread further by this × the predicted cloud's spread in it, before the frame is weighed (default: 0.5 with the walking prior, 0 with the others)
+    /// On frames the image alone steers (no keypoints): each particle's root place spread further by this × the predicted cloud's spread in it (at most 5 cm a frame at 30 frames/s), before the frame is weighed (default: 0.5 with the walking prior, 0 with the others)
     #[arg(long)]
     pub place_spread: Option<f32>,
     /// Where the likelihood runs
@@ -306,12 +306,14 @@ impl Args {
         Ok((spec, hint_detections))
     }
 
-    fn filter_options(&self) -> FilterOptions {
+    /// The filter's options for a track at `fps` frames/s.
+    fn filter_options(&self, fps: f32) -> FilterOptions {
         FilterOptions {
             particles: self.particles,
             layers: self.layers,
             first_layers: self.first_layers,
             place_spread: self.place_spread.unwrap_or(sillywalk::filter::default_place_spread(self.prior.name())),
+            place_spread_max_m: sillywalk::filter::place_spread_max_at(fps),
             seed: self.seed,
             prior_spread: self.prior_spread,
             start_boost: self.start_boost,
@@ -373,7 +375,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
             ((track_fps / prior_fps).round() as usize).max(1)
         ));
     }
-    let opts = a.filter_options();
+    let opts = a.filter_options(track_fps);
     let cue_args = a.cues.clone().unwrap_or_else(|| {
         if a.keypoints.keypoints.is_some() {
             vec![CueArg::Auto]

@@ -24,6 +24,21 @@ pub(crate) const LAYER_KEEP: f32 = 0.5;
 /// "A real walker", README).
 pub const WALKING_PLACE_SPREAD: f32 = 0.5;
 
+/// The most a particle's place is spread a frame on each axis
+/// ([`FilterOptions::place_spread_max_m`]), metres at 30 frames/s (at
+/// another rate × √(30/fps), so that a second of it spreads as far): a
+/// walker's place departs from its steps by a part of a stride; a cloud
+/// spread wider than that is already off the person, and spread in
+/// proportion it scatters further (the long rendered walk from the image
+/// alone, 2D 28 → 137 px uncapped; capped at 0.1 m 100 px, at 0.05 m
+/// 34: chosen on it; "A real walker", README).
+pub const PLACE_SPREAD_MAX_M: f32 = 0.05;
+
+/// [`PLACE_SPREAD_MAX_M`] at `fps` frames/s.
+pub fn place_spread_max_at(fps: f32) -> f32 {
+    PLACE_SPREAD_MAX_M * (30.0 / fps.max(1e-3)).sqrt()
+}
+
 /// The [`FilterOptions::place_spread`] a prior (by its name) runs with by
 /// default: [`WALKING_PLACE_SPREAD`] for the walking prior, 0 for the others.
 pub fn default_place_spread(prior: &str) -> f32 {
@@ -54,6 +69,9 @@ pub struct FilterOptions {
     /// the facing are left where the prior put them (its facing spread
     /// too, a frontal walk turned round). 0: nothing more.
     pub place_spread: f32,
+    /// The most that spread moves a particle's place on each axis (σ,
+    /// metres a frame; [`place_spread_max_at`] the track's rate).
+    pub place_spread_max_m: f32,
     /// Spread of the initial cloud: σ of the translation (m) and of every angle (rad).
     pub init_spread: (f32, f32),
     /// σ of the initial cloud's velocities per frame (m, rad): the first
@@ -90,6 +108,7 @@ impl Default for FilterOptions {
             first_layers: 1,
             layer_shrink: 0.5,
             place_spread: 0.0,
+            place_spread_max_m: PLACE_SPREAD_MAX_M,
             init_spread: (0.05, 0.1),
             init_velocity: (0.03, 0.05),
             prior_spread: 1.0,
@@ -309,14 +328,15 @@ impl ParticleFilter {
             });
         };
         // Where the image alone steers, the root's place spread further
-        // (by the predicted cloud's own spread in it), the history with it.
+        // (by the predicted cloud's own spread in it, up to a most), the
+        // history with it.
         let image_alone = frame.image_cues && !frame.keypoints.is_some_and(crate::lift::enough_keypoints);
         if image_alone && self.opts.place_spread > 0.0 {
             let sd = spread_of(&self.particles, &vec![1.0 / n as f32; n]);
             for p in self.particles.iter_mut() {
                 let mut q = p.pose;
                 for (v, s) in q.iter_mut().zip(&sd).take(NUM_TRANSLATION) {
-                    *v += self.opts.place_spread * s * normal(&mut self.rng);
+                    *v += (self.opts.place_spread * s).min(self.opts.place_spread_max_m) * normal(&mut self.rng);
                 }
                 enforce_limits(&mut q);
                 p.shift_to(q);
