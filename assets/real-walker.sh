@@ -43,7 +43,7 @@
 # the image alone steers (--place-spread 0, as it ran before 2026-12-25),
 # and the smooth prior with that spread (--place-spread 0.5). WALKERS="leaver
 # strider" tracks those walkers only. Needs apt-get (Debian) for the download, ffmpeg and
-# python3. About 18 minutes on 2 cores.
+# python3. About 12 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
