@@ -26,9 +26,12 @@
 # the lamp post); then, later that day, a woman who walks left across the
 # path in profile (from just past the lamp post, before which the
 # detector misses her), held out and measured before any change. Each is cropped to the
-# 480×360 around the path (at full frame the man is too small for the
-# built-in detector, which then finds him in 6 frames of 44), the woman
-# to 320×240 (at 480×360 it finds her in none of 51 frames).
+# 480×360 around the path, the woman to 320×240: before the built-in
+# detector came to look about the --person-at pixel, at full frame the man
+# was too small for it (found in none of his 40 frames) and the woman in
+# red at 480×360 was found in 0 to 43 of her 51 by the crop; since, each
+# is found at full frame too (assets/detect-about.sh). The crops are kept
+# because the figures were measured on them.
 #
 # Steps: the built-in detector on the clip (`detect --person-at`, every
 # frame: the reference, since the footage has no 3D truth); a keypoint file
@@ -81,7 +84,7 @@ walkers=(
   "comer 766 794 480:360:100:150 185,108 the man in the red jacket, coming off the path towards the camera and turning right across the lawn (2.9 s; found after the other four)"
   "leaver 665 699 480:360:250:100 387,238 the man in the blue jacket, walking away to the left up the path (3.5 s; held out, added 2026-12-25)"
   "strider 368 400 480:360:260:100 246,204 the man in the dark jacket and jeans, walking right down the path (3.3 s; held out, added 2026-12-25)"
-  "crosser 495 545 320:240:100:110 251,124 the woman in the red jacket, walking left across the path in profile (5.1 s, from just past the lamp post; held out, added 2026-12-25 later; cropped to 320×240, since at 480×360 the detector finds her in none of the frames)"
+  "crosser 495 545 320:240:100:110 251,124 the woman in the red jacket, walking left across the path in profile (5.1 s, from just past the lamp post; held out, added 2026-12-25 later; cropped to 320×240, where the detector found her in every frame before it came to look about the pixel given: at 480×360 it then found her in 0 to 43 of them by the crop, see assets/detect-about.sh)"
 )
 for w in "${walkers[@]}"; do
   read -r name from to crop at what <<<"$w"

@@ -711,6 +711,73 @@ fn the_subject_is_the_person_nearest_where_it_was() {
 }
 
 #[test]
+fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
+    // Camera 1's first frame at a quarter of its size (the man about 150 px
+    // from nose to ankles) in a grey frame of 2000×1500: to the detector,
+    // which sees the whole frame at 224 px, he is some 17 px so and not
+    // found. Looked for about where he stands, he is.
+    let src = FrameSource::video(
+        &sillywalk::assets::pose2sim("videos/cam01.mp4"),
+        &FrameSelection { count: Some(1), scale: 0.25, ..Default::default() },
+    )
+    .unwrap();
+    let (sw, sh) = (src.size().0 as usize, src.size().1 as usize);
+    let small = src.rgb_frames().unwrap().next().unwrap().unwrap();
+    let (w, h, x0, y0) = (2000usize, 1500usize, 1300usize, 700usize);
+    let mut data = vec![128u8; w * h * 3];
+    for y in 0..sh {
+        data[((y0 + y) * w + x0) * 3..][..sw * 3].copy_from_slice(&small[y * sw * 3..(y + 1) * sw * 3]);
+    }
+    let f = RgbFrame { width: w, height: h, data };
+    let bp = BlazePose::bundled().unwrap();
+    let at = [(x0 + sw / 2) as f32, (y0 + sh / 2) as f32];
+    let near = |d: &sillywalk::detect::blazepose::Detection| {
+        ((d.keypoints[0][0] * w as f32 - at[0]).hypot(d.keypoints[0][1] * h as f32 - at[1])) < 250.0
+    };
+    assert!(!bp.detect(&f).unwrap().iter().any(near), "the whole frame's detection misses him");
+    assert!(bp.pose(&f).unwrap().is_none_or(|l| l.image[0][0] < x0 as f32), "without a pixel, not him");
+    assert!(bp.pose_near(&f, Some(at)).unwrap().is_none(), "the whole frame's nearest: nobody");
+    let l = bp.pose_about(&f, at).unwrap().expect("found about the pixel");
+    let inside =
+        |p: [f32; 2]| (x0 as f32..(x0 + sw) as f32).contains(&p[0]) && (y0 as f32..(y0 + sh) as f32).contains(&p[1]);
+    // His nose, hips and ankles within his picture.
+    for j in [0, 23, 24, 27, 28] {
+        assert!(inside([l.image[j][0], l.image[j][1]]), "landmark {j} at {:?}", l.image[j]);
+    }
+    // The command: `detect --person-at` looks about the pixel, `detect` alone does not.
+    let dir = tmpdir("detect-small");
+    std::fs::create_dir_all(dir.join("frames")).unwrap();
+    image::RgbImage::from_raw(w as u32, h as u32, f.data.clone()).unwrap().save(dir.join("frames/000000.png")).unwrap();
+    let run = |extra: &[&str]| {
+        let out = dir.join("det.json");
+        let frames = dir.join("frames");
+        let mut args = vec!["detect", "--frames", frames.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = sillywalk(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        v["frames"][0]["landmarks_px"][0][0].as_f64()
+    };
+    let at_arg = format!("{},{}", at[0], at[1]);
+    assert!(run(&[]).is_none_or(|x| x < x0 as f64), "detect alone: not him");
+    let nose = run(&["--person-at", &at_arg]).expect("detect --person-at finds him");
+    assert!((x0 as f64..(x0 + sw) as f64).contains(&nose), "nose at x = {nose}");
+    // And near a quarter of where MediaPipe puts them on the full frame:
+    // the nose and ankles within a sixth of his height (nose to ankles,
+    // about 150 px here), the hips, the least sure at this size (a fifth of
+    // it off), within a quarter.
+    let r = reference("01");
+    let q = |j: usize, a: usize| r["frames"][0]["landmarks_px"][j][a].as_f64().unwrap() as f32 * 0.25;
+    let height = 0.5 * (q(27, 1) + q(28, 1)) - q(0, 1);
+    assert!(height > 100.0, "his height at a quarter: {height}");
+    for j in [0, 23, 24, 27, 28] {
+        let d = (l.image[j][0] - x0 as f32 - q(j, 0)).hypot(l.image[j][1] - y0 as f32 - q(j, 1));
+        let tol = if j == 23 || j == 24 { height / 4.0 } else { height / 6.0 };
+        assert!(d < tol, "landmark {j}: {d:.1} px from a quarter of MediaPipe's (his height {height:.0} px)");
+    }
+}
+
+#[test]
 fn a_frame_of_the_wrong_size_is_an_error() {
     let bp = BlazePose::bundled().unwrap();
     let short = RgbFrame { width: 64, height: 48, data: vec![0; 64 * 48] };

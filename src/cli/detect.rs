@@ -63,6 +63,10 @@ pub struct Options {
     pub side_fix: bool,
     /// Where the subject is in the first frame.
     pub person_at: Option<[f32; 2]>,
+    /// Where nobody is found near the subject's place, whether the square
+    /// about it is searched too (`detect --person-at`; the depth hints'
+    /// detection keeps the whole frame's, which their weight was measured with).
+    pub look_closer: bool,
     /// The GPU kernels rather than the CPU path.
     pub gpu: bool,
     /// Static-image mode rather than video mode.
@@ -115,11 +119,16 @@ pub fn find(input: &FrameArgs, o: &Options, p: &Printer) -> anyhow::Result<Detec
     // The subject: where it was last seen (at first, where the user says).
     let mut last = o.person_at;
     let mut video = VideoMode::new();
+    video.look_closer = o.look_closer;
     let (mut detected, mut tracked) = (0usize, 0usize);
     for (k, data) in source.rgb_frames()?.enumerate() {
         let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
         let found = if o.image_mode {
-            bp.pose_near(&frame, last).map(|l| {
+            match last {
+                Some(p) if o.look_closer => bp.pose_about(&frame, p),
+                _ => bp.pose_near(&frame, last),
+            }
+            .map(|l| {
                 let how = if l.is_some() { Found::Detected } else { Found::Missing };
                 (l, how)
             })
@@ -174,6 +183,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
         models: (a.detector.clone(), a.landmarker.clone()),
         side_fix: !a.no_side_fix,
         person_at,
+        look_closer: person_at.is_some(),
         gpu: a.backend == super::BackendArg::Gpu,
         image_mode: a.mode == Mode::Image,
         fps: a.fps,

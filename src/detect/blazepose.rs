@@ -41,6 +41,13 @@ const NUM_ANCHORS: usize = 2254;
 const NUM_COORDS: usize = 12;
 /// A detection's least score (MediaPipe's `min_detection_confidence`, 0.5 by default).
 pub const MIN_DETECTION_SCORE: f32 = 0.5;
+/// How near the pixel a person is looked for (a detection's hips' centre),
+/// as a fraction of the frame's longer side ([`BlazePose::pose_about`]).
+pub const NEAR_RADIUS: f32 = 0.125;
+/// The side of the square about the pixel searched again where the whole
+/// frame shows nobody near it, as a fraction of the frame's longer side:
+/// the person twice as large to the detector.
+pub const NEAR_WINDOW: f32 = 0.5;
 /// The least pose flag (MediaPipe's `min_tracking_confidence` threshold, 0.5).
 pub const MIN_POSE_FLAG: f32 = 0.5;
 /// Weighted NMS: the IoU above which detections merge.
@@ -351,15 +358,30 @@ impl BlazePose {
 
     /// The people detected in a frame, best first (boxes and keypoints normalised to the frame).
     pub fn detect(&self, frame: &RgbFrame) -> Result<Vec<Detection>> {
-        frame.check()?;
         let (w, h) = (frame.width as f32, frame.height as f32);
         let side = w.max(h);
-        let roi = Rect { cx: 0.5 * w, cy: 0.5 * h, w: side, h: side, rotation: 0.0 };
+        self.detect_in(frame, [0.5 * w, 0.5 * h], side)
+    }
+
+    /// The people detected in the square of `side` pixels centred at
+    /// `centre` (the frame's pixels, zero outside it), scaled to the
+    /// detector's input, best first; boxes and keypoints normalised to the
+    /// frame. The whole frame's square is [`BlazePose::detect`]; a smaller
+    /// one finds a person too small for it in the whole frame.
+    pub fn detect_in(&self, frame: &RgbFrame, centre: [f32; 2], side: f32) -> Result<Vec<Detection>> {
+        frame.check()?;
+        let (w, h) = (frame.width as f32, frame.height as f32);
+        let roi = Rect { cx: centre[0], cy: centre[1], w: side, h: side, rotation: 0.0 };
         let input = warp(frame, &roi, DETECT_SIZE, -1.0, 1.0, Border::Zero);
         let outs = self.run(false, &input)?;
         let (boxes, scores) = (&outs[0], &outs[1]);
+        // From the square's normalised coordinates to the frame's: the
+        // padding of a square centred on the frame taken off, then the
+        // square's offset from the frame's centre (0 for the whole frame's).
         let (pad_x, pad_y) = (0.5 * (1.0 - w / side), 0.5 * (1.0 - h / side));
-        let unpad = |x: f32, y: f32| [(x - pad_x) / (1.0 - 2.0 * pad_x), (y - pad_y) / (1.0 - 2.0 * pad_y)];
+        let (off_x, off_y) = ((centre[0] - 0.5 * w) / w, (centre[1] - 0.5 * h) / h);
+        let to_frame =
+            |x: f32, y: f32| [(x - pad_x) / (1.0 - 2.0 * pad_x) + off_x, (y - pad_y) / (1.0 - 2.0 * pad_y) + off_y];
         let s = DETECT_SIZE as f32;
         let mut dets = Vec::new();
         for (i, a) in self.anchors.iter().enumerate() {
@@ -369,9 +391,9 @@ impl BlazePose {
             }
             let r = &boxes[i * NUM_COORDS..][..NUM_COORDS];
             let (xc, yc, bw, bh) = (r[0] / s + a[0], r[1] / s + a[1], r[2] / s, r[3] / s);
-            let lo = unpad(xc - 0.5 * bw, yc - 0.5 * bh);
-            let hi = unpad(xc + 0.5 * bw, yc + 0.5 * bh);
-            let keypoints = std::array::from_fn(|k| unpad(r[4 + 2 * k] / s + a[0], r[5 + 2 * k] / s + a[1]));
+            let lo = to_frame(xc - 0.5 * bw, yc - 0.5 * bh);
+            let hi = to_frame(xc + 0.5 * bw, yc + 0.5 * bh);
+            let keypoints = std::array::from_fn(|k| to_frame(r[4 + 2 * k] / s + a[0], r[5 + 2 * k] / s + a[1]));
             dets.push(Detection { bbox: [lo[0], lo[1], hi[0], hi[1]], keypoints, score });
         }
         Ok(weighted_nms(dets))
@@ -427,19 +449,53 @@ impl BlazePose {
     /// scored (MediaPipe's choice).
     pub fn pose_near(&self, frame: &RgbFrame, near: Option<[f32; 2]>) -> Result<Option<Landmarks>> {
         let dets = self.detect(frame)?;
-        let (w, h) = (frame.width as f32, frame.height as f32);
+        self.landmarks_of_nearest(frame, &dets, near)
+    }
+
+    /// As [`BlazePose::pose_near`], but where the whole frame shows nobody
+    /// within [`NEAR_RADIUS`] of `near`, the square of [`NEAR_WINDOW`] about
+    /// it is searched too ([`BlazePose::detect_in`]): a person too small for
+    /// the detector in the whole frame (a figure of 90 px in a 360 px
+    /// frame) is found there. For a subject the user points at (`detect
+    /// --person-at`).
+    pub fn pose_about(&self, frame: &RgbFrame, near: [f32; 2]) -> Result<Option<Landmarks>> {
+        let mut dets = self.detect(frame)?;
+        let radius = NEAR_RADIUS * (frame.width.max(frame.height) as f32);
+        if !dets.iter().any(|d| hips_distance(d, frame, near) <= radius) {
+            let side = NEAR_WINDOW * (frame.width.max(frame.height) as f32);
+            let closer: Vec<Detection> = self
+                .detect_in(frame, near, side)?
+                .into_iter()
+                .filter(|d| hips_distance(d, frame, near) <= radius)
+                .collect();
+            if !closer.is_empty() {
+                dets = closer;
+            }
+        }
+        self.landmarks_of_nearest(frame, &dets, Some(near))
+    }
+
+    /// The landmarks of the detection nearest `near` (the best scored without it), `None` where there is none.
+    fn landmarks_of_nearest(
+        &self,
+        frame: &RgbFrame,
+        dets: &[Detection],
+        near: Option<[f32; 2]>,
+    ) -> Result<Option<Landmarks>> {
         let chosen = match near {
             None => dets.first(),
-            Some([x, y]) => dets.iter().min_by(|a, b| {
-                let d = |d: &Detection| (d.keypoints[0][0] * w - x).powi(2) + (d.keypoints[0][1] * h - y).powi(2);
-                d(a).total_cmp(&d(b))
-            }),
+            Some(p) => dets.iter().min_by(|a, b| hips_distance(a, frame, p).total_cmp(&hips_distance(b, frame, p))),
         };
         match chosen {
             Some(d) => self.landmarks(frame, &detection_to_roi(d, frame.width, frame.height)),
             None => Ok(None),
         }
     }
+}
+
+/// How far a detection's hips' centre (its keypoint 0) lies from a pixel of the frame, pixels.
+fn hips_distance(d: &Detection, frame: &RgbFrame, [x, y]: [f32; 2]) -> f32 {
+    (d.keypoints[0][0] * frame.width as f32 - x).hypot(d.keypoints[0][1] * frame.height as f32 - y)
 }
 
 /// The hips' centre of a frame's landmarks, pixels (where [`BlazePose::pose_near`] looks next).

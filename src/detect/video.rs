@@ -85,6 +85,9 @@ pub struct VideoMode {
     roi: Option<Rect>,
     /// The auxiliary landmarks' filters (x and y of each).
     filters: [OneEuro; 4],
+    /// Where the person is detected afresh near a pixel, whether a square
+    /// about it is searched too ([`BlazePose::pose_about`]).
+    pub look_closer: bool,
 }
 
 impl VideoMode {
@@ -108,7 +111,11 @@ impl VideoMode {
         };
         if found.is_none() {
             self.filters = Default::default();
-            found = bp.pose_near(frame, near)?.map(|l| (l, Found::Detected));
+            let l = match near {
+                Some(p) if self.look_closer => bp.pose_about(frame, p)?,
+                _ => bp.pose_near(frame, near)?,
+            };
+            found = l.map(|l| (l, Found::Detected));
         }
         let Some((l, how)) = found else {
             self.roi = None;

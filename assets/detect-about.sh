@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# The built-in detector on a subject small in the frame, pointed at with
+# `detect --person-at`: the crosser of assets/real-walker.sh (the woman in
+# the red jacket walking left across the path, vtest.avi frames 495–545)
+# cut from the video at 320×240 (real-walker.sh's crop, the reference
+# here), at five 480×360 crops about her and at the whole 768×576 frame.
+# For each: the frames the detector finds someone in, and how far the hips
+# of what it found lie from the 320×240 detection's (in the video's
+# pixels, the greatest over the frames both have): a large distance is
+# somebody else. Then the walkers of real-walker.sh at their crops: a
+# short hash of each one's detection, to compare between builds (the
+# detector looks about the pixel only where the whole frame shows nobody
+# near it, so where it found the subject before, its detection is the same
+# to the byte); and each at the whole frame, pointed at the same pixel. Fetches the video as real-walker.sh does (WALKERS=none), needs
+# ffmpeg and python3. About 3 minutes on 2 cores.
+#   usage: bash assets/detect-about.sh [path/to/sillywalk]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin=${1:-"$root/target/release/sillywalk"}
+WALKERS=none bash "$root/assets/real-walker.sh" "$bin" >/dev/null
+c="$root/cache/real-walker"
+v="$c/vtest.avi"
+d=$(mktemp -d)
+trap 'rm -rf "$d"' EXIT
+# The crosser, as real-walker.sh cuts her: video frames, and her pixel in the video's first frame.
+from=495
+to=545
+at_x=351
+at_y=234
+hips() {
+  python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+dx, dy = float(sys.argv[2]), float(sys.argv[3])
+for f in d["frames"]:
+    l = f and f["landmarks_px"]
+    if l:
+        print(0.5 * (l[23][0] + l[24][0]) + dx, 0.5 * (l[23][1] + l[24][1]) + dy)
+    else:
+        print("-")' "$@"
+}
+detect() { # crop (w:h:x:y, or "full"), output name
+  local crop=$1 name=$2 x=0 y=0 vf="select='between(n\,$from\,$to)',setpts=N/10/TB"
+  if [[ $crop != full ]]; then
+    IFS=: read -r _ _ x y <<<"$crop"
+    vf="$vf,crop=$crop"
+  fi
+  ffmpeg -nostdin -v error -y -i "$v" -vf "$vf" -r 10 -c:v ffv1 "$d/$name.mkv"
+  "$bin" detect --quiet --video "$d/$name.mkv" --person-at "$((at_x - x)),$((at_y - y))" \
+    --out "$d/$name.json" >"$d/$name.txt"
+  hips "$d/$name.json" "$x" "$y" >"$d/$name.hips"
+}
+# Two files of hips (one line a frame, "-" where nobody was found): the
+# greatest distance over the frames both found someone in, the number of
+# those within 20 px (the same person; a figure here is some 25 px across
+# the hips), and the number of those frames.
+compare() {
+  paste -d' ' "$1" "$2" | awk '
+    NF == 4 { e = sqrt(($1 - $3) ^ 2 + ($2 - $4) ^ 2); if (e > m) m = e; n++; if (e <= 20) k++ }
+    END { if (n) printf "%.1f %d %d\n", m, k, n; else print "– 0 0" }'
+}
+get() { tr ' ' '\n' <"$1" | awk -F= -v k="$2" '$1==k{print $2}'; }
+# A short hash of a detection's frames (not its source path, which is a temporary one).
+short() {
+  python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1]))["frames"], sort_keys=True))' "$1" |
+    sha256sum | cut -c1-12
+}
+detect 320:240:100:110 ref
+echo "| the crosser cut at | --person-at | found | her: hips within 20 px of the 320×240 detection's, of the frames both found | hips' greatest distance from it (px) | frames' sha-256 |"
+echo "| --- | --- | ---: | ---: | ---: | --- |"
+for crop in 320:240:100:110 480:360:0:60 480:360:20:50 480:360:100:110 480:360:50:100 480:360:20:0 full; do
+  name=${crop//:/-}
+  detect "$crop" "$name"
+  read -r far near both <<<"$(compare "$d/ref.hips" "$d/$name.hips")"
+  x=0 y=0
+  [[ $crop != full ]] && IFS=: read -r _ _ x y <<<"$crop"
+  label=$crop
+  [[ $crop == full ]] && label="768:576 (the whole frame)"
+  echo "| $label | $((at_x - x)),$((at_y - y)) | $(get "$d/$name.txt" found) of $(get "$d/$name.txt" frames) | $near of $both | $far | $(short "$d/$name.json") |"
+done
+echo
+echo "| walker (real-walker.sh's crop) | found | frames' sha-256 | at the whole frame: found | the walker: hips within 20 px of the crop's, of the frames both found |"
+echo "| --- | ---: | --- | ---: | ---: |"
+# The walkers' lines of real-walker.sh: name, first and last frame, crop, pixel.
+grep -E '^  "[a-z]+ [0-9]+ [0-9]+ [0-9:]+ [0-9]+,[0-9]+ ' "$root/assets/real-walker.sh" | tr -d '"' |
+  while read -r name wfrom wto crop at _; do
+    IFS=: read -r _ _ x y <<<"$crop"
+    IFS=, read -r ax ay <<<"$at"
+    sel="select='between(n\,$wfrom\,$wto)',setpts=N/10/TB"
+    ffmpeg -nostdin -v error -y -i "$v" -vf "$sel,crop=$crop" -r 10 -c:v ffv1 "$d/w-$name.mkv"
+    ffmpeg -nostdin -v error -y -i "$v" -vf "$sel" -r 10 -c:v ffv1 "$d/f-$name.mkv"
+    "$bin" detect --quiet --video "$d/w-$name.mkv" --person-at "$at" --out "$d/w-$name.json" >"$d/w-$name.txt"
+    "$bin" detect --quiet --video "$d/f-$name.mkv" --person-at "$((ax + x)),$((ay + y))" --out "$d/f-$name.json" \
+      >"$d/f-$name.txt"
+    hips "$d/w-$name.json" "$x" "$y" >"$d/w-$name.hips"
+    hips "$d/f-$name.json" 0 0 >"$d/f-$name.hips"
+    read -r _ near both <<<"$(compare "$d/w-$name.hips" "$d/f-$name.hips")"
+    echo "| $name | $(get "$d/w-$name.txt" found) of $(get "$d/w-$name.txt" frames) | $(short "$d/w-$name.json") |" \
+      "$(get "$d/f-$name.txt" found) of $(get "$d/f-$name.txt" frames) | $near of $both |"
+  done
