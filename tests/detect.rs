@@ -762,6 +762,42 @@ fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
     assert!(run(&[]).is_none_or(|x| x < x0 as f64), "detect alone: not him");
     let nose = run(&["--person-at", &at_arg]).expect("detect --person-at finds him");
     assert!((x0 as f64..(x0 + sw) as f64).contains(&nose), "nose at x = {nose}");
+    // `track` on the bare frames with --person-at: its detector looks about the pixel too.
+    let track = dir.join("track");
+    let frames = dir.join("frames");
+    let o = sillywalk(&[
+        "track",
+        "--frames",
+        frames.to_str().unwrap(),
+        "--person-at",
+        &at_arg,
+        "--particles",
+        "50",
+        "--backend",
+        "cpu",
+        "--out",
+        track.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(track.join("detections.json")).unwrap()).unwrap();
+    let nose = v["frames"][0]["landmarks_px"][0][0].as_f64().expect("track's detector finds him");
+    assert!((x0 as f64..(x0 + sw) as f64).contains(&nose), "track's detection: nose at x = {nose}");
+    // Where nothing takes the pixel (a truth to start from, no keypoints), an error, not ignored.
+    let o = sillywalk(&[
+        "track",
+        "--frames",
+        frames.to_str().unwrap(),
+        "--truth",
+        "/nonexistent/truth.json",
+        "--person-at",
+        &at_arg,
+        "--out",
+        dir.join("never").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--person-at picks a person of the --keypoints file"));
+    assert!(!dir.join("never").exists());
     // And near a quarter of where MediaPipe puts them on the full frame:
     // the nose and ankles within a sixth of his height (nose to ankles,
     // about 150 px here), the hips, the least sure at this size (a fifth of

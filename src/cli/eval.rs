@@ -39,6 +39,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Summary> {
             .num("max_mm", r.max_mm, 1)
             .val("agree_frames", r.agree_frames));
     }
+    a.kp.check_person_at()?;
     if let Some(kp_path) = &a.kp.keypoints {
         check_range("scale", a.scale, 0.01..=4.0)?;
         let kp = a.kp.read(None, a.scale, None, p)?.expect("--keypoints given");

@@ -128,8 +128,8 @@ pub struct KeypointArgs {
     /// The subject: `auto`, the largest, most confident person of the first frame
     #[arg(long, value_enum, default_value_t = PersonArg::Auto)]
     pub person: PersonArg,
-    /// The subject: instead, the person of the first frame nearest this pixel, "X,Y"
-    #[arg(long, requires = "keypoints")]
+    /// The subject: instead, the person of the first frame nearest this pixel, "X,Y" (with --keypoints; `track` without: the person the built-in detector follows)
+    #[arg(long)]
     pub person_at: Option<String>,
 }
 
@@ -144,7 +144,10 @@ impl KeypointArgs {
         size: Option<((u32, u32), &str)>,
         p: &Printer,
     ) -> anyhow::Result<Option<Keypoints>> {
-        let Some(path) = &self.keypoints else { return Ok(None) };
+        let Some(path) = &self.keypoints else {
+            self.check_person_at()?;
+            return Ok(None);
+        };
         let format = self.keypoint_format.map(|f| match f {
             FormatArg::Body25 => KeypointFormat::Body25,
             FormatArg::Body25b => KeypointFormat::Body25B,
@@ -188,6 +191,16 @@ impl KeypointArgs {
         }
         kp.to_frame_pixels(calib, scale);
         Ok(Some(kp))
+    }
+
+    /// `--person-at` picks a person of `--keypoints`' file: without one,
+    /// where nothing else takes the pixel (`track`'s built-in detector
+    /// does), it is an error rather than ignored.
+    pub fn check_person_at(&self) -> anyhow::Result<()> {
+        if self.keypoints.is_none() && self.person_at.is_some() {
+            anyhow::bail!("--person-at picks a person of the --keypoints file; there is none");
+        }
+        Ok(())
     }
 }
 

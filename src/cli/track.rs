@@ -237,6 +237,7 @@ impl Args {
     /// ran for the depth hints (written as `OUT/depth-hints.json` once the
     /// track has succeeded).
     fn spec(&self, p: &Printer) -> anyhow::Result<(TrackSpec, Option<super::detect::Detections>)> {
+        self.keypoints.check_person_at()?;
         check_count("particles", self.particles, 1..=sillywalk::filter::MAX_PARTICLES)?;
         check_count("layers", self.layers, 1..=50)?;
         check_count("first-layers", self.first_layers, 1..=50)?;
@@ -348,7 +349,16 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         // Video mode (detect's default): with the landmarks' own depth hints
         // its tracks are the better on the mean of the bundled cameras and on
         // the worse of them, a wash (README, Detection).
-        let options = super::detect::Options { side_fix: true, ..Default::default() };
+        // With --person-at, the person nearest that pixel, looked for about
+        // it too where the whole frame shows nobody near (as `detect --person-at`).
+        let person_at = a.keypoints.person_at.as_deref().map(super::inputs::parse_person_at).transpose()?;
+        let person_at = person_at.map(|v| [v.x, v.y]);
+        let options = super::detect::Options {
+            side_fix: true,
+            person_at,
+            look_closer: person_at.is_some(),
+            ..Default::default()
+        };
         let s = super::detect::detect(&input, &options, &detections, p)?;
         p.note(format!("track: no --keypoints, so the built-in detector found them: {}", s.finish()?));
         let mut with = a.clone();
