@@ -48,7 +48,9 @@
 # spread of its root's place that it runs with by default on the frames
 # the image alone steers (--place-spread 0, as it ran before 2026-12-25),
 # and the smooth prior with that spread (--place-spread 0.5). WALKERS="leaver
-# strider" tracks those walkers only. Needs apt-get (Debian) for the download, ffmpeg and
+# strider" tracks those walkers only; ROWS="walking smooth" those rows only
+# (by their runs' names below); WHOLE=1 each walker at the whole 768×576
+# frame instead of the crop (--person-at moved by the crop's offset). Needs apt-get (Debian) for the download, ffmpeg and
 # python3. About 12 minutes on 2 cores.
 #   usage: bash assets/real-walker.sh [path/to/sillywalk]
 set -euo pipefail
@@ -90,9 +92,17 @@ for w in "${walkers[@]}"; do
   read -r name from to crop at what <<<"$w"
   [[ -n ${WALKERS:-} && " $WALKERS " != *" $name "* ]] && continue
   d="$c/$name"
+  vf="select='between(n\,$from\,$to)',setpts=N/10/TB,crop=$crop"
+  if [[ ${WHOLE:-} == 1 ]]; then
+    # The whole 768×576 frame: the pixel moved by the crop's offset.
+    d="$c/whole-$name"
+    vf="select='between(n\,$from\,$to)',setpts=N/10/TB"
+    IFS=: read -r _ _ cx cy <<<"$crop"
+    IFS=, read -r ax ay <<<"$at"
+    at="$((ax + cx)),$((ay + cy))"
+  fi
   mkdir -p "$d"
-  ffmpeg -v error -y -i "$v" -vf "select='between(n\,$from\,$to)',setpts=N/10/TB,crop=$crop" -r 10 -c:v ffv1 \
-    "$d/clip.mkv"
+  ffmpeg -nostdin -v error -y -i "$v" -vf "$vf" -r 10 -c:v ffv1 "$d/clip.mkv"
   "$bin" detect --quiet --video "$d/clip.mkv" --person-at "$at" --out "$d/keypoints.json" >"$d/detect.txt"
   python3 -c '
 import json, sys
@@ -100,13 +110,21 @@ d = json.load(open(sys.argv[1]))
 d["frames"] = [f if i == 0 else None for i, f in enumerate(d["frames"])]
 json.dump(d, open(sys.argv[2], "w"))' "$d/keypoints.json" "$d/first.json"
   det=$(cat "$d/detect.txt")
-  echo "**$name** (video frames $from–$to, $what; the detector found the subject in $(get "$det" found) of $(get "$det" frames) frames):"
+  if ! python3 -c 'import json, sys; f = json.load(open(sys.argv[1]))["frames"][0]; sys.exit(0 if f and f["landmarks_px"] else 1)' "$d/first.json"; then
+    echo "**$name**: the detector did not find the subject in the clip's first frame (found in $(get "$det" found) of $(get "$det" frames)): nothing to start from."
+    echo
+    continue
+  fi
+  where=""
+  [[ ${WHOLE:-} == 1 ]] && where=" — at the whole 768×576 frame, --person-at $at"
+  echo "**$name**$where (video frames $from–$to, $what; the detector found the subject in $(get "$det" found) of $(get "$det" frames) frames):"
   echo
   echo "| prior (from the first frame's keypoints, then the image alone) | 2D px from the detector's keypoints: mean (seeds $seed_label) | first third | last third | worst frame |"
   echo "| --- | ---: | ---: | ---: | ---: |"
   row() {
     local label=$1 run=$2
     shift 2
+    [[ -n ${ROWS:-} && " $ROWS " != *" $run "* ]] && return 0
     local s e all=() first=0 last=0 worst=0
     for s in $seeds; do
       "$bin" track --quiet --video "$d/clip.mkv" --keypoints "$d/first.json" --backend cpu --seed "$s" "$@" \

@@ -814,6 +814,45 @@ fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
 }
 
 #[test]
+fn a_person_too_small_for_the_first_square_about_the_pixel_is_found_in_the_smaller() {
+    use sillywalk::detect::blazepose::{NEAR_RADIUS, NEAR_WINDOWS};
+    // Camera 1's first frame at an eighth of its size (the man about 75 px
+    // from nose to ankles) in a grey frame of 2000×1500: in the first
+    // square about him (half the frame's longer side) he is some 17 px to
+    // the detector and not found; in the next, half as large, he is.
+    let src = FrameSource::video(
+        &sillywalk::assets::pose2sim("videos/cam01.mp4"),
+        &FrameSelection { count: Some(1), scale: 0.125, ..Default::default() },
+    )
+    .unwrap();
+    let (sw, sh) = (src.size().0 as usize, src.size().1 as usize);
+    let small = src.rgb_frames().unwrap().next().unwrap().unwrap();
+    let (w, h, x0, y0) = (2000usize, 1500usize, 700usize, 900usize);
+    let mut data = vec![128u8; w * h * 3];
+    for y in 0..sh {
+        data[((y0 + y) * w + x0) * 3..][..sw * 3].copy_from_slice(&small[y * sw * 3..(y + 1) * sw * 3]);
+    }
+    let f = RgbFrame { width: w, height: h, data };
+    let bp = BlazePose::bundled().unwrap();
+    let at = [(x0 + sw / 2) as f32, (y0 + sh / 2) as f32];
+    let radius = NEAR_RADIUS * w as f32;
+    let near = |d: &sillywalk::detect::blazepose::Detection| {
+        (d.keypoints[0][0] * w as f32 - at[0]).hypot(d.keypoints[0][1] * h as f32 - at[1]) <= radius
+    };
+    let found_in = |window: f32| bp.detect_in(&f, at, window * w as f32).unwrap().iter().any(near);
+    assert!(!bp.detect(&f).unwrap().iter().any(near), "the whole frame misses him");
+    assert!(!found_in(NEAR_WINDOWS[0]), "the first square misses him");
+    assert!(found_in(NEAR_WINDOWS[1]), "the smaller square finds him");
+    let l = bp.pose_about(&f, at).unwrap().expect("found about the pixel");
+    let inside =
+        |p: [f32; 2]| (x0 as f32..(x0 + sw) as f32).contains(&p[0]) && (y0 as f32..(y0 + sh) as f32).contains(&p[1]);
+    // His nose, hips and ankles within his picture.
+    for j in [0, 23, 24, 27, 28] {
+        assert!(inside([l.image[j][0], l.image[j][1]]), "landmark {j} at {:?}", l.image[j]);
+    }
+}
+
+#[test]
 fn a_frame_of_the_wrong_size_is_an_error() {
     let bp = BlazePose::bundled().unwrap();
     let short = RgbFrame { width: 64, height: 48, data: vec![0; 64 * 48] };

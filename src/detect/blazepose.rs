@@ -44,10 +44,11 @@ pub const MIN_DETECTION_SCORE: f32 = 0.5;
 /// How near the pixel a person is looked for (a detection's hips' centre),
 /// as a fraction of the frame's longer side ([`BlazePose::pose_about`]).
 pub const NEAR_RADIUS: f32 = 0.125;
-/// The side of the square about the pixel searched again where the whole
-/// frame shows nobody near it, as a fraction of the frame's longer side:
-/// the person twice as large to the detector.
-pub const NEAR_WINDOW: f32 = 0.5;
+/// The sides of the squares about the pixel searched in turn where the
+/// whole frame gives no pose near it, the next where the last gave none, as
+/// fractions of the frame's longer side: the person twice and four times as
+/// large to the detector.
+pub const NEAR_WINDOWS: [f32; 2] = [0.5, 0.25];
 /// The least pose flag (MediaPipe's `min_tracking_confidence` threshold, 0.5).
 pub const MIN_POSE_FLAG: f32 = 0.5;
 /// Weighted NMS: the IoU above which detections merge.
@@ -453,26 +454,42 @@ impl BlazePose {
     }
 
     /// As [`BlazePose::pose_near`], but where the whole frame shows nobody
-    /// within [`NEAR_RADIUS`] of `near`, the square of [`NEAR_WINDOW`] about
-    /// it is searched too ([`BlazePose::detect_in`]): a person too small for
-    /// the detector in the whole frame (a figure of 90 px in a 360 px
-    /// frame) is found there. For a subject the user points at (`detect
-    /// --person-at`).
+    /// within [`NEAR_RADIUS`] of `near`, or the landmark model finds no pose
+    /// in the region of the one nearest it, the squares of [`NEAR_WINDOWS`]
+    /// about it are searched in turn ([`BlazePose::detect_in`]): a person
+    /// too small for the detector in the whole frame (a figure of 90 px in
+    /// a 360 px frame, or of 60 px in a 576 px one) is found there. Where
+    /// someone was seen near at some scale but gave no pose, nobody; where
+    /// nobody was seen near at any, the whole frame's nearest, as
+    /// `pose_near`. For a subject the user points at (`detect --person-at`).
     pub fn pose_about(&self, frame: &RgbFrame, near: [f32; 2]) -> Result<Option<Landmarks>> {
-        let mut dets = self.detect(frame)?;
-        let radius = NEAR_RADIUS * (frame.width.max(frame.height) as f32);
-        if !dets.iter().any(|d| hips_distance(d, frame, near) <= radius) {
-            let side = NEAR_WINDOW * (frame.width.max(frame.height) as f32);
+        let dets = self.detect(frame)?;
+        let longer = frame.width.max(frame.height) as f32;
+        let radius = NEAR_RADIUS * longer;
+        let mut seen_near = dets.iter().any(|d| hips_distance(d, frame, near) <= radius);
+        if seen_near {
+            if let Some(l) = self.landmarks_of_nearest(frame, &dets, Some(near))? {
+                return Ok(Some(l));
+            }
+        }
+        for window in NEAR_WINDOWS {
             let closer: Vec<Detection> = self
-                .detect_in(frame, near, side)?
+                .detect_in(frame, near, window * longer)?
                 .into_iter()
                 .filter(|d| hips_distance(d, frame, near) <= radius)
                 .collect();
             if !closer.is_empty() {
-                dets = closer;
+                seen_near = true;
+                if let Some(l) = self.landmarks_of_nearest(frame, &closer, Some(near))? {
+                    return Ok(Some(l));
+                }
             }
         }
-        self.landmarks_of_nearest(frame, &dets, Some(near))
+        if seen_near {
+            Ok(None)
+        } else {
+            self.landmarks_of_nearest(frame, &dets, Some(near))
+        }
     }
 
     /// The landmarks of the detection nearest `near` (the best scored without it), `None` where there is none.
