@@ -63,9 +63,10 @@ pub struct Options {
     pub side_fix: bool,
     /// Where the subject is in the first frame.
     pub person_at: Option<[f32; 2]>,
-    /// Where nobody is found near the subject's place, whether the square
-    /// about it is searched too (`detect --person-at`; the depth hints'
-    /// detection keeps the whole frame's, which their weight was measured with).
+    /// Where the whole frame gives no pose near the subject's place, whether
+    /// smaller squares about it are searched too ([`BlazePose::pose_about`];
+    /// `detect --person-at`; the depth hints' detection keeps the whole
+    /// frame's, which their weight was measured with).
     pub look_closer: bool,
     /// The GPU kernels rather than the CPU path.
     pub gpu: bool,

@@ -350,7 +350,7 @@ pub fn run(a: &Args, p: &Printer) -> anyhow::Result<Tracked> {
         // its tracks are the better on the mean of the bundled cameras and on
         // the worse of them, a wash (README, Detection).
         // With --person-at, the person nearest that pixel, looked for about
-        // it too where the whole frame shows nobody near (as `detect --person-at`).
+        // it too where the whole frame gives no pose near it (as `detect --person-at`).
         let person_at = a.keypoints.person_at.as_deref().map(super::inputs::parse_person_at).transpose()?;
         let person_at = person_at.map(|v| [v.x, v.y]);
         let options = super::detect::Options {

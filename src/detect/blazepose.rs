@@ -453,7 +453,7 @@ impl BlazePose {
         self.landmarks_of_nearest(frame, &dets, near)
     }
 
-    /// As [`BlazePose::pose_near`], but where the whole frame shows nobody
+    /// As [`BlazePose::pose_near`], but where the whole frame detects nobody
     /// within [`NEAR_RADIUS`] of `near`, or the landmark model finds no pose
     /// in the region of the one nearest it, the squares of [`NEAR_WINDOWS`]
     /// about it are searched in turn ([`BlazePose::detect_in`]): a person

@@ -85,8 +85,8 @@ pub struct VideoMode {
     roi: Option<Rect>,
     /// The auxiliary landmarks' filters (x and y of each).
     filters: [OneEuro; 4],
-    /// Where the person is detected afresh near a pixel, whether a square
-    /// about it is searched too ([`BlazePose::pose_about`]).
+    /// Where the person is detected afresh near a pixel, whether squares
+    /// about it are searched too ([`BlazePose::pose_about`]).
     pub look_closer: bool,
 }
 
