@@ -710,40 +710,67 @@ fn the_subject_is_the_person_nearest_where_it_was() {
     assert!(!Path::new("/tmp/never.json").exists());
 }
 
+/// Camera 1's first frame at `scale` of its size, pasted at (`x0`, `y0`)
+/// into a grey frame of 2000×1500; `at` is his picture's centre.
+struct SmallMan {
+    frame: RgbFrame,
+    at: [f32; 2],
+    x: std::ops::Range<f32>,
+    y: std::ops::Range<f32>,
+}
+
+fn small_man(scale: f32, x0: usize, y0: usize) -> SmallMan {
+    let src = FrameSource::video(
+        &sillywalk::assets::pose2sim("videos/cam01.mp4"),
+        &FrameSelection { count: Some(1), scale, ..Default::default() },
+    )
+    .unwrap();
+    let (sw, sh) = (src.size().0 as usize, src.size().1 as usize);
+    let small = src.rgb_frames().unwrap().next().unwrap().unwrap();
+    let (w, h) = (2000usize, 1500usize);
+    let mut data = vec![128u8; w * h * 3];
+    for y in 0..sh {
+        data[((y0 + y) * w + x0) * 3..][..sw * 3].copy_from_slice(&small[y * sw * 3..(y + 1) * sw * 3]);
+    }
+    SmallMan {
+        frame: RgbFrame { width: w, height: h, data },
+        at: [(x0 + sw / 2) as f32, (y0 + sh / 2) as f32],
+        x: x0 as f32..(x0 + sw) as f32,
+        y: y0 as f32..(y0 + sh) as f32,
+    }
+}
+
+impl SmallMan {
+    /// Whether a detection's hips' centre lies within `radius` of his picture's centre.
+    fn near(&self, d: &sillywalk::detect::blazepose::Detection, radius: f32) -> bool {
+        let (w, h) = (self.frame.width as f32, self.frame.height as f32);
+        (d.keypoints[0][0] * w - self.at[0]).hypot(d.keypoints[0][1] * h - self.at[1]) <= radius
+    }
+
+    /// His nose, hips and ankles within his picture.
+    fn assert_holds(&self, l: &sillywalk::detect::blazepose::Landmarks) {
+        for j in [0, 23, 24, 27, 28] {
+            let p = l.image[j];
+            assert!(self.x.contains(&p[0]) && self.y.contains(&p[1]), "landmark {j} at {p:?}");
+        }
+    }
+}
+
 #[test]
 fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
     // Camera 1's first frame at a quarter of its size (the man about 150 px
     // from nose to ankles) in a grey frame of 2000×1500: to the detector,
     // which sees the whole frame at 224 px, he is some 17 px so and not
     // found. Looked for about where he stands, he is.
-    let src = FrameSource::video(
-        &sillywalk::assets::pose2sim("videos/cam01.mp4"),
-        &FrameSelection { count: Some(1), scale: 0.25, ..Default::default() },
-    )
-    .unwrap();
-    let (sw, sh) = (src.size().0 as usize, src.size().1 as usize);
-    let small = src.rgb_frames().unwrap().next().unwrap().unwrap();
-    let (w, h, x0, y0) = (2000usize, 1500usize, 1300usize, 700usize);
-    let mut data = vec![128u8; w * h * 3];
-    for y in 0..sh {
-        data[((y0 + y) * w + x0) * 3..][..sw * 3].copy_from_slice(&small[y * sw * 3..(y + 1) * sw * 3]);
-    }
-    let f = RgbFrame { width: w, height: h, data };
+    let (x0, y0) = (1300usize, 700usize);
+    let man = small_man(0.25, x0, y0);
+    let (f, at, (w, h)) = (&man.frame, man.at, (man.frame.width, man.frame.height));
     let bp = BlazePose::bundled().unwrap();
-    let at = [(x0 + sw / 2) as f32, (y0 + sh / 2) as f32];
-    let near = |d: &sillywalk::detect::blazepose::Detection| {
-        ((d.keypoints[0][0] * w as f32 - at[0]).hypot(d.keypoints[0][1] * h as f32 - at[1])) < 250.0
-    };
-    assert!(!bp.detect(&f).unwrap().iter().any(near), "the whole frame's detection misses him");
-    assert!(bp.pose(&f).unwrap().is_none_or(|l| l.image[0][0] < x0 as f32), "without a pixel, not him");
-    assert!(bp.pose_near(&f, Some(at)).unwrap().is_none(), "the whole frame's nearest: nobody");
-    let l = bp.pose_about(&f, at).unwrap().expect("found about the pixel");
-    let inside =
-        |p: [f32; 2]| (x0 as f32..(x0 + sw) as f32).contains(&p[0]) && (y0 as f32..(y0 + sh) as f32).contains(&p[1]);
-    // His nose, hips and ankles within his picture.
-    for j in [0, 23, 24, 27, 28] {
-        assert!(inside([l.image[j][0], l.image[j][1]]), "landmark {j} at {:?}", l.image[j]);
-    }
+    assert!(!bp.detect(f).unwrap().iter().any(|d| man.near(d, 250.0)), "the whole frame's detection misses him");
+    assert!(bp.pose(f).unwrap().is_none_or(|l| l.image[0][0] < x0 as f32), "without a pixel, not him");
+    assert!(bp.pose_near(f, Some(at)).unwrap().is_none(), "the whole frame's nearest: nobody");
+    let l = bp.pose_about(f, at).unwrap().expect("found about the pixel");
+    man.assert_holds(&l);
     // The command: `detect --person-at` looks about the pixel, `detect` alone does not.
     let dir = tmpdir("detect-small");
     std::fs::create_dir_all(dir.join("frames")).unwrap();
@@ -761,7 +788,7 @@ fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
     let at_arg = format!("{},{}", at[0], at[1]);
     assert!(run(&[]).is_none_or(|x| x < x0 as f64), "detect alone: not him");
     let nose = run(&["--person-at", &at_arg]).expect("detect --person-at finds him");
-    assert!((x0 as f64..(x0 + sw) as f64).contains(&nose), "nose at x = {nose}");
+    assert!(man.x.contains(&(nose as f32)), "nose at x = {nose}");
     // `track` on the bare frames with --person-at: its detector looks about the pixel too.
     let track = dir.join("track");
     let frames = dir.join("frames");
@@ -782,7 +809,7 @@ fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(track.join("detections.json")).unwrap()).unwrap();
     let nose = v["frames"][0]["landmarks_px"][0][0].as_f64().expect("track's detector finds him");
-    assert!((x0 as f64..(x0 + sw) as f64).contains(&nose), "track's detection: nose at x = {nose}");
+    assert!(man.x.contains(&(nose as f32)), "track's detection: nose at x = {nose}");
     // Where nothing takes the pixel (a truth to start from, no keypoints), an error, not ignored.
     let o = sillywalk(&[
         "track",
@@ -820,36 +847,17 @@ fn a_person_too_small_for_the_first_square_about_the_pixel_is_found_in_the_small
     // from nose to ankles) in a grey frame of 2000×1500: in the first
     // square about him (half the frame's longer side) he is some 17 px to
     // the detector and not found; in the next, half as large, he is.
-    let src = FrameSource::video(
-        &sillywalk::assets::pose2sim("videos/cam01.mp4"),
-        &FrameSelection { count: Some(1), scale: 0.125, ..Default::default() },
-    )
-    .unwrap();
-    let (sw, sh) = (src.size().0 as usize, src.size().1 as usize);
-    let small = src.rgb_frames().unwrap().next().unwrap().unwrap();
-    let (w, h, x0, y0) = (2000usize, 1500usize, 700usize, 900usize);
-    let mut data = vec![128u8; w * h * 3];
-    for y in 0..sh {
-        data[((y0 + y) * w + x0) * 3..][..sw * 3].copy_from_slice(&small[y * sw * 3..(y + 1) * sw * 3]);
-    }
-    let f = RgbFrame { width: w, height: h, data };
+    let man = small_man(0.125, 700, 900);
+    let (f, at) = (&man.frame, man.at);
     let bp = BlazePose::bundled().unwrap();
-    let at = [(x0 + sw / 2) as f32, (y0 + sh / 2) as f32];
-    let radius = NEAR_RADIUS * w as f32;
-    let near = |d: &sillywalk::detect::blazepose::Detection| {
-        (d.keypoints[0][0] * w as f32 - at[0]).hypot(d.keypoints[0][1] * h as f32 - at[1]) <= radius
-    };
-    let found_in = |window: f32| bp.detect_in(&f, at, window * w as f32).unwrap().iter().any(near);
-    assert!(!bp.detect(&f).unwrap().iter().any(near), "the whole frame misses him");
+    let radius = NEAR_RADIUS * f.width as f32;
+    let found_in =
+        |window: f32| bp.detect_in(f, at, window * f.width as f32).unwrap().iter().any(|d| man.near(d, radius));
+    assert!(!bp.detect(f).unwrap().iter().any(|d| man.near(d, radius)), "the whole frame misses him");
     assert!(!found_in(NEAR_WINDOWS[0]), "the first square misses him");
     assert!(found_in(NEAR_WINDOWS[1]), "the smaller square finds him");
-    let l = bp.pose_about(&f, at).unwrap().expect("found about the pixel");
-    let inside =
-        |p: [f32; 2]| (x0 as f32..(x0 + sw) as f32).contains(&p[0]) && (y0 as f32..(y0 + sh) as f32).contains(&p[1]);
-    // His nose, hips and ankles within his picture.
-    for j in [0, 23, 24, 27, 28] {
-        assert!(inside([l.image[j][0], l.image[j][1]]), "landmark {j} at {:?}", l.image[j]);
-    }
+    let l = bp.pose_about(f, at).unwrap().expect("found about the pixel");
+    man.assert_holds(&l);
 }
 
 #[test]
