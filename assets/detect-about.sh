@@ -9,10 +9,11 @@
 # pixels, the greatest over the frames both have): a large distance is
 # somebody else. Then the walkers of real-walker.sh at their crops: a
 # short hash of each one's detection, to compare between builds (the
-# detector looks about the pixel only where the whole frame shows nobody
+# detector looks about the pixel only where the whole frame gives no pose
 # near it, so where it found the subject before, its detection is the same
-# to the byte); and each at the whole frame, pointed at the same pixel. Fetches the video as real-walker.sh does (WALKERS=none), needs
-# ffmpeg and python3. About 3 minutes on 2 cores.
+# to the byte); and each at the whole frame, pointed at the same pixel.
+# Fetches the video as real-walker.sh does (WALKERS=none), needs ffmpeg
+# and python3. About 2 minutes on 2 cores.
 #   usage: bash assets/detect-about.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -39,17 +40,22 @@ for f in d["frames"]:
     else:
         print("-")' "$@"
 }
-detect() { # crop (w:h:x:y, or "full"), output name
-  local crop=$1 name=$2 x=0 y=0 vf="select='between(n\,$from\,$to)',setpts=N/10/TB"
+# Cuts video frames FROM–TO at CROP (w:h:x:y, or "full"), runs the detector
+# pointed at X,Y (the video's pixels; moved by the crop's offset) and
+# writes $d/NAME.json, .txt (its summary) and .hips (in the video's pixels).
+detect() { # name from to crop x,y
+  local name=$1 crop=$4 x=0 y=0 ax ay vf="select='between(n\,$2\,$3)',setpts=N/10/TB"
+  IFS=, read -r ax ay <<<"$5"
   if [[ $crop != full ]]; then
     IFS=: read -r _ _ x y <<<"$crop"
     vf="$vf,crop=$crop"
   fi
   ffmpeg -nostdin -v error -y -i "$v" -vf "$vf" -r 10 -c:v ffv1 "$d/$name.mkv"
-  "$bin" detect --quiet --video "$d/$name.mkv" --person-at "$((at_x - x)),$((at_y - y))" \
+  "$bin" detect --quiet --video "$d/$name.mkv" --person-at "$((ax - x)),$((ay - y))" \
     --out "$d/$name.json" >"$d/$name.txt"
   hips "$d/$name.json" "$x" "$y" >"$d/$name.hips"
 }
+found() { echo "$(get "$d/$1.txt" found) of $(get "$d/$1.txt" frames)"; }
 # Two files of hips (one line a frame, "-" where nobody was found): the
 # greatest distance over the frames both found someone in, the number of
 # those within 20 px (the same person; a figure here is some 25 px across
@@ -65,36 +71,27 @@ short() {
   python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1]))["frames"], sort_keys=True))' "$1" |
     sha256sum | cut -c1-12
 }
-detect 320:240:100:110 ref
+detect ref "$from" "$to" 320:240:100:110 "$at_x,$at_y"
 echo "| the crosser cut at | --person-at | found | her: hips within 20 px of the 320×240 detection's, of the frames both found | hips' greatest distance from it (px) | frames' sha-256 |"
 echo "| --- | --- | ---: | ---: | ---: | --- |"
 for crop in 320:240:100:110 480:360:0:60 480:360:20:50 480:360:100:110 480:360:50:100 480:360:20:0 full; do
   name=${crop//:/-}
-  detect "$crop" "$name"
+  detect "$name" "$from" "$to" "$crop" "$at_x,$at_y"
   read -r far near both <<<"$(compare "$d/ref.hips" "$d/$name.hips")"
-  x=0 y=0
-  [[ $crop != full ]] && IFS=: read -r _ _ x y <<<"$crop"
-  label=$crop
-  [[ $crop == full ]] && label="768:576 (the whole frame)"
-  echo "| $label | $((at_x - x)),$((at_y - y)) | $(get "$d/$name.txt" found) of $(get "$d/$name.txt" frames) | $near of $both | $far | $(short "$d/$name.json") |"
+  x=0 y=0 label="768:576 (the whole frame)"
+  [[ $crop != full ]] && IFS=: read -r _ _ x y <<<"$crop" && label=$crop
+  echo "| $label | $((at_x - x)),$((at_y - y)) | $(found "$name") | $near of $both | $far | $(short "$d/$name.json") |"
 done
 echo
 echo "| walker (real-walker.sh's crop) | found | frames' sha-256 | at the whole frame: found | the walker: hips within 20 px of the crop's, of the frames both found |"
 echo "| --- | ---: | --- | ---: | ---: |"
-# The walkers' lines of real-walker.sh: name, first and last frame, crop, pixel.
+# The walkers' lines of real-walker.sh: name, first and last frame, crop, pixel in the crop.
 grep -E '^  "[a-z]+ [0-9]+ [0-9]+ [0-9:]+ [0-9]+,[0-9]+ ' "$root/assets/real-walker.sh" | tr -d '"' |
   while read -r name wfrom wto crop at _; do
     IFS=: read -r _ _ x y <<<"$crop"
     IFS=, read -r ax ay <<<"$at"
-    sel="select='between(n\,$wfrom\,$wto)',setpts=N/10/TB"
-    ffmpeg -nostdin -v error -y -i "$v" -vf "$sel,crop=$crop" -r 10 -c:v ffv1 "$d/w-$name.mkv"
-    ffmpeg -nostdin -v error -y -i "$v" -vf "$sel" -r 10 -c:v ffv1 "$d/f-$name.mkv"
-    "$bin" detect --quiet --video "$d/w-$name.mkv" --person-at "$at" --out "$d/w-$name.json" >"$d/w-$name.txt"
-    "$bin" detect --quiet --video "$d/f-$name.mkv" --person-at "$((ax + x)),$((ay + y))" --out "$d/f-$name.json" \
-      >"$d/f-$name.txt"
-    hips "$d/w-$name.json" "$x" "$y" >"$d/w-$name.hips"
-    hips "$d/f-$name.json" 0 0 >"$d/f-$name.hips"
+    detect "w-$name" "$wfrom" "$wto" "$crop" "$((ax + x)),$((ay + y))"
+    detect "f-$name" "$wfrom" "$wto" full "$((ax + x)),$((ay + y))"
     read -r _ near both <<<"$(compare "$d/w-$name.hips" "$d/f-$name.hips")"
-    echo "| $name | $(get "$d/w-$name.txt" found) of $(get "$d/w-$name.txt" frames) | $(short "$d/w-$name.json") |" \
-      "$(get "$d/f-$name.txt" found) of $(get "$d/f-$name.txt" frames) | $near of $both |"
+    echo "| $name | $(found "w-$name") | $(short "$d/w-$name.json") | $(found "f-$name") | $near of $both |"
   done

@@ -92,11 +92,12 @@ for w in "${walkers[@]}"; do
   read -r name from to crop at what <<<"$w"
   [[ -n ${WALKERS:-} && " $WALKERS " != *" $name "* ]] && continue
   d="$c/$name"
-  vf="select='between(n\,$from\,$to)',setpts=N/10/TB,crop=$crop"
-  if [[ ${WHOLE:-} == 1 ]]; then
+  vf="select='between(n\,$from\,$to)',setpts=N/10/TB"
+  if [[ ${WHOLE:-} != 1 ]]; then
+    vf="$vf,crop=$crop"
+  else
     # The whole 768×576 frame: the pixel moved by the crop's offset.
     d="$c/whole-$name"
-    vf="select='between(n\,$from\,$to)',setpts=N/10/TB"
     IFS=: read -r _ _ cx cy <<<"$crop"
     IFS=, read -r ax ay <<<"$at"
     at="$((ax + cx)),$((ay + cy))"

@@ -125,11 +125,7 @@ pub fn find(input: &FrameArgs, o: &Options, p: &Printer) -> anyhow::Result<Detec
     for (k, data) in source.rgb_frames()?.enumerate() {
         let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
         let found = if o.image_mode {
-            match last {
-                Some(p) if o.look_closer => bp.pose_about(&frame, p),
-                _ => bp.pose_near(&frame, last),
-            }
-            .map(|l| {
+            bp.pose_looking(&frame, last, o.look_closer).map(|l| {
                 let how = if l.is_some() { Found::Detected } else { Found::Missing };
                 (l, how)
             })

@@ -492,6 +492,15 @@ impl BlazePose {
         }
     }
 
+    /// [`BlazePose::pose_about`] where there is a place to look about and
+    /// `closer` says to, else [`BlazePose::pose_near`].
+    pub fn pose_looking(&self, frame: &RgbFrame, near: Option<[f32; 2]>, closer: bool) -> Result<Option<Landmarks>> {
+        match near {
+            Some(p) if closer => self.pose_about(frame, p),
+            _ => self.pose_near(frame, near),
+        }
+    }
+
     /// The landmarks of the detection nearest `near` (the best scored without it), `None` where there is none.
     fn landmarks_of_nearest(
         &self,

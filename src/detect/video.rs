@@ -111,11 +111,7 @@ impl VideoMode {
         };
         if found.is_none() {
             self.filters = Default::default();
-            let l = match near {
-                Some(p) if self.look_closer => bp.pose_about(frame, p)?,
-                _ => bp.pose_near(frame, near)?,
-            };
-            found = l.map(|l| (l, Found::Detected));
+            found = bp.pose_looking(frame, near, self.look_closer)?.map(|l| (l, Found::Detected));
         }
         let Some((l, how)) = found else {
             self.roi = None;
