@@ -12,6 +12,9 @@
 # detector looks about the pixel only where the whole frame gives no pose
 # near it, so where it found the subject before, its detection is the same
 # to the byte); and each at the whole frame, pointed at the same pixel.
+# Last, whom it follows among people close together: the man in jeans
+# walking away up the path past two others and behind the lamp post's
+# sign (frames 505–574), at the whole frame.
 # Fetches the video as real-walker.sh does (WALKERS=none), needs ffmpeg
 # and python3. About 2 minutes on 2 cores.
 #   usage: bash assets/detect-about.sh [path/to/sillywalk]
@@ -95,3 +98,25 @@ grep -E '^  "[a-z]+ [0-9]+ [0-9]+ [0-9:]+ [0-9]+,[0-9]+ ' "$root/assets/real-wal
     read -r _ near both <<<"$(compare "$d/w-$name.hips" "$d/f-$name.hips")"
     echo "| $name | $(found "w-$name") | $(short "$d/w-$name.json") | $(found "f-$name") | $near of $both |"
   done
+echo
+# The man in jeans who walks away up the path (video frames 505–574) past
+# the two men walking down it near him, then behind the lamp post's sign:
+# at the whole frame, pointed at his hips in the first frame. Where the
+# detector followed: how many frames it found someone in, the greatest
+# jump of the hips between two frames found (px per frame between them:
+# a walker here moves some 5 px a frame, a jump to someone else 100 or
+# more), and the hips in the last frame found against his in frame 574,
+# marked by eye (334,182).
+detect jeans 505 574 full 570,290
+python3 -c '
+import sys
+hips = [None if l.strip() == "-" else tuple(map(float, l.split())) for l in open(sys.argv[1])]
+seen = [(k, h) for k, h in enumerate(hips) if h]
+jump = max((((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2) ** 0.5 / (k - j) for (j, a), (k, b) in zip(seen, seen[1:])), default=0)
+k, last = seen[-1] if seen else (None, None)
+at = "–" if last is None else "%d,%d (frame %d), %.1f px from his" % (last[0], last[1], 505 + k, ((last[0] - 334) ** 2 + (last[1] - 182) ** 2) ** 0.5)
+print("| the man in jeans, 505–574, at 570,290 | %d of %d | %.1f | %s |" % (len(seen), len(hips), jump, at))
+' "$d/jeans.hips" >"$d/jeans.row"
+echo "| subject | found | the hips' greatest jump between frames found (px a frame) | the hips in the last frame found |"
+echo "| --- | ---: | ---: | --- |"
+cat "$d/jeans.row"

@@ -769,7 +769,7 @@ fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
     assert!(!bp.detect(f).unwrap().iter().any(|d| man.near(d, 250.0)), "the whole frame's detection misses him");
     assert!(bp.pose(f).unwrap().is_none_or(|l| l.image[0][0] < x0 as f32), "without a pixel, not him");
     assert!(bp.pose_near(f, Some(at)).unwrap().is_none(), "the whole frame's nearest: nobody");
-    let l = bp.pose_about(f, at).unwrap().expect("found about the pixel");
+    let l = bp.pose_about(f, at, true).unwrap().expect("found about the pixel");
     man.assert_holds(&l);
     // The command: `detect --person-at` looks about the pixel, `detect` alone does not.
     let dir = tmpdir("detect-small");
@@ -856,7 +856,7 @@ fn a_person_too_small_for_the_first_square_about_the_pixel_is_found_in_the_small
     assert!(!bp.detect(f).unwrap().iter().any(|d| man.near(d, radius)), "the whole frame misses him");
     assert!(!found_in(NEAR_WINDOWS[0]), "the first square misses him");
     assert!(found_in(NEAR_WINDOWS[1]), "the smaller square finds him");
-    let l = bp.pose_about(f, at).unwrap().expect("found about the pixel");
+    let l = bp.pose_about(f, at, true).unwrap().expect("found about the pixel");
     man.assert_holds(&l);
 }
 
@@ -952,4 +952,50 @@ fn detect_runs_in_video_mode_or_static_image_mode() {
     std::fs::remove_file(&out).unwrap();
     let o = run(&["--fps", "0"]);
     assert_clean_failure(&o, "--fps 0", "must be a positive frame rate", Some(&out));
+}
+
+#[test]
+fn a_subject_lost_is_not_taken_for_someone_far_from_where_he_was() {
+    // Frame 0: camera 1's man at a quarter size, pointed at (`--person-at`),
+    // found about the pixel. Frame 1: he has gone, and the same man at
+    // three quarters stands a thousand pixels away, where the whole frame
+    // finds him. Someone that far from the subject's last place is someone
+    // else: frame 1 has nobody. (The pixel the user gives, before the
+    // subject was first found, still takes the whole frame's nearest.)
+    let small = small_man(0.25, 1300, 700);
+    let big = small_man(0.75, 0, 30);
+    let bp = BlazePose::bundled().unwrap();
+    let other = bp.pose_about(&big.frame, small.at, true).unwrap().expect("the first look takes anyone");
+    big.assert_holds(&other);
+    assert!(bp.pose_about(&big.frame, small.at, false).unwrap().is_none(), "looking for the subject: nobody");
+    let dir = tmpdir("detect-gone");
+    std::fs::create_dir_all(dir.join("frames")).unwrap();
+    for (k, m) in [&small, &big].iter().enumerate() {
+        let (w, h) = (m.frame.width as u32, m.frame.height as u32);
+        let img = image::RgbImage::from_raw(w, h, m.frame.data.clone()).unwrap();
+        img.save(dir.join(format!("frames/{k:06}.png"))).unwrap();
+    }
+    let at_arg = format!("{},{}", small.at[0], small.at[1]);
+    for mode in ["video", "image"] {
+        let out = dir.join(format!("{mode}.json"));
+        let frames = dir.join("frames");
+        let o = sillywalk(&[
+            "detect",
+            "--frames",
+            frames.to_str().unwrap(),
+            "--person-at",
+            &at_arg,
+            "--mode",
+            mode,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let nose = v["frames"][0]["landmarks_px"][0][0].as_f64().expect("frame 0: him");
+        assert!(small.x.contains(&(nose as f32)), "{mode}: frame 0's nose at x = {nose}");
+        assert!(v["frames"][1]["landmarks_px"].is_null(), "{mode}: frame 1 {}", v["frames"][1]);
+        let summary = String::from_utf8_lossy(&o.stdout);
+        assert!(summary.contains("found=1 missing=1"), "{mode}: {summary}");
+    }
 }

@@ -25,7 +25,7 @@ pub struct Args {
     /// Where the models run: the CPU path, or the GPU kernels (on a software adapter such as lavapipe far slower than the CPU path)
     #[arg(long, value_enum, default_value_t = super::BackendArg::Cpu)]
     pub backend: super::BackendArg,
-    /// The subject: the person detected nearest this pixel "X,Y" in the first frame (default: the best scored), then in each frame the one nearest the subject's last place
+    /// The subject: the person detected nearest this pixel "X,Y" in the first frame (default: the best scored), then in each frame the one nearest the subject's last place (looked for in smaller squares about it too; once found, nobody rather than someone far from it)
     #[arg(long)]
     pub person_at: Option<String>,
     /// How frames after the first are found: `video`, MediaPipe's video mode (the region the last frame's landmarks give, the detector only where the person is lost); `image`, MediaPipe's static-image mode (every frame detected afresh)
@@ -119,13 +119,15 @@ pub fn find(input: &FrameArgs, o: &Options, p: &Printer) -> anyhow::Result<Detec
     let mut frames = Vec::with_capacity(source.len());
     // The subject: where it was last seen (at first, where the user says).
     let mut last = o.person_at;
+    // Whether the subject was found yet (image mode; video mode keeps its own).
+    let mut seen = false;
     let mut video = VideoMode::new();
     video.look_closer = o.look_closer;
     let (mut detected, mut tracked) = (0usize, 0usize);
     for (k, data) in source.rgb_frames()?.enumerate() {
         let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
         let found = if o.image_mode {
-            bp.pose_looking(&frame, last, o.look_closer).map(|l| {
+            bp.pose_looking(&frame, last, o.look_closer, !seen).map(|l| {
                 let how = if l.is_some() { Found::Detected } else { Found::Missing };
                 (l, how)
             })
@@ -139,6 +141,7 @@ pub fn find(input: &FrameArgs, o: &Options, p: &Printer) -> anyhow::Result<Detec
             Found::Missing => {}
         }
         if let Some(l) = &pose {
+            seen = true;
             last = Some(sillywalk::detect::blazepose::hips_centre(l));
         }
         frames.push((source.indices()[k], pose));

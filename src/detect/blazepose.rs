@@ -49,6 +49,13 @@ pub const NEAR_RADIUS: f32 = 0.125;
 /// fractions of the frame's longer side: the person twice and four times as
 /// large to the detector.
 pub const NEAR_WINDOWS: [f32; 2] = [0.5, 0.25];
+/// How near the pixel a detection's hips' centre must lie to be the person
+/// there, besides [`NEAR_RADIUS`]: this fraction of its own whole-body
+/// circle's radius (the detector's keypoint 0 to 1, about half a standing
+/// person's height). A small figure's neighbour can stand within
+/// [`NEAR_RADIUS`] of a frame's longer side; a body's own half-height
+/// cannot reach past him.
+pub const NEAR_BODY: f32 = 1.0;
 /// The least pose flag (MediaPipe's `min_tracking_confidence` threshold, 0.5).
 pub const MIN_POSE_FLAG: f32 = 0.5;
 /// Weighted NMS: the IoU above which detections merge.
@@ -454,30 +461,32 @@ impl BlazePose {
     }
 
     /// As [`BlazePose::pose_near`], but where the whole frame detects nobody
-    /// within [`NEAR_RADIUS`] of `near`, or the landmark model finds no pose
-    /// in the region of the one nearest it, the squares of [`NEAR_WINDOWS`]
-    /// about it are searched in turn ([`BlazePose::detect_in`]): a person
-    /// too small for the detector in the whole frame (a figure of 90 px in
-    /// a 360 px frame, or of 60 px in a 576 px one) is found there. Where
-    /// someone was seen near at some scale but gave no pose, nobody; where
-    /// nobody was seen near at any, the whole frame's nearest, as
-    /// `pose_near`. For a subject the user points at (`detect --person-at`).
-    pub fn pose_about(&self, frame: &RgbFrame, near: [f32; 2]) -> Result<Option<Landmarks>> {
+    /// near `near` (within [`NEAR_RADIUS`] of the frame's longer side and
+    /// [`NEAR_BODY`] of the detection's own size), or the landmark model
+    /// finds no pose in the region of the one nearest it, the squares of
+    /// [`NEAR_WINDOWS`] about it are searched in turn
+    /// ([`BlazePose::detect_in`]): a person too small for the detector in
+    /// the whole frame (a figure of 90 px in a 360 px frame, or of 60 px in
+    /// a 576 px one) is found there. Where someone was seen near at some
+    /// scale but gave no pose, nobody; where nobody was seen near at any,
+    /// the whole frame's nearest if `anywhere` (the pixel the user points at,
+    /// before the subject was first found), else nobody (the subject's last
+    /// place: someone far from it is someone else). For a subject the user
+    /// points at (`detect --person-at`).
+    pub fn pose_about(&self, frame: &RgbFrame, near: [f32; 2], anywhere: bool) -> Result<Option<Landmarks>> {
         let dets = self.detect(frame)?;
         let longer = frame.width.max(frame.height) as f32;
         let radius = NEAR_RADIUS * longer;
-        let mut seen_near = dets.iter().any(|d| hips_distance(d, frame, near) <= radius);
+        let is_near = |d: &Detection| hips_distance(d, frame, near) <= radius.min(NEAR_BODY * body_radius(d, frame));
+        let mut seen_near = dets.iter().any(is_near);
         if seen_near {
             if let Some(l) = self.landmarks_of_nearest(frame, &dets, Some(near))? {
                 return Ok(Some(l));
             }
         }
         for window in NEAR_WINDOWS {
-            let closer: Vec<Detection> = self
-                .detect_in(frame, near, window * longer)?
-                .into_iter()
-                .filter(|d| hips_distance(d, frame, near) <= radius)
-                .collect();
+            let closer: Vec<Detection> =
+                self.detect_in(frame, near, window * longer)?.into_iter().filter(|d| is_near(d)).collect();
             if !closer.is_empty() {
                 seen_near = true;
                 if let Some(l) = self.landmarks_of_nearest(frame, &closer, Some(near))? {
@@ -485,18 +494,24 @@ impl BlazePose {
                 }
             }
         }
-        if seen_near {
+        if seen_near || !anywhere {
             Ok(None)
         } else {
             self.landmarks_of_nearest(frame, &dets, Some(near))
         }
     }
 
-    /// [`BlazePose::pose_about`] where there is a place to look about and
-    /// `closer` says to, else [`BlazePose::pose_near`].
-    pub fn pose_looking(&self, frame: &RgbFrame, near: Option<[f32; 2]>, closer: bool) -> Result<Option<Landmarks>> {
+    /// [`BlazePose::pose_about`] (`anywhere` passed on) where there is a
+    /// place to look about and `closer` says to, else [`BlazePose::pose_near`].
+    pub fn pose_looking(
+        &self,
+        frame: &RgbFrame,
+        near: Option<[f32; 2]>,
+        closer: bool,
+        anywhere: bool,
+    ) -> Result<Option<Landmarks>> {
         match near {
-            Some(p) if closer => self.pose_about(frame, p),
+            Some(p) if closer => self.pose_about(frame, p, anywhere),
             _ => self.pose_near(frame, near),
         }
     }
@@ -517,6 +532,12 @@ impl BlazePose {
             None => Ok(None),
         }
     }
+}
+
+/// The radius of a detection's whole-body circle (its keypoint 0 to 1), pixels.
+fn body_radius(d: &Detection, frame: &RgbFrame) -> f32 {
+    ((d.keypoints[1][0] - d.keypoints[0][0]) * frame.width as f32)
+        .hypot((d.keypoints[1][1] - d.keypoints[0][1]) * frame.height as f32)
 }
 
 /// How far a detection's hips' centre (its keypoint 0) lies from a pixel of the frame, pixels.

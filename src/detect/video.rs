@@ -88,6 +88,9 @@ pub struct VideoMode {
     /// Where the person is detected afresh near a pixel, whether squares
     /// about it are searched too ([`BlazePose::pose_about`]).
     pub look_closer: bool,
+    /// Whether the person was found in some frame yet: looking closer,
+    /// someone far from its last place is not taken for it after that.
+    seen: bool,
 }
 
 impl VideoMode {
@@ -111,12 +114,13 @@ impl VideoMode {
         };
         if found.is_none() {
             self.filters = Default::default();
-            found = bp.pose_looking(frame, near, self.look_closer)?.map(|l| (l, Found::Detected));
+            found = bp.pose_looking(frame, near, self.look_closer, !self.seen)?.map(|l| (l, Found::Detected));
         }
         let Some((l, how)) = found else {
             self.roi = None;
             return Ok((None, Found::Missing));
         };
+        self.seen = true;
         self.roi = Some(landmarks_to_roi(&self.smooth(&l.aux, dt)));
         Ok((Some(l), how))
     }
