@@ -769,7 +769,7 @@ fn a_person_too_small_for_the_whole_frame_is_found_about_the_pixel_given() {
     assert!(!bp.detect(f).unwrap().iter().any(|d| man.near(d, 250.0)), "the whole frame's detection misses him");
     assert!(bp.pose(f).unwrap().is_none_or(|l| l.image[0][0] < x0 as f32), "without a pixel, not him");
     assert!(bp.pose_near(f, Some(at)).unwrap().is_none(), "the whole frame's nearest: nobody");
-    let l = bp.pose_about(f, at, true).unwrap().expect("found about the pixel");
+    let l = bp.pose_about(f, at, None).unwrap().expect("found about the pixel");
     man.assert_holds(&l);
     // The command: `detect --person-at` looks about the pixel, `detect` alone does not.
     let dir = tmpdir("detect-small");
@@ -856,7 +856,7 @@ fn a_person_too_small_for_the_first_square_about_the_pixel_is_found_in_the_small
     assert!(!bp.detect(f).unwrap().iter().any(|d| man.near(d, radius)), "the whole frame misses him");
     assert!(!found_in(NEAR_WINDOWS[0]), "the first square misses him");
     assert!(found_in(NEAR_WINDOWS[1]), "the smaller square finds him");
-    let l = bp.pose_about(f, at, true).unwrap().expect("found about the pixel");
+    let l = bp.pose_about(f, at, None).unwrap().expect("found about the pixel");
     man.assert_holds(&l);
 }
 
@@ -965,9 +965,12 @@ fn a_subject_lost_is_not_taken_for_someone_far_from_where_he_was() {
     let small = small_man(0.25, 1300, 700);
     let big = small_man(0.75, 0, 30);
     let bp = BlazePose::bundled().unwrap();
-    let other = bp.pose_about(&big.frame, small.at, true).unwrap().expect("the first look takes anyone");
+    let other = bp.pose_about(&big.frame, small.at, None).unwrap().expect("the first look takes anyone");
     big.assert_holds(&other);
-    assert!(bp.pose_about(&big.frame, small.at, false).unwrap().is_none(), "looking for the subject: nobody");
+    // A tenth of a second after he was last seen, or a second: nobody.
+    for lost_for in [0.1, 1.0] {
+        assert!(bp.pose_about(&big.frame, small.at, Some(lost_for)).unwrap().is_none(), "{lost_for} s on: nobody");
+    }
     let dir = tmpdir("detect-gone");
     std::fs::create_dir_all(dir.join("frames")).unwrap();
     for (k, m) in [&small, &big].iter().enumerate() {
@@ -997,5 +1000,34 @@ fn a_subject_lost_is_not_taken_for_someone_far_from_where_he_was() {
         assert!(v["frames"][1]["landmarks_px"].is_null(), "{mode}: frame 1 {}", v["frames"][1]);
         let summary = String::from_utf8_lossy(&o.stdout);
         assert!(summary.contains("found=1 missing=1"), "{mode}: {summary}");
+    }
+    // Lost a while, a subject may be found farther off: the larger man,
+    // 600 px from where he was two frames before, is someone else a
+    // fifteenth of a second on (30 frames/s) and himself two seconds on
+    // (1 frame/s).
+    let moved = small_man(0.75, 600, 30);
+    let grey = RgbFrame { width: 2000, height: 1500, data: vec![128u8; 2000 * 1500 * 3] };
+    let dir = tmpdir("detect-moved");
+    std::fs::create_dir_all(dir.join("frames")).unwrap();
+    for (k, f) in [&big.frame, &grey, &moved.frame].iter().enumerate() {
+        let img = image::RgbImage::from_raw(f.width as u32, f.height as u32, f.data.clone()).unwrap();
+        img.save(dir.join(format!("frames/{k:06}.png"))).unwrap();
+    }
+    let at_big = format!("{},{}", big.at[0], big.at[1]);
+    for (fps, found) in [("30", false), ("1", true)] {
+        let out = dir.join(format!("{fps}.json"));
+        let frames = dir.join("frames");
+        let args = ["detect", "--frames", frames.to_str().unwrap(), "--person-at", &at_big, "--fps", fps];
+        let o = sillywalk(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let nose0 = v["frames"][0]["landmarks_px"][0][0].as_f64().expect("frame 0: him");
+        assert!(big.x.contains(&(nose0 as f32)), "{fps} frames/s: frame 0's nose at x = {nose0}");
+        assert!(v["frames"][1]["landmarks_px"].is_null(), "{fps} frames/s: frame 1 is grey");
+        let nose = v["frames"][2]["landmarks_px"][0][0].as_f64();
+        assert_eq!(nose.is_some(), found, "{fps} frames/s: frame 2 {nose:?}");
+        if let Some(x) = nose {
+            assert!(moved.x.contains(&(x as f32)), "{fps} frames/s: frame 2's nose at x = {x}");
+        }
     }
 }

@@ -119,15 +119,19 @@ pub fn find(input: &FrameArgs, o: &Options, p: &Printer) -> anyhow::Result<Detec
     let mut frames = Vec::with_capacity(source.len());
     // The subject: where it was last seen (at first, where the user says).
     let mut last = o.person_at;
-    // Whether the subject was found yet (image mode; video mode keeps its own).
-    let mut seen = false;
+    // Seconds since the subject was last found, `None` before it first was
+    // (image mode; video mode keeps its own).
+    let mut lost_for: Option<f32> = None;
     let mut video = VideoMode::new();
     video.look_closer = o.look_closer;
     let (mut detected, mut tracked) = (0usize, 0usize);
     for (k, data) in source.rgb_frames()?.enumerate() {
         let frame = RgbFrame { width: w as usize, height: h as usize, data: data? };
         let found = if o.image_mode {
-            bp.pose_looking(&frame, last, o.look_closer, !seen).map(|l| {
+            if let Some(s) = &mut lost_for {
+                *s += (1.0 / fps) as f32;
+            }
+            bp.pose_looking(&frame, last, o.look_closer, lost_for).map(|l| {
                 let how = if l.is_some() { Found::Detected } else { Found::Missing };
                 (l, how)
             })
@@ -141,7 +145,7 @@ pub fn find(input: &FrameArgs, o: &Options, p: &Printer) -> anyhow::Result<Detec
             Found::Missing => {}
         }
         if let Some(l) = &pose {
-            seen = true;
+            lost_for = Some(0.0);
             last = Some(sillywalk::detect::blazepose::hips_centre(l));
         }
         frames.push((source.indices()[k], pose));

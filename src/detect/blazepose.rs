@@ -56,6 +56,11 @@ pub const NEAR_WINDOWS: [f32; 2] = [0.5, 0.25];
 /// [`NEAR_RADIUS`] of a frame's longer side; a body's own half-height
 /// cannot reach past him.
 pub const NEAR_BODY: f32 = 1.0;
+/// How far a subject lost from view may have gone, in its whole-body
+/// circle's radii per second (about a body's height a second, a brisk
+/// walk): the distance the look about its last place allows grows by this
+/// much while it is missing ([`BlazePose::pose_about`]).
+pub const LOST_SPEED: f32 = 2.0;
 /// The least pose flag (MediaPipe's `min_tracking_confidence` threshold, 0.5).
 pub const MIN_POSE_FLAG: f32 = 0.5;
 /// Weighted NMS: the IoU above which detections merge.
@@ -469,15 +474,21 @@ impl BlazePose {
     /// the whole frame (a figure of 90 px in a 360 px frame, or of 60 px in
     /// a 576 px one) is found there. Where someone was seen near at some
     /// scale but gave no pose, nobody; where nobody was seen near at any,
-    /// the whole frame's nearest if `anywhere` (the pixel the user points at,
-    /// before the subject was first found), else nobody (the subject's last
-    /// place: someone far from it is someone else). For a subject the user
+    /// on the first look (`lost_for` `None`: the pixel the user points at,
+    /// before the subject was first found) the whole frame's nearest. Else
+    /// `near` is the subject's last place, `lost_for` seconds ago: near
+    /// allows [`LOST_SPEED`] more for each second, and where nobody is near,
+    /// nobody (someone farther off is someone else). For a subject the user
     /// points at (`detect --person-at`).
-    pub fn pose_about(&self, frame: &RgbFrame, near: [f32; 2], anywhere: bool) -> Result<Option<Landmarks>> {
+    pub fn pose_about(&self, frame: &RgbFrame, near: [f32; 2], lost_for: Option<f32>) -> Result<Option<Landmarks>> {
         let dets = self.detect(frame)?;
         let longer = frame.width.max(frame.height) as f32;
         let radius = NEAR_RADIUS * longer;
-        let is_near = |d: &Detection| hips_distance(d, frame, near) <= radius.min(NEAR_BODY * body_radius(d, frame));
+        let gone = LOST_SPEED * lost_for.unwrap_or(0.0);
+        let is_near = |d: &Detection| {
+            let r = body_radius(d, frame);
+            hips_distance(d, frame, near) <= radius.min(NEAR_BODY * r) + gone * r
+        };
         let mut seen_near = dets.iter().any(is_near);
         if seen_near {
             if let Some(l) = self.landmarks_of_nearest(frame, &dets, Some(near))? {
@@ -494,24 +505,24 @@ impl BlazePose {
                 }
             }
         }
-        if seen_near || !anywhere {
+        if seen_near || lost_for.is_some() {
             Ok(None)
         } else {
             self.landmarks_of_nearest(frame, &dets, Some(near))
         }
     }
 
-    /// [`BlazePose::pose_about`] (`anywhere` passed on) where there is a
+    /// [`BlazePose::pose_about`] (`lost_for` passed on) where there is a
     /// place to look about and `closer` says to, else [`BlazePose::pose_near`].
     pub fn pose_looking(
         &self,
         frame: &RgbFrame,
         near: Option<[f32; 2]>,
         closer: bool,
-        anywhere: bool,
+        lost_for: Option<f32>,
     ) -> Result<Option<Landmarks>> {
         match near {
-            Some(p) if closer => self.pose_about(frame, p, anywhere),
+            Some(p) if closer => self.pose_about(frame, p, lost_for),
             _ => self.pose_near(frame, near),
         }
     }

@@ -88,9 +88,10 @@ pub struct VideoMode {
     /// Where the person is detected afresh near a pixel, whether squares
     /// about it are searched too ([`BlazePose::pose_about`]).
     pub look_closer: bool,
-    /// Whether the person was found in some frame yet: looking closer,
-    /// someone far from its last place is not taken for it after that.
-    seen: bool,
+    /// Seconds since the person was last found (`None` before it first
+    /// was): looking closer, someone farther from its last place than it
+    /// can have gone is not taken for it ([`BlazePose::pose_about`]).
+    lost_for: Option<f32>,
 }
 
 impl VideoMode {
@@ -108,19 +109,22 @@ impl VideoMode {
         dt: f64,
         near: Option<[f32; 2]>,
     ) -> Result<(Option<Landmarks>, Found)> {
+        if let Some(s) = &mut self.lost_for {
+            *s += dt as f32;
+        }
         let mut found = match self.roi {
             Some(roi) => bp.landmarks(frame, &roi)?.map(|l| (l, Found::Tracked)),
             None => None,
         };
         if found.is_none() {
             self.filters = Default::default();
-            found = bp.pose_looking(frame, near, self.look_closer, !self.seen)?.map(|l| (l, Found::Detected));
+            found = bp.pose_looking(frame, near, self.look_closer, self.lost_for)?.map(|l| (l, Found::Detected));
         }
         let Some((l, how)) = found else {
             self.roi = None;
             return Ok((None, Found::Missing));
         };
-        self.seen = true;
+        self.lost_for = Some(0.0);
         self.roi = Some(landmarks_to_roi(&self.smooth(&l.aux, dt)));
         Ok((Some(l), how))
     }
