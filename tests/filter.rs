@@ -352,6 +352,21 @@ fn bad_track_input_is_one_line() {
         &["track", "--frames", &s(&d.join("a/frames")), "--init", &s(&init), "--backend", "cpu", "--out", &s(&out)],
         "2 joints",
     );
+    // Keypoints without the subject in the first frame: where to start instead.
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("a/truth.json")).unwrap()).unwrap();
+    let frames: Vec<serde_json::Value> = (0..2)
+        .map(|k| {
+            let joints = &truth["frames"][k]["joints2d_px"];
+            let seen = if k == 0 { 0.0 } else { 0.9 };
+            serde_json::json!({"index": k, "joints2d_px": joints, "confidence": vec![seen; 15]})
+        })
+        .collect();
+    let late = d.join("late.json");
+    std::fs::write(&late, serde_json::json!({ "frames": frames }).to_string()).unwrap();
+    let args = ["track", "--frames", &s(&d.join("a/frames")), "--keypoints", &s(&late), "--camera"];
+    let camera = s(&d.join("a/truth.json"));
+    one_line_error(&[&args[..], &[&camera, "--backend", "cpu", "--out", &s(&out)]].concat(), "--start 1)");
     // An empty frames folder.
     let empty = d.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
