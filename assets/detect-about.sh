@@ -14,9 +14,10 @@
 # to the byte); and each at the whole frame, pointed at the same pixel.
 # Last, whom it follows among people close together: the man in jeans
 # walking away up the path past two others and behind the lamp post's
-# sign (frames 505–574), at the whole frame.
+# sign (frames 505–574), at the whole frame, by detect and by track on
+# the bare cut.
 # Fetches the video as real-walker.sh does (WALKERS=none), needs ffmpeg
-# and python3. About 2 minutes on 2 cores.
+# and python3. About 2 minutes on 2 cores (the track runs a few seconds more).
 #   usage: bash assets/detect-about.sh [path/to/sillywalk]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -107,16 +108,32 @@ echo
 # a walker here moves some 5 px a frame, a jump to someone else 100 or
 # more), and the hips in the last frame found against his in frame 574,
 # marked by eye (334,182).
-detect jeans 505 574 full 570,290
-python3 -c '
+# A row of the table below from a file of hips: LABEL FILE FIRST (the video frame of its first line).
+jeans_row() {
+  python3 -c '
 import sys
-hips = [None if l.strip() == "-" else tuple(map(float, l.split())) for l in open(sys.argv[1])]
+hips = [None if l.strip() == "-" else tuple(map(float, l.split())) for l in open(sys.argv[2])]
 seen = [(k, h) for k, h in enumerate(hips) if h]
 jump = max((((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2) ** 0.5 / (k - j) for (j, a), (k, b) in zip(seen, seen[1:])), default=0)
 k, last = seen[-1] if seen else (None, None)
-at = "–" if last is None else "%d,%d (frame %d), %.1f px from his" % (last[0], last[1], 505 + k, ((last[0] - 334) ** 2 + (last[1] - 182) ** 2) ** 0.5)
-print("| the man in jeans, 505–574, at 570,290 | %d of %d | %.1f | %s |" % (len(seen), len(hips), jump, at))
-' "$d/jeans.hips" >"$d/jeans.row"
+at = "–" if last is None else "%d,%d (frame %d), %.1f px from his" % (last[0], last[1], int(sys.argv[3]) + k, ((last[0] - 334) ** 2 + (last[1] - 182) ** 2) ** 0.5)
+print("| %s | %d of %d | %.1f | %s |" % (sys.argv[1], len(seen), len(hips), jump, at))
+' "$@"
+}
+detect jeans 505 574 full 570,290
 echo "| subject | found | the hips' greatest jump between frames found (px a frame) | the hips in the last frame found |"
 echo "| --- | ---: | ---: | --- |"
-cat "$d/jeans.row"
+jeans_row "detect, frames 505–574, at 570,290" "$d/jeans.hips" 505
+# track on the bare cut (its built-in detector, 500 particles): from its
+# first frame, from the frame its error names, and from frame 510 pointed
+# a little off (where the detector has nobody at the pixel).
+for run in "0 570,290" "4 570,290" "5 550,270"; do
+  read -r start at <<<"$run"
+  if "$bin" track --quiet --video "$d/jeans.mkv" --start "$start" --person-at "$at" --particles 500 --backend cpu \
+    --out "$d/jeans-track" >"$d/jeans-track.txt" 2>&1; then
+    hips "$d/jeans-track/detections.json" 0 0 >"$d/jeans-track.hips"
+    jeans_row "track --start $start (frame $((505 + start))) --person-at $at" "$d/jeans-track.hips" $((505 + start))
+  else
+    echo "| track --start $start (frame $((505 + start))) --person-at $at | $(tr '|' '/' <"$d/jeans-track.txt" | tail -n 1) | | |"
+  fi
+done

@@ -960,16 +960,17 @@ fn a_subject_lost_is_not_taken_for_someone_far_from_where_he_was() {
     // found about the pixel. Frame 1: he has gone, and the same man at
     // three quarters stands a thousand pixels away, where the whole frame
     // finds him. Someone that far from the subject's last place is someone
-    // else: frame 1 has nobody. (The pixel the user gives, before the
-    // subject was first found, still takes the whole frame's nearest.)
+    // else: frame 1 has nobody (before, the whole frame's nearest however far).
     let small = small_man(0.25, 1300, 700);
     let big = small_man(0.75, 0, 30);
     let bp = BlazePose::bundled().unwrap();
-    let other = bp.pose_about(&big.frame, small.at, None).unwrap().expect("the first look takes anyone");
-    big.assert_holds(&other);
-    // A tenth of a second after he was last seen, or a second: nobody.
-    for lost_for in [0.1, 1.0] {
-        assert!(bp.pose_about(&big.frame, small.at, Some(lost_for)).unwrap().is_none(), "{lost_for} s on: nobody");
+    // Pointed at, the larger man is found; a thousand pixels from the
+    // pixel, neither the first look (a rough pointer is within an eighth of
+    // the frame's longer side) nor the look for a subject lost a tenth of a
+    // second or a second before takes him.
+    big.assert_holds(&bp.pose_about(&big.frame, big.at, None).unwrap().expect("pointed at, him"));
+    for lost_for in [None, Some(0.1), Some(1.0)] {
+        assert!(bp.pose_about(&big.frame, small.at, lost_for).unwrap().is_none(), "{lost_for:?}: nobody");
     }
     let dir = tmpdir("detect-gone");
     std::fs::create_dir_all(dir.join("frames")).unwrap();

@@ -25,7 +25,7 @@ pub struct Args {
     /// Where the models run: the CPU path, or the GPU kernels (on a software adapter such as lavapipe far slower than the CPU path)
     #[arg(long, value_enum, default_value_t = super::BackendArg::Cpu)]
     pub backend: super::BackendArg,
-    /// The subject: the person detected nearest this pixel "X,Y" in the first frame (default: the best scored), then in each frame the one nearest the subject's last place (looked for in smaller squares about it too; once found, nobody rather than someone far from it)
+    /// The subject: the person detected nearest this pixel "X,Y" in the first frame (default: the best scored), then in each frame the one nearest the subject's last place (looked for in smaller squares about it too; nobody rather than someone far from it)
     #[arg(long)]
     pub person_at: Option<String>,
     /// How frames after the first are found: `video`, MediaPipe's video mode (the region the last frame's landmarks give, the detector only where the person is lost); `image`, MediaPipe's static-image mode (every frame detected afresh)

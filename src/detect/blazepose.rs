@@ -475,7 +475,8 @@ impl BlazePose {
     /// a 576 px one) is found there. Where someone was seen near at some
     /// scale but gave no pose, nobody; where nobody was seen near at any,
     /// on the first look (`lost_for` `None`: the pixel the user points at,
-    /// before the subject was first found) the whole frame's nearest. Else
+    /// before the subject was first found) the whole frame's nearest within
+    /// [`NEAR_RADIUS`] alone (a rough pointer), else nobody. Else
     /// `near` is the subject's last place, `lost_for` seconds ago: near
     /// allows [`LOST_SPEED`] more for each second, and where nobody is near,
     /// nobody (someone farther off is someone else). For a subject the user
@@ -506,10 +507,10 @@ impl BlazePose {
             }
         }
         if seen_near || lost_for.is_some() {
-            Ok(None)
-        } else {
-            self.landmarks_of_nearest(frame, &dets, Some(near))
+            return Ok(None);
         }
+        let within: Vec<Detection> = dets.into_iter().filter(|d| hips_distance(d, frame, near) <= radius).collect();
+        self.landmarks_of_nearest(frame, &within, Some(near))
     }
 
     /// [`BlazePose::pose_about`] (`lost_for` passed on) where there is a
