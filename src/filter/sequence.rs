@@ -498,14 +498,15 @@ pub fn prepare(spec: TrackSpec) -> Result<Prepared> {
         Start::Keypoints { keypoints, camera, stature, own_body, pose_parts, ground, depth_hints, depth_hint_nats } => {
             measured = false;
             let mut shape = BodyShape::from_stature(stature);
-            let enough = |i: usize| keypoints.at(i).confidence.iter().filter(|c| **c > 0.0).count() >= 6;
+            use crate::lift::{enough_keypoints, MIN_FIT_KEYPOINTS as MIN};
+            let enough = |i: usize| enough_keypoints(&keypoints.at(i));
             if !enough(first) {
                 let hint = match frames.indices().iter().find(|i| enough(**i)) {
-                    Some(i) => format!(" (the first frame taken with 6 or more is {i}: --start {i})"),
-                    None => " (no frame taken has 6 or more)".to_string(),
+                    Some(i) => format!(" (the first frame taken with {MIN} or more is {i}: --start {i})"),
+                    None => format!(" (no frame taken has {MIN} or more)"),
                 };
                 return Err(Error::Invalid(format!(
-                    "the keypoints have the subject in frame {first} with fewer than 6 joints: nothing to start from{hint}"
+                    "the keypoints have the subject in frame {first} with fewer than {MIN} joints: nothing to start from{hint}"
                 )));
             }
             let per_frame: Vec<Frame2d> = frames.indices().iter().map(|i| keypoints.at(*i)).collect();
